@@ -1,0 +1,2 @@
+//! The `peristalsis` command-line program.
+fn main() {}
