@@ -166,12 +166,34 @@ pub struct ValidationReport {
     pub wall_seconds: f64,
     /// Further measured numbers, named (e.g. `("effective_viscosity", 3.1e-7)`).
     pub details: Vec<(String, f64)>,
+    /// Further pass/fail checks of the case beyond the headline `error` (e.g. the error at
+    /// intermediate times); empty for single-number cases.
+    pub checks: Vec<Check>,
+}
+
+/// One named pass/fail criterion of a validation case.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Check {
+    /// What is compared (e.g. `"profile_t0.1s"`).
+    pub name: String,
+    /// Measured relative error.
+    pub error: f64,
+    /// Tolerance it is held to.
+    pub tolerance: f64,
+}
+
+impl Check {
+    /// Whether the check passed: a finite error within the tolerance.
+    pub fn passed(&self) -> bool {
+        self.error.is_finite() && self.error <= self.tolerance
+    }
 }
 
 impl ValidationReport {
-    /// Whether the case passed: a finite error within the tolerance.
+    /// Whether the case passed: a finite headline error within the tolerance and every
+    /// further check passed.
     pub fn passed(&self) -> bool {
-        self.error.is_finite() && self.error <= self.tolerance
+        self.error.is_finite() && self.error <= self.tolerance && self.checks.iter().all(Check::passed)
     }
 }
 

@@ -1,0 +1,548 @@
+//! The SPH solver: force evaluation and the velocity-Verlet step of LAMMPS `fix sph`.
+//!
+//! **Force evaluation** (LAMMPS `pair sph/taitwater`, model-spec 2.1), with F = W'(r)/r:
+//!
+//! * continuity density: dρᵢ/dt = Σⱼ mⱼ (vᵢⱼ·rᵢⱼ) F(rᵢⱼ), or summation ρᵢ = Σⱼ mⱼ Wᵢⱼ (self
+//!   included), chosen by [`DensityMethod`];
+//! * pressure from the [`Tait`] equation of state;
+//! * momentum: dvᵢ/dt = −Σⱼ mⱼ (Pᵢ/ρᵢ² + Pⱼ/ρⱼ² + Πᵢⱼ) F rᵢⱼ + Σⱼ mⱼ Kᵢⱼ vᵢⱼ + g + external
+//!   terms, where Π and K come from the [`Viscosity`] model.
+//!
+//! The pair sums are *gathered*: each particle sums over its full neighbour row on its own,
+//! in the row's fixed order. Every pair is thus evaluated twice (once from each side), but no
+//! two threads write the same particle and the summation order does not depend on the
+//! number of threads: **results are bit-identical for any thread count** (tested). Because
+//! the pair expressions are symmetric, the force of j on i is the exact negative of that of
+//! i on j; total momentum is conserved up to the rounding of the per-particle sums.
+//!
+//! **Time step** (LAMMPS `fix sph`): with aⁿ, ρ̇ⁿ from the previous evaluation,
+//! ρ += ½dt ρ̇ⁿ; ṽ = v + dt aⁿ (the extrapolated velocity the pair forces see);
+//! v += ½dt aⁿ; x += dt v; evaluate a, ρ̇ at (x, ṽ, ρ); v += ½dt a; ρ += ½dt ρ̇.
+//! Boundary particles move with their prescribed velocity and integrate only their density
+//! (LAMMPS `fix sph/stationary`).
+//!
+//! **Neighbour lists** are Verlet lists with a skin: built with cutoff H(1 + skin) and rebuilt
+//! when any particle has moved more than half the skin since the last build, which keeps the
+//! interacting set exact.
+
+use crate::eos::Tait;
+use crate::kernel::Kernel;
+use crate::neighbour::NeighbourList;
+use crate::particles::{ParticleKind, Particles};
+use crate::timestep::TimeStepLimits;
+use crate::viscosity::{PairContext, Viscosity};
+use crate::SphError;
+use peristalsis_core::{Domain, ForceTerm, Vector};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// How densities are obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DensityMethod {
+    /// Integrate dρ/dt = Σ mⱼ vᵢⱼ·∇ᵢWᵢⱼ (LAMMPS `sph/taitwater`; works at free surfaces).
+    #[default]
+    Continuity,
+    /// ρᵢ = Σⱼ mⱼ Wᵢⱼ including the self term (LAMMPS `sph/rhosum`; underestimates near
+    /// free surfaces).
+    Summation,
+}
+
+/// Which velocity boundary particles present to the viscous terms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WallVelocity {
+    /// Their own prescribed velocity (as LAMMPS does with wall atoms). The no-slip plane then
+    /// sits inside the wall layers, about one spacing behind the first layer, so plate
+    /// flows come out too fast (measured: +16% on Poiseuille at 30 particles across).
+    Prescribed,
+    /// v_b = 2v_w − ṽ_b, with ṽ_b = Σ_f v_f W_bf / Σ_f W_bf the Shepard-interpolated fluid
+    /// velocity at the boundary particle: the fluid velocity mirrored through the wall, which
+    /// puts the no-slip plane on the wall surface (Adami, Hu & Adams, J. Comput. Phys. 231
+    /// (2012) 7057, eq. 23). Used in the viscous terms only; continuity uses v_w.
+    #[default]
+    Adami2012,
+}
+
+/// What one step did.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepStats {
+    /// Steps taken so far (this one included).
+    pub step: u64,
+    /// Simulated time after the step, s.
+    pub time: f64,
+    /// max |ρ/ρ₀ − 1| over fluid particles.
+    pub density_error_max: f64,
+    /// mean |ρ/ρ₀ − 1| over fluid particles.
+    pub density_error_mean: f64,
+    /// Largest fluid speed, m/s.
+    pub max_speed: f64,
+    /// Whether the neighbour list was rebuilt during this step.
+    pub rebuilt_neighbours: bool,
+}
+
+/// Weakly compressible SPH solver for `D` = 2 or 3, generic over kernel and viscosity.
+///
+/// The solver owns its scratch (accelerations, density rates, the neighbour list) but not the
+/// particles: the state is a [`Particles`] value passed to each call, so the same particles can
+/// be inspected, written out or coupled to other physics between steps.
+pub struct Solver<const D: usize, K: Kernel, V: Viscosity> {
+    /// The smoothing kernel (its support radius is the interaction cutoff).
+    pub kernel: K,
+    /// Equation of state.
+    pub eos: Tait,
+    /// Viscosity model.
+    pub viscosity: V,
+    /// Density method.
+    pub density_method: DensityMethod,
+    /// The box (periodic axes wrap).
+    pub domain: Domain<D>,
+    /// Uniform body acceleration on fluid particles (gravity, a driving pressure gradient), m/s².
+    pub body_acceleration: Vector<D>,
+    /// Velocity boundary particles present to the viscous terms.
+    pub wall_velocity: WallVelocity,
+    external: Vec<Box<dyn ForceTerm<D, Particles<D>>>>,
+    skin: f64,
+    neighbours: NeighbourList,
+    reference_positions: Vec<Vector<D>>,
+    accelerations: Vec<Vector<D>>,
+    density_rates: Vec<f64>,
+    velocity_estimates: Vec<Vector<D>>,
+    scratch: Vec<(f64, f64)>,
+    viscous_velocities: Vec<Vector<D>>,
+    forces_current: bool,
+    rebuilt: bool,
+    rebuilds: u64,
+    step: u64,
+    time: f64,
+}
+
+impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
+    /// A solver; checks that the kernel's dimension is `D` and the parameters are valid.
+    pub fn new(kernel: K, eos: Tait, viscosity: V, domain: Domain<D>) -> Result<Self, SphError> {
+        peristalsis_core::check_dimension::<D>()?;
+        if kernel.dimension() != D {
+            return Err(SphError::InvalidParameter {
+                field: "kernel.dimension",
+                value: kernel.dimension() as f64,
+                reason: format!("the kernel was built for {}D but the solver is {D}D", kernel.dimension()),
+            });
+        }
+        eos.validate()?;
+        let solver = Self {
+            kernel,
+            eos,
+            viscosity,
+            density_method: DensityMethod::Continuity,
+            domain,
+            body_acceleration: Vector::<D>::zeros(),
+            wall_velocity: WallVelocity::default(),
+            external: Vec::new(),
+            skin: 0.1,
+            neighbours: NeighbourList::default(),
+            reference_positions: Vec::new(),
+            accelerations: Vec::new(),
+            density_rates: Vec::new(),
+            velocity_estimates: Vec::new(),
+            scratch: Vec::new(),
+            viscous_velocities: Vec::new(),
+            forces_current: false,
+            rebuilt: false,
+            rebuilds: 0,
+            step: 0,
+            time: 0.0,
+        };
+        // The cell list refuses periodic axes shorter than two cutoffs: fail now, not mid-run.
+        for a in 0..D {
+            let l = domain.upper[a] - domain.lower[a];
+            if domain.periodic[a] && l < 2.0 * solver.cutoff() {
+                return Err(SphError::PeriodicAxisTooShort { axis: a, length: l, cutoff: solver.cutoff() });
+            }
+        }
+        Ok(solver)
+    }
+
+    /// Sets the Verlet skin as a fraction of the support radius (default 0.1, range [0, 1]).
+    pub fn with_skin(mut self, skin: f64) -> Result<Self, SphError> {
+        if !(0.0..=1.0).contains(&skin) {
+            return Err(SphError::InvalidParameter { field: "skin", value: skin, reason: "must lie in [0, 1] (fraction of the support radius)".into() });
+        }
+        self.skin = skin;
+        self.forces_current = false;
+        self.neighbours = NeighbourList::default();
+        Ok(self)
+    }
+
+    /// Sets the density method.
+    pub fn with_density_method(mut self, method: DensityMethod) -> Self {
+        self.density_method = method;
+        self.forces_current = false;
+        self
+    }
+
+    /// Sets how boundary particles enter the viscous terms.
+    pub fn with_wall_velocity(mut self, wall_velocity: WallVelocity) -> Self {
+        self.wall_velocity = wall_velocity;
+        self.forces_current = false;
+        self
+    }
+
+    /// Sets the body acceleration on fluid particles, m/s².
+    pub fn with_body_acceleration(mut self, g: Vector<D>) -> Self {
+        self.body_acceleration = g;
+        self.forces_current = false;
+        self
+    }
+
+    /// Adds a force term evaluated after the SPH pair forces (it adds into the same array).
+    pub fn add_force_term(&mut self, term: Box<dyn ForceTerm<D, Particles<D>>>) {
+        self.external.push(term);
+        self.forces_current = false;
+    }
+
+    /// The kernel's support radius, m.
+    pub fn kernel_support(&self) -> f64 {
+        self.kernel.support_radius()
+    }
+
+    /// Neighbour cutoff: support radius × (1 + skin), m.
+    pub fn cutoff(&self) -> f64 {
+        self.kernel.support_radius() * (1.0 + self.skin)
+    }
+
+    /// Accelerations of the last force evaluation, m/s² (zero for boundary particles).
+    pub fn accelerations(&self) -> &[Vector<D>] {
+        &self.accelerations
+    }
+
+    /// Density rates of the last force evaluation, kg/(m³·s).
+    pub fn density_rates(&self) -> &[f64] {
+        &self.density_rates
+    }
+
+    /// The current neighbour list.
+    pub fn neighbour_list(&self) -> &NeighbourList {
+        &self.neighbours
+    }
+
+    /// Number of neighbour-list builds so far.
+    pub fn neighbour_rebuilds(&self) -> u64 {
+        self.rebuilds
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Marks the stored forces stale (call after editing particles by hand).
+    pub fn invalidate(&mut self) {
+        self.forces_current = false;
+        self.neighbours = NeighbourList::default();
+    }
+
+    fn ensure_neighbours(&mut self, particles: &Particles<D>) -> Result<(), SphError> {
+        let n = particles.len();
+        let mut rebuild = self.neighbours.len() != n || self.reference_positions.len() != n;
+        if !rebuild {
+            let half_skin2 = (0.5 * self.skin * self.kernel.support_radius()).powi(2);
+            let domain = self.domain;
+            rebuild = particles
+                .positions
+                .par_iter()
+                .zip(&self.reference_positions)
+                .any(|(x, x0)| domain.minimum_image(x - x0).norm_squared() > half_skin2);
+        }
+        if rebuild {
+            self.neighbours = NeighbourList::build(&self.domain, &particles.positions, self.cutoff())?;
+            self.reference_positions.clone_from(&particles.positions);
+            self.rebuilds += 1;
+            self.rebuilt = true;
+        }
+        Ok(())
+    }
+
+    /// Evaluates accelerations and density rates at the particles' current state (positions,
+    /// velocities, densities).
+    pub fn compute_forces(&mut self, particles: &mut Particles<D>) -> Result<(), SphError> {
+        self.velocity_estimates.clone_from(&particles.velocities);
+        self.compute_forces_extrapolated(particles)
+    }
+
+    /// Evaluates accelerations and density rates with the extrapolated velocities ṽ set by
+    /// [`Solver::initial_integrate`] (the LAMMPS `vest`), as the middle of a step does.
+    /// Coupled integrators call `initial_integrate`, this, then `final_integrate`.
+    pub fn compute_forces_extrapolated(&mut self, particles: &mut Particles<D>) -> Result<(), SphError> {
+        particles.validate()?;
+        let n = particles.len();
+        self.ensure_neighbours(particles)?;
+        if self.velocity_estimates.len() != n {
+            self.velocity_estimates.clone_from(&particles.velocities);
+        }
+        self.accelerations.resize(n, Vector::<D>::zeros());
+        self.density_rates.resize(n, 0.0);
+        self.scratch.resize(n, (0.0, 0.0));
+
+        let h = self.kernel.support_radius();
+        let h2 = h * h;
+        let kernel = &self.kernel;
+        let neighbours = &self.neighbours;
+        let domain = self.domain;
+
+        if self.density_method == DensityMethod::Summation {
+            let positions = &particles.positions;
+            let masses = &particles.masses;
+            particles.densities.par_iter_mut().enumerate().for_each(|(i, rho)| {
+                let xi = positions[i];
+                let mut sum = masses[i] * kernel.value(0.0);
+                for &j in neighbours.neighbours(i) {
+                    let j = j as usize;
+                    let r2 = domain.minimum_image(xi - positions[j]).norm_squared();
+                    if r2 < h2 {
+                        sum += masses[j] * kernel.value(r2.sqrt());
+                    }
+                }
+                *rho = sum;
+            });
+        }
+
+        let eos = self.eos;
+        // Per-particle pressure and P/ρ² once, not once per pair.
+        particles
+            .pressures
+            .par_iter_mut()
+            .zip(self.scratch.par_iter_mut())
+            .zip(particles.densities.par_iter())
+            .for_each(|((p, s), &rho)| {
+                *p = eos.pressure(rho);
+                *s = (*p / (rho * rho), eos.sound_speed);
+            });
+
+        let mirror = self.wall_velocity == WallVelocity::Adami2012 && particles.kinds.contains(&ParticleKind::Boundary);
+        if mirror {
+            let positions = &particles.positions;
+            let kinds = &particles.kinds;
+            let vest = &self.velocity_estimates;
+            self.viscous_velocities.resize(n, Vector::<D>::zeros());
+            self.viscous_velocities.par_iter_mut().enumerate().for_each(|(b, out)| {
+                if kinds[b] == ParticleKind::Fluid {
+                    *out = vest[b];
+                    return;
+                }
+                let xb = positions[b];
+                let (mut num, mut den) = (Vector::<D>::zeros(), 0.0);
+                for &f in neighbours.neighbours(b) {
+                    let f = f as usize;
+                    if kinds[f] == ParticleKind::Fluid {
+                        let r2 = domain.minimum_image(xb - positions[f]).norm_squared();
+                        if r2 < h2 {
+                            let w = kernel.value(r2.sqrt());
+                            num += vest[f] * w;
+                            den += w;
+                        }
+                    }
+                }
+                // No fluid in reach: nothing to mirror, the wall velocity itself is exact.
+                *out = if den > 0.0 { vest[b] * 2.0 - num / den } else { vest[b] };
+            });
+        }
+        let positions = &particles.positions;
+        let velocities = &self.velocity_estimates;
+        let viscous_velocities = if mirror { &self.viscous_velocities } else { &self.velocity_estimates };
+        let densities = &particles.densities;
+        let masses = &particles.masses;
+        let kinds = &particles.kinds;
+        let scratch = &self.scratch;
+        let viscosity = &self.viscosity;
+        let body = self.body_acceleration;
+        let continuity = self.density_method == DensityMethod::Continuity;
+
+        self.accelerations.par_iter_mut().zip(self.density_rates.par_iter_mut()).enumerate().for_each(|(i, (acc, drho))| {
+            let xi = positions[i];
+            let vi = velocities[i];
+            let vi_visc = viscous_velocities[i];
+            let rho_i = densities[i];
+            let (pi, ci) = scratch[i];
+            let mut a = Vector::<D>::zeros();
+            let mut d = 0.0;
+            for &j in neighbours.neighbours(i) {
+                let j = j as usize;
+                let rij = domain.minimum_image(xi - positions[j]);
+                let r2 = rij.norm_squared();
+                if r2 >= h2 {
+                    continue;
+                }
+                let f = kernel.derivative_over_r(r2.sqrt());
+                let vij = vi - velocities[j];
+                let vdr = vij.dot(&rij);
+                let (pj, cj) = scratch[j];
+                // Identical to vij unless boundary particles mirror the fluid velocity.
+                let vij_visc = vi_visc - viscous_velocities[j];
+                let visc = viscosity.pair(&PairContext {
+                    separation: rij,
+                    relative_velocity: vij_visc,
+                    distance_squared: r2,
+                    velocity_dot_separation: vij_visc.dot(&rij),
+                    kernel_factor: f,
+                    densities: (rho_i, densities[j]),
+                    sound_speeds: (ci, cj),
+                    support_radius: h,
+                });
+                let mj = masses[j];
+                a += rij * (-mj * (pi + pj + visc.radial) * f) + vij_visc * (mj * visc.along_velocity);
+                d += mj * vdr * f;
+            }
+            *acc = if kinds[i] == ParticleKind::Fluid { a + body } else { Vector::<D>::zeros() };
+            *drho = if continuity { d } else { 0.0 };
+        });
+
+        if !self.external.is_empty() {
+            for term in &self.external {
+                term.add_accelerations(particles, &mut self.accelerations);
+            }
+            for (a, k) in self.accelerations.iter_mut().zip(&particles.kinds) {
+                if *k == ParticleKind::Boundary {
+                    *a = Vector::<D>::zeros();
+                }
+            }
+        }
+        self.forces_current = true;
+        Ok(())
+    }
+
+    /// First half of the velocity-Verlet step: half kick, density half step, drift.
+    pub fn initial_integrate(&mut self, particles: &mut Particles<D>, dt: f64) -> Result<(), SphError> {
+        if !self.forces_current {
+            self.compute_forces(particles)?;
+        }
+        let half = 0.5 * dt;
+        let domain = self.domain;
+        let continuity = self.density_method == DensityMethod::Continuity;
+        self.velocity_estimates.resize(particles.len(), Vector::<D>::zeros());
+        let acc = &self.accelerations;
+        let drho = &self.density_rates;
+        let kinds = &particles.kinds;
+        particles
+            .positions
+            .par_iter_mut()
+            .zip(particles.velocities.par_iter_mut())
+            .zip(particles.densities.par_iter_mut())
+            .zip(particles.images.par_iter_mut())
+            .zip(self.velocity_estimates.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, ((((x, v), rho), image), vest))| {
+                if continuity {
+                    *rho += half * drho[i];
+                }
+                if kinds[i] == ParticleKind::Fluid {
+                    *vest = *v + acc[i] * dt;
+                    *v += acc[i] * half;
+                } else {
+                    *vest = *v;
+                }
+                *x += *v * dt;
+                domain.wrap(x, image);
+            });
+        self.forces_current = false;
+        Ok(())
+    }
+
+    /// Second half of the step: half kick and density half step with the new forces.
+    pub fn final_integrate(&mut self, particles: &mut Particles<D>, dt: f64) {
+        let half = 0.5 * dt;
+        let continuity = self.density_method == DensityMethod::Continuity;
+        let acc = &self.accelerations;
+        let drho = &self.density_rates;
+        let kinds = &particles.kinds;
+        particles.velocities.par_iter_mut().zip(particles.densities.par_iter_mut()).enumerate().for_each(|(i, (v, rho))| {
+            if kinds[i] == ParticleKind::Fluid {
+                *v += acc[i] * half;
+            }
+            if continuity {
+                *rho += half * drho[i];
+            }
+        });
+    }
+
+    /// Advances the particles by one velocity-Verlet step of `dt` seconds.
+    ///
+    /// Fails with [`SphError::NonFinite`] (naming the step and the particle) as soon as a
+    /// position, velocity or density is not finite: the state is then not trustworthy.
+    pub fn step(&mut self, particles: &mut Particles<D>, dt: f64) -> Result<StepStats, SphError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(SphError::InvalidParameter { field: "time_step", value: dt, reason: "must be positive and finite (s)".into() });
+        }
+        self.rebuilt = false;
+        self.initial_integrate(particles, dt)?;
+        self.compute_forces_extrapolated(particles)?;
+        self.final_integrate(particles, dt);
+        self.step += 1;
+        self.time += dt;
+        self.check_finite(particles)?;
+        Ok(self.stats(particles))
+    }
+
+    fn check_finite(&self, particles: &Particles<D>) -> Result<(), SphError> {
+        let bad = (0..particles.len()).into_par_iter().find_first(|&i| {
+            !(particles.positions[i].iter().all(|c| c.is_finite())
+                && particles.velocities[i].iter().all(|c| c.is_finite())
+                && particles.densities[i].is_finite())
+        });
+        if let Some(i) = bad {
+            let quantity = if !particles.densities[i].is_finite() {
+                "density"
+            } else if !particles.velocities[i].iter().all(|c| c.is_finite()) {
+                "velocity"
+            } else {
+                "position"
+            };
+            return Err(SphError::NonFinite { step: self.step, particle: i, quantity });
+        }
+        Ok(())
+    }
+
+    /// Density-error and speed statistics of the current state.
+    pub fn stats(&self, particles: &Particles<D>) -> StepStats {
+        let rho0 = self.eos.rest_density;
+        let (mut emax, mut esum, mut vmax, mut count) = (0.0f64, 0.0, 0.0f64, 0usize);
+        for i in 0..particles.len() {
+            if particles.kinds[i] == ParticleKind::Fluid {
+                let e = (particles.densities[i] / rho0 - 1.0).abs();
+                emax = emax.max(e);
+                esum += e;
+                vmax = vmax.max(particles.velocities[i].norm());
+                count += 1;
+            }
+        }
+        StepStats {
+            step: self.step,
+            time: self.time,
+            density_error_max: emax,
+            density_error_mean: if count > 0 { esum / count as f64 } else { 0.0 },
+            max_speed: vmax,
+            rebuilt_neighbours: self.rebuilt,
+        }
+    }
+
+    /// The explicit time-step limits of model-spec 6 for the current state.
+    pub fn time_step_limits(&self, particles: &Particles<D>) -> TimeStepLimits {
+        let vmax = particles
+            .velocities
+            .iter()
+            .zip(&particles.kinds)
+            .map(|(v, k)| if *k == ParticleKind::Fluid { v.norm() } else { 0.0 })
+            .fold(0.0, f64::max);
+        let amax = if self.forces_current {
+            self.accelerations.iter().map(|a| a.norm()).fold(0.0, f64::max)
+        } else {
+            self.body_acceleration.norm()
+        };
+        let nu = self.viscosity.kinematic_viscosity(self.eos.rest_density, self.eos.sound_speed, self.kernel.support_radius());
+        TimeStepLimits::new(self.kernel.support_radius(), self.eos.sound_speed, vmax, nu, amax)
+    }
+}

@@ -1,0 +1,64 @@
+//! Viscosity models.
+//!
+//! A model contributes, for each interacting pair, two symmetric scalars (see [`ViscousPair`]):
+//! `radial` (Π, added to the pressure term of the momentum equation, acting along rᵢⱼ) and
+//! `along_velocity` (acting along vᵢⱼ), so that
+//!
+//! dvᵢ/dt += Σⱼ mⱼ [ −Πᵢⱼ F(rᵢⱼ) rᵢⱼ + Kᵢⱼ vᵢⱼ ].
+//!
+//! Both scalars must be symmetric in (i, j), which makes every model conserve linear momentum
+//! exactly in exact arithmetic.
+//!
+//! * [`Monaghan`]: the artificial viscosity exactly as LAMMPS `sph/taitwater` computes it.
+//! * [`Morris1997`]: laminar viscosity with an explicit dynamic viscosity.
+
+mod monaghan;
+mod morris1997;
+
+pub use monaghan::Monaghan;
+pub use morris1997::Morris1997;
+
+use peristalsis_core::Vector;
+
+/// What a viscosity model sees of one pair i–j.
+#[derive(Debug, Clone, Copy)]
+pub struct PairContext<const D: usize> {
+    /// rᵢⱼ = xᵢ − xⱼ (minimum image), m.
+    pub separation: Vector<D>,
+    /// vᵢⱼ = vᵢ − vⱼ, m/s.
+    pub relative_velocity: Vector<D>,
+    /// |rᵢⱼ|², m².
+    pub distance_squared: f64,
+    /// vᵢⱼ·rᵢⱼ, m²/s.
+    pub velocity_dot_separation: f64,
+    /// F(rᵢⱼ) = W'(r)/r of the kernel, 1/m^(D+2).
+    pub kernel_factor: f64,
+    /// ρᵢ, ρⱼ, kg/m³.
+    pub densities: (f64, f64),
+    /// Sound speeds cᵢ, cⱼ, m/s.
+    pub sound_speeds: (f64, f64),
+    /// Kernel support radius, m.
+    pub support_radius: f64,
+}
+
+/// The two symmetric scalars a viscosity model contributes for a pair.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ViscousPair {
+    /// Π, added to Pᵢ/ρᵢ² + Pⱼ/ρⱼ², m⁵/(kg·s²).
+    pub radial: f64,
+    /// K, multiplying mⱼ vᵢⱼ, m³/(kg·s).
+    pub along_velocity: f64,
+}
+
+/// A viscosity model (see the module docs for the contract).
+pub trait Viscosity: Send + Sync {
+    /// The model's symmetric pair scalars.
+    fn pair<const D: usize>(&self, pair: &PairContext<D>) -> ViscousPair
+    where
+        Self: Sized;
+    /// The kinematic viscosity the model is meant to represent, m²/s (for the viscous time
+    /// step limit; for Monaghan the label ν = α H c₀/8 of model-spec 2.2).
+    fn kinematic_viscosity(&self, rest_density: f64, sound_speed: f64, support_radius: f64) -> f64;
+    /// A short name for reports.
+    fn name(&self) -> &'static str;
+}

@@ -1,0 +1,66 @@
+//! Monaghan artificial viscosity, exactly as LAMMPS `pair_style sph/taitwater` computes it.
+//!
+//! For approaching pairs only (vᵢⱼ·rᵢⱼ < 0):
+//! Πᵢⱼ = −α (cᵢ + cⱼ) H (vᵢⱼ·rᵢⱼ) / [(ρᵢ + ρⱼ)(rᵢⱼ² + 0.01H²)],
+//! with H the support radius (LAMMPS' `h`) and α the LAMMPS "viscosity" coefficient; Π = 0 for
+//! receding pairs. Note the (cᵢ + cⱼ)/(ρᵢ + ρⱼ) form: it is Monaghan's c̄/ρ̄ with the two
+//! factors of ½ cancelled, so LAMMPS' α equals the textbook α.
+//!
+//! The label viscosity is ν = αHc₀/8 (model-spec 2.2); the effective shear viscosity of this Π
+//! is lower (measured by `peristalsis validate poiseuille`, see `docs/performance.md`).
+//!
+//! References: J. J. Monaghan, Annu. Rev. Astron. Astrophys. 30 (1992) 543;
+//! LAMMPS `src/SPH/pair_sph_taitwater.cpp`.
+
+use super::{PairContext, Viscosity, ViscousPair};
+use crate::SphError;
+use serde::{Deserialize, Serialize};
+
+/// LAMMPS-compatible Monaghan artificial viscosity.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Monaghan {
+    /// α, dimensionless. Default 1 (the paper); range [0, 10].
+    pub alpha: f64,
+}
+
+impl Default for Monaghan {
+    fn default() -> Self {
+        Self { alpha: 1.0 }
+    }
+}
+
+impl Monaghan {
+    /// A Monaghan viscosity with coefficient `alpha`.
+    pub fn new(alpha: f64) -> Result<Self, SphError> {
+        if !(alpha.is_finite() && (0.0..=10.0).contains(&alpha)) {
+            return Err(SphError::InvalidParameter {
+                field: "alpha",
+                value: alpha,
+                reason: "must lie in [0, 10]".into(),
+            });
+        }
+        Ok(Self { alpha })
+    }
+}
+
+impl Viscosity for Monaghan {
+    #[inline]
+    fn pair<const D: usize>(&self, p: &PairContext<D>) -> ViscousPair {
+        if p.velocity_dot_separation >= 0.0 {
+            return ViscousPair::default();
+        }
+        let h = p.support_radius;
+        let mu = h * p.velocity_dot_separation / (p.distance_squared + 0.01 * h * h);
+        let radial = -self.alpha * (p.sound_speeds.0 + p.sound_speeds.1) * mu / (p.densities.0 + p.densities.1);
+        ViscousPair { radial, along_velocity: 0.0 }
+    }
+
+    fn kinematic_viscosity(&self, _rest_density: f64, sound_speed: f64, support_radius: f64) -> f64 {
+        self.alpha * support_radius * sound_speed / 8.0
+    }
+
+    fn name(&self) -> &'static str {
+        "monaghan-lammps"
+    }
+}

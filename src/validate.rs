@@ -1,0 +1,137 @@
+//! `peristalsis validate`: every analytic validation case behind one JSON contract.
+
+use anyhow::{bail, Result};
+use peristalsis_core::ValidationReport;
+use serde_json::{json, Map, Value};
+
+/// Arguments of `peristalsis validate`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Case to run (`all` runs every case marked for it); see `--list`.
+    #[arg(default_value = "all")]
+    case: String,
+    /// Print one JSON object per line per case instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Resolution (particles across the gap / column height / ring size; case-specific).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    resolution: Option<u64>,
+    /// List the cases and exit.
+    #[arg(long)]
+    list: bool,
+}
+
+type CaseFn = fn(Option<usize>) -> Result<ValidationReport>;
+
+/// A validation case: name, what it checks, runner, whether `all` includes it.
+struct Case {
+    name: &'static str,
+    about: &'static str,
+    run: CaseFn,
+    in_all: bool,
+}
+
+fn cases() -> Vec<Case> {
+    vec![
+        Case {
+            name: "poiseuille",
+            about: "2D Poiseuille start-up vs Morris 1997 series (L2 ≤ 3% at 0.1/0.5 s, ≤ 2% steady); Monaghan effective viscosity",
+            run: |r| Ok(peristalsis_sph::validation::poiseuille(r)?),
+            in_all: true,
+        },
+        Case {
+            name: "couette",
+            about: "2D Couette start-up vs Morris 1997 series (same tolerances)",
+            run: |r| Ok(peristalsis_sph::validation::couette(r)?),
+            in_all: true,
+        },
+        Case {
+            name: "hydrostatic",
+            about: "2D hydrostatic column: interior pressure within 2% of ρgH",
+            run: |r| Ok(peristalsis_sph::validation::hydrostatic(r)?),
+            in_all: true,
+        },
+    ]
+}
+
+fn to_json(r: &ValidationReport) -> Value {
+    let mut m = Map::new();
+    m.insert("case".into(), json!(r.case));
+    m.insert("error".into(), json_number(r.error));
+    m.insert("tolerance".into(), json!(r.tolerance));
+    m.insert("passed".into(), json!(r.passed()));
+    m.insert("particles".into(), json!(r.particles));
+    m.insert("steps".into(), json!(r.steps));
+    m.insert("wall_seconds".into(), json!(r.wall_seconds));
+    for (k, v) in &r.details {
+        m.insert(k.clone(), json_number(*v));
+    }
+    let checks: Vec<Value> = r
+        .checks
+        .iter()
+        .map(|c| json!({"name": c.name, "error": json_number(c.error), "tolerance": c.tolerance, "passed": c.passed()}))
+        .collect();
+    m.insert("checks".into(), Value::Array(checks));
+    Value::Object(m)
+}
+
+/// JSON has no NaN or infinity: write those as null rather than produce invalid JSON.
+fn json_number(x: f64) -> Value {
+    if x.is_finite() {
+        json!(x)
+    } else {
+        Value::Null
+    }
+}
+
+/// Runs the requested cases; `Ok(false)` if any failed.
+pub fn run(args: &Args) -> Result<bool> {
+    let all = cases();
+    if args.list {
+        for c in &all {
+            println!("{:<22} {}{}", c.name, c.about, if c.in_all { "" } else { " (not in `all`)" });
+        }
+        return Ok(true);
+    }
+    let selected: Vec<&Case> = if args.case == "all" {
+        all.iter().filter(|c| c.in_all).collect()
+    } else {
+        match all.iter().find(|c| c.name == args.case) {
+            Some(c) => vec![c],
+            None => {
+                let names: Vec<&str> = all.iter().map(|c| c.name).collect();
+                bail!("unknown validation case `{}`; valid cases: all, {}", args.case, names.join(", "));
+            }
+        }
+    };
+    let resolution = args.resolution.map(|r| r as usize);
+    let mut ok = true;
+    if !args.json {
+        println!("{:<20} {:>11} {:>10} {:>7} {:>10} {:>8} {:>9}", "case", "error", "tolerance", "passed", "particles", "steps", "wall [s]");
+    }
+    for case in selected {
+        let report = (case.run)(resolution).map_err(|e| e.context(format!("validation case `{}`", case.name)))?;
+        ok &= report.passed();
+        if args.json {
+            println!("{}", to_json(&report));
+        } else {
+            println!(
+                "{:<20} {:>11.3e} {:>10.3e} {:>7} {:>10} {:>8} {:>9.2}",
+                report.case,
+                report.error,
+                report.tolerance,
+                if report.passed() { "yes" } else { "NO" },
+                report.particles,
+                report.steps,
+                report.wall_seconds
+            );
+            for c in &report.checks {
+                println!("  {:<18} {:>11.3e} {:>10.3e} {:>7}", c.name, c.error, c.tolerance, if c.passed() { "yes" } else { "NO" });
+            }
+            for (k, v) in &report.details {
+                println!("  {k:<32} {v:.4e}");
+            }
+        }
+    }
+    Ok(ok)
+}
