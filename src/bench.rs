@@ -40,11 +40,10 @@ pub fn run(args: &Args) -> Result<()> {
         let list = solver.neighbour_list();
         let h2 = solver.kernel_support().powi(2);
         let mut within = 0usize;
-        for i in 0..particles.len() {
-            for &j in list.neighbours(i) {
-                if solver.domain.minimum_image(particles.positions[i] - particles.positions[j as usize]).norm_squared() < h2 {
-                    within += 1;
-                }
+        for (i, j) in list.pairs() {
+            if solver.domain.minimum_image(particles.positions[i] - particles.positions[j]).norm_squared() < h2 {
+                // Each pair is a neighbour of both its particles.
+                within += 2;
             }
         }
         Ok((particles.len(), secs, within as f64 / particles.len() as f64))

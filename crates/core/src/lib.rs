@@ -88,12 +88,11 @@ impl<const D: usize> Domain<D> {
         for axis in 0..D {
             if self.periodic[axis] {
                 let l = self.upper[axis] - self.lower[axis];
-                // Separations of wrapped positions are within (-L, L): one correction suffices.
-                if d[axis] > 0.5 * l {
-                    d[axis] -= l;
-                } else if d[axis] < -0.5 * l {
-                    d[axis] += l;
-                }
+                // Separations of wrapped positions are within (-L, L): one correction
+                // suffices. Written without branches: it runs for every pair, and which
+                // pairs straddle the boundary is data-dependent.
+                let x = d[axis];
+                d[axis] = x - l * f64::from(u8::from(x > 0.5 * l)) + l * f64::from(u8::from(x < -0.5 * l));
             }
         }
         d

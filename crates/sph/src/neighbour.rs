@@ -175,18 +175,31 @@ impl<const D: usize> CellList<D> {
     }
 }
 
-/// A full (both directions) neighbour list in compressed-row form: row `i` holds every `j ≠ i`
-/// with |rᵢⱼ| < cutoff (minimum image), in cell-list order.
+/// A half neighbour list: every pair i < j with |rᵢⱼ| < cutoff (minimum image) once.
+///
+/// Pair `p` has `first[p] = i < second[p] = j`. Pairs are numbered by their first particle
+/// (`offsets[i]..offsets[i + 1]` are the pairs of i with larger partners, in cell-list
+/// order), and a transposed index lists, for each j, the pairs in which it is the second
+/// member (ascending pair number). The forces are evaluated once per pair and gathered per
+/// particle through these two indices in a fixed order, so the result does not depend on
+/// the number of threads.
 #[derive(Debug, Clone, Default)]
 pub struct NeighbourList {
     offsets: Vec<usize>,
-    neighbours: Vec<u32>,
+    first: Vec<u32>,
+    second: Vec<u32>,
+    in_offsets: Vec<usize>,
+    in_pairs: Vec<u32>,
     cutoff: f64,
 }
 
 impl NeighbourList {
     /// Builds the list with a cell list (in parallel over particles; deterministic order).
     pub fn build<const D: usize>(domain: &Domain<D>, positions: &[Vector<D>], cutoff: f64) -> Result<Self, SphError> {
+        let n = positions.len();
+        if n > u32::MAX as usize {
+            return Err(SphError::InvalidParameter { field: "particles", value: n as f64, reason: "at most 2^32 − 1 particles".into() });
+        }
         let cells = CellList::build(domain, positions, cutoff)?;
         let cutoff2 = cutoff * cutoff;
         const CHUNK: usize = 512;
@@ -195,17 +208,14 @@ impl NeighbourList {
             .enumerate()
             .map(|(chunk, xs)| {
                 let mut lens = Vec::with_capacity(xs.len());
-                let mut rows = Vec::with_capacity(xs.len() * 32);
+                let mut rows = Vec::with_capacity(xs.len() * 16);
                 for (k, xi) in xs.iter().enumerate() {
                     let i = (chunk * CHUNK + k) as u32;
                     let before = rows.len();
                     cells.for_each_adjacent_cell(xi, |slice| {
                         for &j in slice {
-                            if j != i {
-                                let d = domain.minimum_image(xi - positions[j as usize]);
-                                if d.norm_squared() < cutoff2 {
-                                    rows.push(j);
-                                }
+                            if j > i && domain.minimum_image(xi - positions[j as usize]).norm_squared() < cutoff2 {
+                                rows.push(j);
                             }
                         }
                     });
@@ -214,22 +224,65 @@ impl NeighbourList {
                 (lens, rows)
             })
             .collect();
-        let mut offsets = Vec::with_capacity(positions.len() + 1);
+        let total: usize = chunks.iter().map(|c| c.1.len()).sum();
+        let mut offsets = Vec::with_capacity(n + 1);
         offsets.push(0);
-        let mut neighbours = Vec::with_capacity(chunks.iter().map(|c| c.1.len()).sum());
+        let mut second = Vec::with_capacity(total);
+        let mut first = Vec::with_capacity(total);
         for (lens, rows) in chunks {
             for l in lens {
-                offsets.push(offsets.last().copied().unwrap_or(0) + l);
+                let i = offsets.len() - 1;
+                offsets.push(offsets[i] + l);
+                first.extend(std::iter::repeat_n(i as u32, l));
             }
-            neighbours.extend_from_slice(&rows);
+            second.extend_from_slice(&rows);
         }
-        Ok(Self { offsets, neighbours, cutoff })
+        // Transpose by a counting sort over the second members (stable: ascending pair).
+        let mut in_offsets = vec![0usize; n + 1];
+        for &j in &second {
+            in_offsets[j as usize + 1] += 1;
+        }
+        for j in 0..n {
+            in_offsets[j + 1] += in_offsets[j];
+        }
+        let mut fill = in_offsets.clone();
+        let mut in_pairs = vec![0u32; total];
+        for (p, &j) in second.iter().enumerate() {
+            in_pairs[fill[j as usize]] = p as u32;
+            fill[j as usize] += 1;
+        }
+        Ok(Self { offsets, first, second, in_offsets, in_pairs, cutoff })
     }
 
-    /// The neighbours of particle `i`.
+    /// Pair numbers and partners of particle `i`'s pairs with larger partners.
     #[inline]
-    pub fn neighbours(&self, i: usize) -> &[u32] {
-        &self.neighbours[self.offsets[i]..self.offsets[i + 1]]
+    pub fn upper(&self, i: usize) -> (std::ops::Range<usize>, &[u32]) {
+        let r = self.offsets[i]..self.offsets[i + 1];
+        let s = &self.second[r.clone()];
+        (r, s)
+    }
+
+    /// Pair numbers in which particle `j` is the second (larger) member.
+    #[inline]
+    pub fn lower_pairs(&self, j: usize) -> &[u32] {
+        &self.in_pairs[self.in_offsets[j]..self.in_offsets[j + 1]]
+    }
+
+    /// First (smaller) member of pair `p`.
+    #[inline]
+    pub fn first(&self, p: usize) -> usize {
+        self.first[p] as usize
+    }
+
+    /// Calls `f(j)` for every neighbour of `i` (larger partners first, then smaller).
+    #[inline]
+    pub fn for_each_neighbour(&self, i: usize, mut f: impl FnMut(usize)) {
+        for &j in self.upper(i).1 {
+            f(j as usize);
+        }
+        for &p in self.lower_pairs(i) {
+            f(self.first[p as usize] as usize);
+        }
     }
 
     /// Number of particles (rows).
@@ -242,9 +295,9 @@ impl NeighbourList {
         self.len() == 0
     }
 
-    /// Total number of entries (each pair appears twice).
-    pub fn entries(&self) -> usize {
-        self.neighbours.len()
+    /// Number of pairs.
+    pub fn pair_count(&self) -> usize {
+        self.second.len()
     }
 
     /// The cutoff the list was built for, m.
@@ -252,13 +305,65 @@ impl NeighbourList {
         self.cutoff
     }
 
-    /// Unique pairs `(i, j)` with `i < j`, sorted.
+    /// The unique pairs `(i, j)`, `i < j`, sorted.
     pub fn pairs(&self) -> Vec<(usize, usize)> {
-        let mut p: Vec<(usize, usize)> = (0..self.len())
-            .flat_map(|i| self.neighbours(i).iter().filter(move |&&j| (j as usize) > i).map(move |&j| (i, j as usize)))
-            .collect();
+        let mut p: Vec<(usize, usize)> = self.first.iter().zip(&self.second).map(|(&i, &j)| (i as usize, j as usize)).collect();
         p.sort_unstable();
         p
+    }
+
+    /// Evaluates `eval(i, j)` once per pair (in parallel) and sums the per-particle
+    /// contributions deterministically: `out[i] += to_first(value, j)` over i's upper pairs
+    /// in order, then `out[j] += to_second(value, i)` over j's lower pairs in order.
+    /// `buffer` is scratch reused between calls.
+    pub fn symmetric_sum<T, A>(
+        &self,
+        out: &mut [A],
+        buffer: &mut Vec<T>,
+        eval: impl Fn(usize, usize) -> T + Sync,
+        to_first: impl Fn(&T, usize) -> A + Sync,
+        to_second: impl Fn(&T, usize) -> A + Sync,
+    ) where
+        T: Copy + Default + Send + Sync,
+        A: Copy + Default + std::ops::AddAssign + Send,
+    {
+        const BLOCK: usize = 256;
+        let n = self.len();
+        buffer.clear();
+        buffer.resize(self.pair_count(), T::default());
+        // Split the pair buffer at particle-block boundaries: block b owns the pairs of its
+        // particles, so blocks write disjoint slices.
+        let mut slices = Vec::with_capacity(n.div_ceil(BLOCK));
+        let mut rest: &mut [T] = buffer.as_mut_slice();
+        for b in 0..n.div_ceil(BLOCK) {
+            let lo = self.offsets[b * BLOCK];
+            let hi = self.offsets[((b + 1) * BLOCK).min(n)];
+            let (head, tail) = rest.split_at_mut(hi - lo);
+            slices.push(head);
+            rest = tail;
+        }
+        out.par_chunks_mut(BLOCK).zip(slices.into_par_iter()).enumerate().for_each(|(b, (outs, pairs))| {
+            let base_pair = self.offsets[b * BLOCK];
+            for (k, acc) in outs.iter_mut().enumerate() {
+                let i = b * BLOCK + k;
+                let mut sum = A::default();
+                let (range, partners) = self.upper(i);
+                for (p, &j) in range.zip(partners) {
+                    let v = eval(i, j as usize);
+                    pairs[p - base_pair] = v;
+                    sum += to_first(&v, j as usize);
+                }
+                *acc = sum;
+            }
+        });
+        let buffer = &*buffer;
+        out.par_iter_mut().enumerate().for_each(|(j, acc)| {
+            let mut sum = *acc;
+            for &p in self.lower_pairs(j) {
+                sum += to_second(&buffer[p as usize], self.first[p as usize] as usize);
+            }
+            *acc = sum;
+        });
     }
 }
 

@@ -64,6 +64,27 @@ pub enum WallVelocity {
     Adami2012,
 }
 
+/// Per-pair (and per-particle accumulated) acceleration and density rate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PairSum<const D: usize> {
+    acceleration: Vector<D>,
+    density_rate: f64,
+}
+
+impl<const D: usize> Default for PairSum<D> {
+    fn default() -> Self {
+        Self { acceleration: Vector::<D>::zeros(), density_rate: 0.0 }
+    }
+}
+
+impl<const D: usize> std::ops::AddAssign for PairSum<D> {
+    #[inline]
+    fn add_assign(&mut self, o: Self) {
+        self.acceleration += o.acceleration;
+        self.density_rate += o.density_rate;
+    }
+}
+
 /// What one step did.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct StepStats {
@@ -110,6 +131,9 @@ pub struct Solver<const D: usize, K: Kernel, V: Viscosity> {
     velocity_estimates: Vec<Vector<D>>,
     scratch: Vec<(f64, f64)>,
     viscous_velocities: Vec<Vector<D>>,
+    pair_terms: Vec<PairSum<D>>,
+    pair_sums: Vec<PairSum<D>>,
+    pair_weights: Vec<f64>,
     forces_current: bool,
     rebuilt: bool,
     rebuilds: u64,
@@ -146,6 +170,9 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
             velocity_estimates: Vec::new(),
             scratch: Vec::new(),
             viscous_velocities: Vec::new(),
+            pair_terms: Vec::new(),
+            pair_sums: Vec::new(),
+            pair_weights: Vec::new(),
             forces_current: false,
             rebuilt: false,
             rebuilds: 0,
@@ -297,18 +324,19 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
         if self.density_method == DensityMethod::Summation {
             let positions = &particles.positions;
             let masses = &particles.masses;
-            particles.densities.par_iter_mut().enumerate().for_each(|(i, rho)| {
-                let xi = positions[i];
-                let mut sum = masses[i] * kernel.value(0.0);
-                for &j in neighbours.neighbours(i) {
-                    let j = j as usize;
-                    let r2 = domain.minimum_image(xi - positions[j]).norm_squared();
-                    if r2 < h2 {
-                        sum += masses[j] * kernel.value(r2.sqrt());
-                    }
-                }
-                *rho = sum;
-            });
+            let mut sums = vec![0.0; n];
+            let mut buffer = std::mem::take(&mut self.pair_weights);
+            neighbours.symmetric_sum(
+                &mut sums,
+                &mut buffer,
+                |i, j| kernel.value(domain.minimum_image(positions[i] - positions[j]).norm()),
+                |w, j| masses[j] * w,
+                |w, i| masses[i] * w,
+            );
+            self.pair_weights = buffer;
+            for (i, rho) in particles.densities.iter_mut().enumerate() {
+                *rho = sums[i] + masses[i] * kernel.value(0.0);
+            }
         }
 
         let eos = self.eos;
@@ -336,8 +364,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
                 }
                 let xb = positions[b];
                 let (mut num, mut den) = (Vector::<D>::zeros(), 0.0);
-                for &f in neighbours.neighbours(b) {
-                    let f = f as usize;
+                neighbours.for_each_neighbour(b, |f| {
                     if kinds[f] == ParticleKind::Fluid {
                         let r2 = domain.minimum_image(xb - positions[f]).norm_squared();
                         if r2 < h2 {
@@ -346,7 +373,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
                             den += w;
                         }
                     }
-                }
+                });
                 // No fluid in reach: nothing to mirror, the wall velocity itself is exact.
                 *out = if den > 0.0 { vest[b] * 2.0 - num / den } else { vest[b] };
             });
@@ -362,44 +389,47 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
         let body = self.body_acceleration;
         let continuity = self.density_method == DensityMethod::Continuity;
 
-        self.accelerations.par_iter_mut().zip(self.density_rates.par_iter_mut()).enumerate().for_each(|(i, (acc, drho))| {
-            let xi = positions[i];
-            let vi = velocities[i];
-            let vi_visc = viscous_velocities[i];
-            let rho_i = densities[i];
-            let (pi, ci) = scratch[i];
-            let mut a = Vector::<D>::zeros();
-            let mut d = 0.0;
-            for &j in neighbours.neighbours(i) {
-                let j = j as usize;
-                let rij = domain.minimum_image(xi - positions[j]);
+        // One evaluation per pair: G = −(Pᵢ/ρᵢ² + Pⱼ/ρⱼ² + Π) F rᵢⱼ + K vᵢⱼ and s = (vᵢⱼ·rᵢⱼ) F,
+        // then aᵢ += mⱼG, aⱼ −= mᵢG, ρ̇ᵢ += mⱼs, ρ̇ⱼ += mᵢs.
+        let mut sums = std::mem::take(&mut self.pair_sums);
+        sums.resize(n, PairSum::default());
+        let mut buffer = std::mem::take(&mut self.pair_terms);
+        neighbours.symmetric_sum(
+            &mut sums,
+            &mut buffer,
+            |i, j| {
+                let rij = domain.minimum_image(positions[i] - positions[j]);
                 let r2 = rij.norm_squared();
-                if r2 >= h2 {
-                    continue;
-                }
+                // No `r2 < h2` test: F = 0 beyond the support (every kernel), which zeroes
+                // each term, and the test would be a data-dependent branch in the skin.
                 let f = kernel.derivative_over_r(r2.sqrt());
-                let vij = vi - velocities[j];
-                let vdr = vij.dot(&rij);
+                let vij = velocities[i] - velocities[j];
+                let (pi, ci) = scratch[i];
                 let (pj, cj) = scratch[j];
                 // Identical to vij unless boundary particles mirror the fluid velocity.
-                let vij_visc = vi_visc - viscous_velocities[j];
+                let vij_visc = viscous_velocities[i] - viscous_velocities[j];
                 let visc = viscosity.pair(&PairContext {
                     separation: rij,
                     relative_velocity: vij_visc,
                     distance_squared: r2,
                     velocity_dot_separation: vij_visc.dot(&rij),
                     kernel_factor: f,
-                    densities: (rho_i, densities[j]),
+                    densities: (densities[i], densities[j]),
                     sound_speeds: (ci, cj),
                     support_radius: h,
                 });
-                let mj = masses[j];
-                a += rij * (-mj * (pi + pj + visc.radial) * f) + vij_visc * (mj * visc.along_velocity);
-                d += mj * vdr * f;
-            }
-            *acc = if kinds[i] == ParticleKind::Fluid { a + body } else { Vector::<D>::zeros() };
-            *drho = if continuity { d } else { 0.0 };
+                PairSum { acceleration: rij * (-(pi + pj + visc.radial) * f) + vij_visc * visc.along_velocity, density_rate: vij.dot(&rij) * f }
+            },
+            |t, j| PairSum { acceleration: t.acceleration * masses[j], density_rate: t.density_rate * masses[j] },
+            |t, i| PairSum { acceleration: t.acceleration * (-masses[i]), density_rate: t.density_rate * masses[i] },
+        );
+        self.pair_terms = buffer;
+        self.accelerations.par_iter_mut().zip(self.density_rates.par_iter_mut()).enumerate().for_each(|(i, (acc, drho))| {
+            let s = sums[i];
+            *acc = if kinds[i] == ParticleKind::Fluid { s.acceleration + body } else { Vector::<D>::zeros() };
+            *drho = if continuity { s.density_rate } else { 0.0 };
         });
+        self.pair_sums = sums;
 
         if !self.external.is_empty() {
             for term in &self.external {

@@ -51,10 +51,8 @@ impl Kernel for LammpsQuartic {
     }
     #[inline]
     fn derivative_over_r(&self, r: f64) -> f64 {
-        let q = r * self.inv_support;
-        if q >= 1.0 {
-            return 0.0;
-        }
+        // Branch-free (see `Lucy::derivative_over_r`).
+        let q = (r * self.inv_support).min(1.0);
         let s = 1.0 - q * q;
         -8.0 * self.sigma * s * s * s * self.inv_support * self.inv_support
     }

@@ -51,11 +51,9 @@ impl Kernel for Lucy {
     }
     #[inline]
     fn derivative_over_r(&self, r: f64) -> f64 {
-        let q = r * self.inv_support;
-        if q >= 1.0 {
-            return 0.0;
-        }
-        let s = 1.0 - q;
+        // Branch-free: the pair loop calls this for every listed pair, and a data-dependent
+        // branch at the support edge would mispredict for the pairs in the Verlet skin.
+        let s = (1.0 - r * self.inv_support).max(0.0);
         -12.0 * self.sigma * s * s * self.inv_support * self.inv_support
     }
 }

@@ -52,11 +52,8 @@ impl Kernel for WendlandC2 {
     }
     #[inline]
     fn derivative_over_r(&self, r: f64) -> f64 {
-        let q = r * self.inv_support;
-        if q >= 1.0 {
-            return 0.0;
-        }
-        let s = 1.0 - q;
+        // Branch-free (see `Lucy::derivative_over_r`).
+        let s = (1.0 - r * self.inv_support).max(0.0);
         -20.0 * self.sigma * s * s * s * self.inv_support * self.inv_support
     }
 }

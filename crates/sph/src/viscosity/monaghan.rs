@@ -47,11 +47,11 @@ impl Monaghan {
 impl Viscosity for Monaghan {
     #[inline]
     fn pair<const D: usize>(&self, p: &PairContext<D>) -> ViscousPair {
-        if p.velocity_dot_separation >= 0.0 {
-            return ViscousPair::default();
-        }
+        // Branch-free "approaching pairs only": min(vᵢⱼ·rᵢⱼ, 0) makes Π = 0 for receding
+        // pairs; a branch on a sign that is random from pair to pair would mispredict half
+        // the time in the hot loop.
         let h = p.support_radius;
-        let mu = h * p.velocity_dot_separation / (p.distance_squared + 0.01 * h * h);
+        let mu = h * p.velocity_dot_separation.min(0.0) / (p.distance_squared + 0.01 * h * h);
         let radial = -self.alpha * (p.sound_speeds.0 + p.sound_speeds.1) * mu / (p.densities.0 + p.densities.1);
         ViscousPair { radial, along_velocity: 0.0 }
     }

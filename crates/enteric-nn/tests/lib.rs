@@ -1,0 +1,6 @@
+//! Integration tests of `peristalsis-enteric-nn` (one test binary).
+
+mod files;
+mod fitting;
+mod gradients;
+mod perception;

@@ -1,0 +1,7 @@
+//! Integration tests of `peristalsis-rl` (one test binary).
+
+mod common;
+mod determinism;
+mod files;
+mod learning;
+mod semantics;
