@@ -56,7 +56,10 @@ pub fn run(args: &Args) -> Result<()> {
                    "wall_seconds": seconds, "neighbours_per_particle": neighbours})
         );
     } else {
-        println!("{}: {n} particles, {} steps on {threads} thread(s): {rate:.3e} particle-steps/s ({neighbours:.1} neighbours per particle)", args.target, args.steps);
+        println!(
+            "{}: {n} particles, {} steps on {threads} thread(s): {rate:.3e} particle-steps/s ({neighbours:.1} neighbours per particle)",
+            args.target, args.steps
+        );
     }
     Ok(())
 }

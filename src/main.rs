@@ -10,7 +10,11 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "peristalsis", version, about = "Simulate intestinal peristalsis: SPH chyme, lattice-spring wall, enteric-nervous-system control")]
+#[command(
+    name = "peristalsis",
+    version,
+    about = "Simulate intestinal peristalsis: SPH chyme, lattice-spring wall, enteric-nervous-system control"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -25,9 +25,7 @@ fn data(n: usize, seed: u64) -> (Vec<Vec<f64>>, Vec<usize>) {
     let xs: Vec<Vec<f64>> = (0..n)
         .map(|_| {
             let centre: f64 = rng.random_range(-0.06..0.06);
-            (0..250)
-                .map(|_| centre + rng.random_range(-0.01..0.01))
-                .collect()
+            (0..250).map(|_| centre + rng.random_range(-0.01..0.01)).collect()
         })
         .collect();
     let ys = xs.iter().map(|x| label(x)).collect();
@@ -39,24 +37,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (tx, ty) = data(500, 2);
     let mut net = Network::new(NetworkConfig::ens(250), 3)?;
     // Strains are of order 1e-2: a larger step than Keras's 1e-3 shortens the example.
-    let mut adam = Adam::new(
-        AdamParams {
-            learning_rate: 1e-2,
-            ..AdamParams::default()
-        },
-        &net,
-    )?;
-    let report = net.fit(
-        &mut adam,
-        &xs,
-        &ys,
-        &FitOptions {
-            epochs: 20,
-            batch_size: 10,
-            shuffle: true,
-        },
-        &mut StdRng::seed_from_u64(4),
-    )?;
+    let mut adam = Adam::new(AdamParams { learning_rate: 1e-2, ..AdamParams::default() }, &net)?;
+    let report = net.fit(&mut adam, &xs, &ys, &FitOptions { epochs: 20, batch_size: 10, shuffle: true }, &mut StdRng::seed_from_u64(4))?;
     let correct = tx
         .iter()
         .zip(&ty)
@@ -76,21 +58,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     net.save(&path)?;
     let back = Network::load(&path)?;
     assert_eq!(back, net);
-    println!(
-        "saved and reloaded {} parameters from {}",
-        net.num_parameters(),
-        path.display()
-    );
+    println!("saved and reloaded {} parameters from {}", net.num_parameters(), path.display());
 
     let mut strains = vec![0.015; 250];
-    println!(
-        "healthy, ε = 1.5 %: p = {:.3?}",
-        net.probabilities(&strains)?
-    );
+    println!("healthy, ε = 1.5 %: p = {:.3?}", net.probabilities(&strains)?);
     Inflammation::new(50.0)?.perceive_all(&mut strains);
-    println!(
-        "inflamed φ = 50 %, perceived 3 %: p = {:.3?}",
-        net.probabilities(&strains)?
-    );
+    println!("inflamed φ = 50 %, perceived 3 %: p = {:.3?}", net.probabilities(&strains)?);
     Ok(())
 }

@@ -20,29 +20,16 @@ pub struct AdamParams {
 
 impl Default for AdamParams {
     fn default() -> Self {
-        Self {
-            learning_rate: 1e-3,
-            beta1: 0.9,
-            beta2: 0.999,
-            epsilon: 1e-7,
-        }
+        Self { learning_rate: 1e-3, beta1: 0.9, beta2: 0.999, epsilon: 1e-7 }
     }
 }
 
 impl AdamParams {
     /// Checks every field against its valid range.
     pub fn validate(&self) -> Result<(), NnError> {
-        let bad = |field: &str, reason: String| {
-            Err(NnError::InvalidConfig {
-                field: format!("adam.{field}"),
-                reason,
-            })
-        };
+        let bad = |field: &str, reason: String| Err(NnError::InvalidConfig { field: format!("adam.{field}"), reason });
         if !(self.learning_rate.is_finite() && self.learning_rate > 0.0) {
-            return bad(
-                "learning_rate",
-                format!("must be finite and > 0, found {}", self.learning_rate),
-            );
+            return bad("learning_rate", format!("must be finite and > 0, found {}", self.learning_rate));
         }
         for (name, b) in [("beta1", self.beta1), ("beta2", self.beta2)] {
             if !(0.0..1.0).contains(&b) {
@@ -50,10 +37,7 @@ impl AdamParams {
             }
         }
         if !(self.epsilon.is_finite() && self.epsilon > 0.0) {
-            return bad(
-                "epsilon",
-                format!("must be finite and > 0, found {}", self.epsilon),
-            );
+            return bad("epsilon", format!("must be finite and > 0, found {}", self.epsilon));
         }
         Ok(())
     }
@@ -80,12 +64,7 @@ impl Adam {
     pub fn new(params: AdamParams, network: &Network) -> Result<Self, NnError> {
         params.validate()?;
         let n = network.num_parameters();
-        Ok(Self {
-            params,
-            m: vec![0.0; n],
-            v: vec![0.0; n],
-            t: 0,
-        })
+        Ok(Self { params, m: vec![0.0; n], v: vec![0.0; n], t: 0 })
     }
 
     /// Number of updates applied so far.
@@ -113,30 +92,15 @@ impl Adam {
     /// Applies one update to `network` with `gradients`.
     pub fn step(&mut self, network: &mut Network, gradients: &Gradients) -> Result<(), NnError> {
         self.check_fits(network)?;
-        let flat_len: usize = gradients
-            .layers
-            .iter()
-            .map(|g| g.weights.len() + g.bias.len())
-            .sum();
+        let flat_len: usize = gradients.layers.iter().map(|g| g.weights.len() + g.bias.len()).sum();
         if flat_len != self.m.len() {
-            return Err(NnError::ParameterLength {
-                expected: self.m.len(),
-                found: flat_len,
-            });
+            return Err(NnError::ParameterLength { expected: self.m.len(), found: flat_len });
         }
         self.t += 1;
-        let AdamParams {
-            learning_rate,
-            beta1,
-            beta2,
-            epsilon,
-        } = self.params;
+        let AdamParams { learning_rate, beta1, beta2, epsilon } = self.params;
         let t = self.t as f64;
         let alpha = learning_rate * (1.0 - beta2.powf(t)).sqrt() / (1.0 - beta1.powf(t));
-        let grads = gradients
-            .layers
-            .iter()
-            .flat_map(|g| [g.weights.as_slice(), g.bias.as_slice()]);
+        let grads = gradients.layers.iter().flat_map(|g| [g.weights.as_slice(), g.bias.as_slice()]);
         let mut offset = 0;
         for (theta, g) in network.parameter_slices_mut().zip(grads) {
             let m = &mut self.m[offset..offset + g.len()];

@@ -74,23 +74,14 @@ impl NetworkConfig {
     /// The ENS network of the paper: `sensors` stretches → mean → Dense(100, relu) →
     /// Dense(100, relu) → Dense(3, softmax).
     pub fn ens(sensors: usize) -> Self {
-        Self {
-            inputs: sensors,
-            pooling: Pooling::Mean,
-            hidden: vec![100, 100],
-            activation: Activation::Relu,
-            outputs: 3,
-        }
+        Self { inputs: sensors, pooling: Pooling::Mean, hidden: vec![100, 100], activation: Activation::Relu, outputs: 3 }
     }
 
     /// The omniscient baseline: the same hidden layers and outputs, fed `inputs` raw values
     /// (e.g. the luminal content's position relative to the wave, see
     /// [`omniscient_input`](crate::omniscient_input)) without pooling.
     pub fn omniscient(inputs: usize) -> Self {
-        Self {
-            pooling: Pooling::None,
-            ..Self::ens(inputs)
-        }
+        Self { pooling: Pooling::None, ..Self::ens(inputs) }
     }
 
     /// Number of features entering the first dense layer (1 with mean pooling).
@@ -111,26 +102,15 @@ impl NetworkConfig {
 
     /// Checks every field against its valid range.
     pub fn validate(&self) -> Result<(), NnError> {
-        let invalid = |field: String, reason: &str| {
-            Err(NnError::InvalidConfig {
-                field,
-                reason: reason.to_owned(),
-            })
-        };
+        let invalid = |field: String, reason: &str| Err(NnError::InvalidConfig { field, reason: reason.to_owned() });
         if self.inputs == 0 {
             return invalid("inputs".into(), "must be at least 1");
         }
         if self.outputs < 2 {
-            return invalid(
-                "outputs".into(),
-                &format!("must be at least 2, found {}", self.outputs),
-            );
+            return invalid("outputs".into(), &format!("must be at least 2, found {}", self.outputs));
         }
         if let Some(i) = self.hidden.iter().position(|&w| w == 0) {
-            return invalid(
-                format!("hidden[{i}]"),
-                "a hidden layer must have at least 1 unit",
-            );
+            return invalid(format!("hidden[{i}]"), "a hidden layer must have at least 1 unit");
         }
         Ok(())
     }

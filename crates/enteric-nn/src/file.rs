@@ -35,19 +35,12 @@ struct EnvelopeIn<T> {
 /// Writes `bytes` to `path` atomically: a temporary file in the same directory, flushed to
 /// disk, then renamed over `path`.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
-    let io = |source| FileError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
+    let io = |source| FileError::Io { path: path.to_path_buf(), source };
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".tmp-")
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(io)?;
+    let mut tmp = tempfile::Builder::new().prefix(".tmp-").suffix(".tmp").tempfile_in(dir).map_err(io)?;
     tmp.write_all(bytes).map_err(io)?;
     tmp.as_file().sync_all().map_err(io)?;
     tmp.persist(path).map_err(|e| io(e.error))?;
@@ -55,45 +48,19 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
 }
 
 /// Serialises `data` in a `{format, version, data}` envelope and writes it atomically.
-pub fn write_versioned_json<T: Serialize>(
-    path: &Path,
-    format: &str,
-    version: u32,
-    data: &T,
-) -> Result<(), FileError> {
-    let bytes = serde_json::to_vec(&EnvelopeOut {
-        format,
-        version,
-        data,
-    })
-    .map_err(|e| FileError::Corrupt {
-        path: path.to_path_buf(),
-        reason: format!("cannot serialise: {e}"),
-    })?;
+pub fn write_versioned_json<T: Serialize>(path: &Path, format: &str, version: u32, data: &T) -> Result<(), FileError> {
+    let bytes = serde_json::to_vec(&EnvelopeOut { format, version, data })
+        .map_err(|e| FileError::Corrupt { path: path.to_path_buf(), reason: format!("cannot serialise: {e}") })?;
     write_atomic(path, &bytes)
 }
 
 /// Reads a file written by [`write_versioned_json`], checking its format tag and version.
-pub fn read_versioned_json<T: DeserializeOwned>(
-    path: &Path,
-    format: &str,
-    version: u32,
-) -> Result<T, FileError> {
-    let bytes = std::fs::read(path).map_err(|source| FileError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let corrupt = |e: serde_json::Error| FileError::Corrupt {
-        path: path.to_path_buf(),
-        reason: e.to_string(),
-    };
+pub fn read_versioned_json<T: DeserializeOwned>(path: &Path, format: &str, version: u32) -> Result<T, FileError> {
+    let bytes = std::fs::read(path).map_err(|source| FileError::Io { path: path.to_path_buf(), source })?;
+    let corrupt = |e: serde_json::Error| FileError::Corrupt { path: path.to_path_buf(), reason: e.to_string() };
     let header: Header = serde_json::from_slice(&bytes).map_err(corrupt)?;
     if header.format != format {
-        return Err(FileError::WrongFormat {
-            path: path.to_path_buf(),
-            expected: format.to_owned(),
-            found: header.format,
-        });
+        return Err(FileError::WrongFormat { path: path.to_path_buf(), expected: format.to_owned(), found: header.format });
     }
     if header.version != version {
         return Err(FileError::UnsupportedVersion {

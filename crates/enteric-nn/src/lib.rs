@@ -55,9 +55,7 @@ mod train;
 pub use adam::{Adam, AdamParams};
 pub use config::{Activation, NetworkConfig, Pooling};
 pub use error::{FileError, NnError};
-pub use network::{
-    Dense, DenseGradient, Gradients, Network, Trace, NETWORK_FORMAT, NETWORK_FORMAT_VERSION,
-};
+pub use network::{Dense, DenseGradient, Gradients, Network, Trace, NETWORK_FORMAT, NETWORK_FORMAT_VERSION};
 pub use perception::{omniscient_input, Inflammation};
 pub use train::{FitOptions, FitReport};
 

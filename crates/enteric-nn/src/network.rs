@@ -30,10 +30,7 @@ impl Dense {
         let limit = (6.0 / (inputs + outputs) as f64).sqrt();
         // Filled in a fixed order (column-major) so a seed always gives the same layer.
         let weights = DMatrix::from_fn(outputs, inputs, |_, _| rng.random_range(-limit..limit));
-        Self {
-            weights,
-            bias: DVector::zeros(outputs),
-        }
+        Self { weights, bias: DVector::zeros(outputs) }
     }
 }
 
@@ -92,11 +89,7 @@ impl Network {
     pub fn new(config: NetworkConfig, seed: u64) -> Result<Self, NnError> {
         config.validate()?;
         let mut rng = StdRng::seed_from_u64(seed);
-        let layers = config
-            .layer_shapes()
-            .into_iter()
-            .map(|(i, o)| Dense::glorot(i, o, &mut rng))
-            .collect();
+        let layers = config.layer_shapes().into_iter().map(|(i, o)| Dense::glorot(i, o, &mut rng)).collect();
         Ok(Self { config, layers })
     }
 
@@ -104,31 +97,21 @@ impl Network {
     pub fn from_layers(config: NetworkConfig, layers: Vec<Dense>) -> Result<Self, NnError> {
         config.validate()?;
         let net = Self { config, layers };
-        net.check_shapes()
-            .map_err(|(layer, expected, found)| NnError::InvalidConfig {
-                field: format!("layers[{layer}]"),
-                reason: format!("expected {expected}, found {found}"),
-            })?;
+        net.check_shapes().map_err(|(layer, expected, found)| NnError::InvalidConfig {
+            field: format!("layers[{layer}]"),
+            reason: format!("expected {expected}, found {found}"),
+        })?;
         Ok(net)
     }
 
     fn check_shapes(&self) -> Result<(), (usize, String, String)> {
         let shapes = self.config.layer_shapes();
-        let describe =
-            |rows: usize, cols: usize, b: usize| format!("{rows}x{cols} weights, {b} biases");
+        let describe = |rows: usize, cols: usize, b: usize| format!("{rows}x{cols} weights, {b} biases");
         if shapes.len() != self.layers.len() {
-            return Err((
-                self.layers.len().min(shapes.len()),
-                format!("{} layers", shapes.len()),
-                format!("{} layers", self.layers.len()),
-            ));
+            return Err((self.layers.len().min(shapes.len()), format!("{} layers", shapes.len()), format!("{} layers", self.layers.len())));
         }
         for (l, (&(i, o), layer)) in shapes.iter().zip(&self.layers).enumerate() {
-            let (r, c, b) = (
-                layer.weights.nrows(),
-                layer.weights.ncols(),
-                layer.bias.len(),
-            );
+            let (r, c, b) = (layer.weights.nrows(), layer.weights.ncols(), layer.bias.len());
             if (r, c, b) != (o, i, o) {
                 return Err((l, describe(o, i, o), describe(r, c, b)));
             }
@@ -148,10 +131,7 @@ impl Network {
 
     /// Number of trainable parameters.
     pub fn num_parameters(&self) -> usize {
-        self.layers
-            .iter()
-            .map(|l| l.weights.len() + l.bias.len())
-            .sum()
+        self.layers.iter().map(|l| l.weights.len() + l.bias.len()).sum()
     }
 
     /// All parameters flattened: per layer, the weights (column-major) then the biases.
@@ -167,10 +147,7 @@ impl Network {
     /// Sets all parameters from a vector in the order of [`Network::parameters`].
     pub fn set_parameters(&mut self, values: &[f64]) -> Result<(), NnError> {
         if values.len() != self.num_parameters() {
-            return Err(NnError::ParameterLength {
-                expected: self.num_parameters(),
-                found: values.len(),
-            });
+            return Err(NnError::ParameterLength { expected: self.num_parameters(), found: values.len() });
         }
         let mut offset = 0;
         for slice in self.parameter_slices_mut() {
@@ -182,16 +159,12 @@ impl Network {
 
     /// Mutable views of the parameter tensors in the order of [`Network::parameters`].
     pub(crate) fn parameter_slices_mut(&mut self) -> impl Iterator<Item = &mut [f64]> {
-        self.layers
-            .iter_mut()
-            .flat_map(|l| [l.weights.as_mut_slice(), l.bias.as_mut_slice()])
+        self.layers.iter_mut().flat_map(|l| [l.weights.as_mut_slice(), l.bias.as_mut_slice()])
     }
 
     /// Whether every parameter is finite.
     pub fn is_finite(&self) -> bool {
-        self.layers
-            .iter()
-            .all(|l| l.weights.iter().chain(l.bias.iter()).all(|v| v.is_finite()))
+        self.layers.iter().all(|l| l.weights.iter().chain(l.bias.iter()).all(|v| v.is_finite()))
     }
 
     /// Packs samples (each of length `inputs`) into a `inputs × batch` matrix, checking them.
@@ -201,10 +174,7 @@ impl Network {
         for (j, s) in samples.iter().enumerate() {
             let s = s.as_ref();
             if s.len() != n {
-                return Err(NnError::InputLength {
-                    expected: n,
-                    found: s.len(),
-                });
+                return Err(NnError::InputLength { expected: n, found: s.len() });
             }
             m.column_mut(j).copy_from_slice(s);
         }
@@ -213,18 +183,11 @@ impl Network {
 
     fn check_inputs(&self, inputs: &DMatrix<f64>) -> Result<(), NnError> {
         if inputs.nrows() != self.config.inputs {
-            return Err(NnError::InputLength {
-                expected: self.config.inputs,
-                found: inputs.nrows(),
-            });
+            return Err(NnError::InputLength { expected: self.config.inputs, found: inputs.nrows() });
         }
         for (sample, col) in inputs.column_iter().enumerate() {
             if let Some((index, &value)) = col.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-                return Err(NnError::NonFiniteInput {
-                    sample,
-                    index,
-                    value,
-                });
+                return Err(NnError::NonFiniteInput { sample, index, value });
             }
         }
         Ok(())
@@ -250,18 +213,10 @@ impl Network {
                 col += &layer.bias;
             }
             layer_inputs.push(a);
-            a = if l == last {
-                softmax_columns(&z)
-            } else {
-                z.map(|v| self.config.activation.apply(v))
-            };
+            a = if l == last { softmax_columns(&z) } else { z.map(|v| self.config.activation.apply(v)) };
             pre_activations.push(z);
         }
-        Ok(Trace {
-            layer_inputs,
-            pre_activations,
-            probabilities: a,
-        })
+        Ok(Trace { layer_inputs, pre_activations, probabilities: a })
     }
 
     /// Softmax probabilities for a batch (`inputs × batch` in, `outputs × batch` out).
@@ -280,11 +235,7 @@ impl Network {
     /// `L = −(1/B) Σ_b log p_{b, y_b}`, computed as a log-softmax (stable, no clipping).
     /// Backward: `∂L/∂z_L = (p − onehot(y))/B`, `∂L/∂Wₗ = δₗ aₗ₋₁ᵀ`, `∂L/∂bₗ = Σ_b δₗ`,
     /// `δₗ₋₁ = (Wₗᵀ δₗ) ⊙ g'(zₗ₋₁)`.
-    pub fn loss_and_gradient(
-        &self,
-        inputs: &DMatrix<f64>,
-        targets: &[usize],
-    ) -> Result<(f64, Gradients), NnError> {
+    pub fn loss_and_gradient(&self, inputs: &DMatrix<f64>, targets: &[usize]) -> Result<(f64, Gradients), NnError> {
         let trace = self.forward_trace(inputs)?;
         let loss = cross_entropy_of_trace(&trace, targets, self.config.outputs)?;
         let batch = inputs.ncols() as f64;
@@ -300,9 +251,7 @@ impl Network {
             let bias = DVector::from_iterator(delta.nrows(), delta.row_iter().map(|r| r.sum()));
             if l > 0 {
                 let mut back = self.layers[l].weights.transpose() * &delta;
-                back.zip_apply(&trace.pre_activations[l - 1], |d, z| {
-                    *d *= self.config.activation.derivative(z)
-                });
+                back.zip_apply(&trace.pre_activations[l - 1], |d, z| *d *= self.config.activation.derivative(z));
                 delta = back;
             }
             layers.push(DenseGradient { weights, bias });
@@ -321,18 +270,9 @@ impl Network {
     pub fn save(&self, path: impl AsRef<Path>) -> Result<(), NnError> {
         let path = path.as_ref();
         if !self.is_finite() {
-            return Err(FileError::NonFinite {
-                path: path.to_path_buf(),
-                what: "network parameters".into(),
-            }
-            .into());
+            return Err(FileError::NonFinite { path: path.to_path_buf(), what: "network parameters".into() }.into());
         }
-        Ok(write_versioned_json(
-            path,
-            NETWORK_FORMAT,
-            NETWORK_FORMAT_VERSION,
-            self,
-        )?)
+        Ok(write_versioned_json(path, NETWORK_FORMAT, NETWORK_FORMAT_VERSION, self)?)
     }
 
     /// Reads a network written by [`Network::save`]; a wrong format tag or version, a
@@ -348,19 +288,14 @@ impl Network {
     /// Checks a deserialised network (from a network file or a checkpoint) for consistency.
     pub fn validate_loaded(&self, path: &Path) -> Result<(), NnError> {
         self.config.validate()?;
-        self.check_shapes()
-            .map_err(|(layer, expected, found)| NnError::InconsistentFile {
-                path: path.to_path_buf(),
-                layer,
-                expected,
-                found,
-            })?;
+        self.check_shapes().map_err(|(layer, expected, found)| NnError::InconsistentFile {
+            path: path.to_path_buf(),
+            layer,
+            expected,
+            found,
+        })?;
         if !self.is_finite() {
-            return Err(FileError::Corrupt {
-                path: path.to_path_buf(),
-                reason: "non-finite parameters".into(),
-            }
-            .into());
+            return Err(FileError::Corrupt { path: path.to_path_buf(), reason: "non-finite parameters".into() }.into());
         }
         Ok(())
     }
@@ -377,20 +312,10 @@ fn softmax_columns(z: &DMatrix<f64>) -> DMatrix<f64> {
     p
 }
 
-fn cross_entropy_of_trace(
-    trace: &Trace,
-    targets: &[usize],
-    classes: usize,
-) -> Result<f64, NnError> {
-    let logits = trace
-        .pre_activations
-        .last()
-        .expect("a network has at least one layer");
+fn cross_entropy_of_trace(trace: &Trace, targets: &[usize], classes: usize) -> Result<f64, NnError> {
+    let logits = trace.pre_activations.last().expect("a network has at least one layer");
     if targets.len() != logits.ncols() {
-        return Err(NnError::LengthMismatch {
-            inputs: logits.ncols(),
-            targets: targets.len(),
-        });
+        return Err(NnError::LengthMismatch { inputs: logits.ncols(), targets: targets.len() });
     }
     if targets.is_empty() {
         return Err(NnError::EmptyDataset);
@@ -398,11 +323,7 @@ fn cross_entropy_of_trace(
     let mut total = 0.0;
     for (b, &y) in targets.iter().enumerate() {
         if y >= classes {
-            return Err(NnError::TargetOutOfRange {
-                sample: b,
-                class: y,
-                classes,
-            });
+            return Err(NnError::TargetOutOfRange { sample: b, class: y, classes });
         }
         let col = logits.column(b);
         let max = col.max();

@@ -30,9 +30,7 @@ impl TryFrom<InflammationRepr> for Inflammation {
 
 impl From<Inflammation> for InflammationRepr {
     fn from(i: Inflammation) -> Self {
-        Self {
-            degree_percent: i.degree,
-        }
+        Self { degree_percent: i.degree }
     }
 }
 
@@ -43,13 +41,9 @@ impl Inflammation {
     /// Inflammation of degree `degree_percent` = φ ∈ [0, 100).
     pub fn new(degree_percent: f64) -> Result<Self, NnError> {
         if (0.0..100.0).contains(&degree_percent) {
-            Ok(Self {
-                degree: degree_percent,
-            })
+            Ok(Self { degree: degree_percent })
         } else {
-            Err(NnError::InvalidInflammation {
-                degree: degree_percent,
-            })
+            Err(NnError::InvalidInflammation { degree: degree_percent })
         }
     }
 
@@ -79,16 +73,8 @@ impl Inflammation {
 /// wave, `d = x_content − x_wave` taken by the minimum image on a periodic tube of length
 /// `tube_length` (so `d ∈ [−L/2, L/2)`), divided by `scale` (e.g. the segment length ΔL,
 /// so the network sees values of order 1). Positions and lengths in metres.
-pub fn omniscient_input(
-    content_position: f64,
-    wave_position: f64,
-    tube_length: f64,
-    scale: f64,
-) -> Result<Vec<f64>, NnError> {
-    let bad = |field: &str, v: f64| NnError::InvalidConfig {
-        field: field.into(),
-        reason: format!("must be finite and > 0, found {v}"),
-    };
+pub fn omniscient_input(content_position: f64, wave_position: f64, tube_length: f64, scale: f64) -> Result<Vec<f64>, NnError> {
+    let bad = |field: &str, v: f64| NnError::InvalidConfig { field: field.into(), reason: format!("must be finite and > 0, found {v}") };
     if !(tube_length.is_finite() && tube_length > 0.0) {
         return Err(bad("tube_length", tube_length));
     }
@@ -97,18 +83,10 @@ pub fn omniscient_input(
     }
     for (index, value) in [content_position, wave_position].into_iter().enumerate() {
         if !value.is_finite() {
-            return Err(NnError::NonFiniteInput {
-                sample: 0,
-                index,
-                value,
-            });
+            return Err(NnError::NonFiniteInput { sample: 0, index, value });
         }
     }
     let d = (content_position - wave_position).rem_euclid(tube_length);
-    let d = if d >= 0.5 * tube_length {
-        d - tube_length
-    } else {
-        d
-    };
+    let d = if d >= 0.5 * tube_length { d - tube_length } else { d };
     Ok(vec![d / scale])
 }

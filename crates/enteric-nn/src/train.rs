@@ -23,26 +23,16 @@ pub struct FitOptions {
 
 impl Default for FitOptions {
     fn default() -> Self {
-        Self {
-            epochs: 1,
-            batch_size: 10,
-            shuffle: true,
-        }
+        Self { epochs: 1, batch_size: 10, shuffle: true }
     }
 }
 
 impl FitOptions {
     /// Checks every field against its valid range.
     pub fn validate(&self) -> Result<(), NnError> {
-        for (field, v) in [
-            ("fit.epochs", self.epochs),
-            ("fit.batch_size", self.batch_size),
-        ] {
+        for (field, v) in [("fit.epochs", self.epochs), ("fit.batch_size", self.batch_size)] {
             if v == 0 {
-                return Err(NnError::InvalidConfig {
-                    field: field.into(),
-                    reason: "must be at least 1".into(),
-                });
+                return Err(NnError::InvalidConfig { field: field.into(), reason: "must be at least 1".into() });
             }
         }
         Ok(())
@@ -93,19 +83,13 @@ impl Network {
                 let y: Vec<usize> = chunk.iter().map(|&k| targets[k]).collect();
                 let (loss, grads) = self.loss_and_gradient(&x, &y)?;
                 if !loss.is_finite() {
-                    return Err(NnError::Diverged {
-                        what: "loss",
-                        epoch,
-                    });
+                    return Err(NnError::Diverged { what: "loss", epoch });
                 }
                 optimizer.step(self, &grads)?;
                 total += loss * chunk.len() as f64;
             }
             if !self.is_finite() {
-                return Err(NnError::Diverged {
-                    what: "parameters",
-                    epoch,
-                });
+                return Err(NnError::Diverged { what: "parameters", epoch });
             }
             epoch_losses.push(total / inputs.len() as f64);
         }

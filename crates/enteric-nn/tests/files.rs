@@ -26,17 +26,11 @@ fn save_load_round_trip_is_bit_exact() {
 fn truncated_file_names_the_file() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("policy.json");
-    Network::new(NetworkConfig::omniscient(1), 1)
-        .unwrap()
-        .save(&path)
-        .unwrap();
+    Network::new(NetworkConfig::omniscient(1), 1).unwrap().save(&path).unwrap();
     let bytes = std::fs::read(&path).unwrap();
     std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
     let err = Network::load(&path).unwrap_err();
-    assert!(
-        matches!(&err, NnError::File(FileError::Corrupt { path: p, .. }) if p == &path),
-        "{err:?}"
-    );
+    assert!(matches!(&err, NnError::File(FileError::Corrupt { path: p, .. }) if p == &path), "{err:?}");
     assert!(err.to_string().contains("policy.json"), "{err}");
 }
 
@@ -46,41 +40,22 @@ fn wrong_files_give_named_errors() {
     let dir = tempfile::tempdir().unwrap();
     let garbage = dir.path().join("garbage.json");
     std::fs::write(&garbage, b"\x00\xffnot json").unwrap();
-    assert!(matches!(
-        Network::load(&garbage),
-        Err(NnError::File(FileError::Corrupt { .. }))
-    ));
+    assert!(matches!(Network::load(&garbage), Err(NnError::File(FileError::Corrupt { .. }))));
 
     let future = dir.path().join("future.json");
     let net = Network::new(NetworkConfig::omniscient(2), 1).unwrap();
     write_versioned_json(&future, NETWORK_FORMAT, 99, &net).unwrap();
     let err = Network::load(&future).unwrap_err();
-    assert!(
-        matches!(
-            err,
-            NnError::File(FileError::UnsupportedVersion {
-                expected: 1,
-                found: 99,
-                ..
-            })
-        ),
-        "{err:?}"
-    );
+    assert!(matches!(err, NnError::File(FileError::UnsupportedVersion { expected: 1, found: 99, .. })), "{err:?}");
     assert!(err.to_string().contains("future.json"));
 
     let other = dir.path().join("other.json");
     write_versioned_json(&other, "something-else", 1, &net).unwrap();
-    assert!(matches!(
-        Network::load(&other),
-        Err(NnError::File(FileError::WrongFormat { .. }))
-    ));
+    assert!(matches!(Network::load(&other), Err(NnError::File(FileError::WrongFormat { .. }))));
 
     let missing = dir.path().join("missing.json");
     let err = Network::load(&missing).unwrap_err();
-    assert!(
-        matches!(err, NnError::File(FileError::Io { .. }))
-            && err.to_string().contains("missing.json")
-    );
+    assert!(matches!(err, NnError::File(FileError::Io { .. })) && err.to_string().contains("missing.json"));
 }
 
 /// A file whose layers were edited to disagree with its configuration is rejected.
@@ -93,10 +68,7 @@ fn inconsistent_layers_are_rejected() {
     value["config"]["inputs"] = serde_json::json!(3);
     write_versioned_json(&path, NETWORK_FORMAT, 1, &value).unwrap();
     let err = Network::load(&path).unwrap_err();
-    assert!(
-        matches!(err, NnError::InconsistentFile { layer: 0, .. }),
-        "{err:?}"
-    );
+    assert!(matches!(err, NnError::InconsistentFile { layer: 0, .. }), "{err:?}");
 }
 
 /// A network with NaN weights is not written (JSON would turn NaN into null).
@@ -108,10 +80,7 @@ fn non_finite_network_is_not_written() {
     let mut p = net.parameters();
     p[0] = f64::NAN;
     net.set_parameters(&p).unwrap();
-    assert!(matches!(
-        net.save(&path),
-        Err(NnError::File(FileError::NonFinite { .. }))
-    ));
+    assert!(matches!(net.save(&path), Err(NnError::File(FileError::NonFinite { .. }))));
     assert!(!path.exists());
     let _: Result<Network, _> = read_versioned_json(&path, NETWORK_FORMAT, 1);
 }

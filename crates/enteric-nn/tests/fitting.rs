@@ -20,9 +20,7 @@ fn label(x: &[f64]) -> usize {
 
 fn data(n: usize, dim: usize, seed: u64) -> (Vec<Vec<f64>>, Vec<usize>) {
     let mut rng = StdRng::seed_from_u64(seed);
-    let xs: Vec<Vec<f64>> = (0..n)
-        .map(|_| (0..dim).map(|_| rng.random_range(-1.0..1.0)).collect())
-        .collect();
+    let xs: Vec<Vec<f64>> = (0..n).map(|_| (0..dim).map(|_| rng.random_range(-1.0..1.0)).collect()).collect();
     let ys = xs.iter().map(|x| label(x)).collect();
     (xs, ys)
 }
@@ -45,28 +43,11 @@ fn fit_and_score(config: NetworkConfig, epochs: usize, lr: f64) -> (f64, f64, f6
     let (xs, ys) = data(2000, dim, 11);
     let (tx, ty) = data(1000, dim, 12);
     let mut net = Network::new(config, 3).unwrap();
-    let mut adam = Adam::new(
-        AdamParams {
-            learning_rate: lr,
-            ..AdamParams::default()
-        },
-        &net,
-    )
-    .unwrap();
-    let options = FitOptions {
-        epochs,
-        batch_size: 10,
-        shuffle: true,
-    };
-    let report = net
-        .fit(&mut adam, &xs, &ys, &options, &mut StdRng::seed_from_u64(5))
-        .unwrap();
+    let mut adam = Adam::new(AdamParams { learning_rate: lr, ..AdamParams::default() }, &net).unwrap();
+    let options = FitOptions { epochs, batch_size: 10, shuffle: true };
+    let report = net.fit(&mut adam, &xs, &ys, &options, &mut StdRng::seed_from_u64(5)).unwrap();
     let acc = accuracy(&net, &tx, &ty);
-    eprintln!(
-        "loss {:.4} -> {:.4}, held-out accuracy {acc:.4}",
-        report.epoch_losses[0],
-        report.final_loss()
-    );
+    eprintln!("loss {:.4} -> {:.4}, held-out accuracy {acc:.4}", report.epoch_losses[0], report.final_loss());
     (report.epoch_losses[0], report.final_loss(), acc)
 }
 
@@ -96,25 +77,12 @@ fn fitting_is_deterministic() {
         let (xs, ys) = data(50, 5, 1);
         let mut net = Network::new(NetworkConfig::ens(5), 9).unwrap();
         let mut adam = Adam::new(AdamParams::default(), &net).unwrap();
-        net.fit(
-            &mut adam,
-            &xs,
-            &ys,
-            &FitOptions {
-                epochs: 3,
-                ..FitOptions::default()
-            },
-            &mut StdRng::seed_from_u64(2),
-        )
-        .unwrap();
+        net.fit(&mut adam, &xs, &ys, &FitOptions { epochs: 3, ..FitOptions::default() }, &mut StdRng::seed_from_u64(2)).unwrap();
         (net.parameters(), adam)
     };
     let (a, adam_a) = run();
     let (b, adam_b) = run();
-    assert_eq!(
-        a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
-        b.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
-    );
+    assert_eq!(a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), b.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
     assert_eq!(adam_a, adam_b);
     assert_eq!(adam_a.steps(), 15);
 }
@@ -132,26 +100,11 @@ fn adam_first_step_matches_keras_formula() {
     let (_, g) = net.loss_and_gradient(&x, &ys).unwrap();
     let g = g.to_flat();
     let mut adam = Adam::new(AdamParams::default(), &net).unwrap();
-    net.fit(
-        &mut adam,
-        &xs,
-        &ys,
-        &FitOptions {
-            epochs: 1,
-            batch_size: 10,
-            shuffle: false,
-        },
-        &mut StdRng::seed_from_u64(0),
-    )
-    .unwrap();
+    net.fit(&mut adam, &xs, &ys, &FitOptions { epochs: 1, batch_size: 10, shuffle: false }, &mut StdRng::seed_from_u64(0)).unwrap();
     let s = (1.0f64 - 0.999).sqrt();
     for ((b, a), g) in before.iter().zip(net.parameters()).zip(g) {
         let expected = 1e-3 * s * g.abs() / (s * g.abs() + 1e-7) * g.signum();
-        assert!(
-            ((b - a) - expected).abs() <= 1e-12 * 1e-3,
-            "step {} for gradient {g}, expected {expected}",
-            b - a
-        );
+        assert!(((b - a) - expected).abs() <= 1e-12 * 1e-3, "step {} for gradient {g}, expected {expected}", b - a);
     }
 }
 
@@ -159,45 +112,17 @@ fn adam_first_step_matches_keras_formula() {
 #[test]
 fn bad_input_is_an_error() {
     let mut net = Network::new(NetworkConfig::ens(3), 0).unwrap();
-    assert!(matches!(
-        net.probabilities(&[0.0; 2]),
-        Err(NnError::InputLength {
-            expected: 3,
-            found: 2
-        })
-    ));
-    assert!(matches!(
-        net.probabilities(&[0.0, f64::NAN, 0.0]),
-        Err(NnError::NonFiniteInput { index: 1, .. })
-    ));
+    assert!(matches!(net.probabilities(&[0.0; 2]), Err(NnError::InputLength { expected: 3, found: 2 })));
+    assert!(matches!(net.probabilities(&[0.0, f64::NAN, 0.0]), Err(NnError::NonFiniteInput { index: 1, .. })));
     let mut adam = Adam::new(AdamParams::default(), &net).unwrap();
     let mut rng = StdRng::seed_from_u64(0);
     let xs = vec![vec![0.0; 3]];
-    assert!(matches!(
-        net.fit(&mut adam, &xs, &[3], &FitOptions::default(), &mut rng),
-        Err(NnError::TargetOutOfRange { class: 3, .. })
-    ));
-    assert!(matches!(
-        net.fit(&mut adam, &xs, &[0, 1], &FitOptions::default(), &mut rng),
-        Err(NnError::LengthMismatch { .. })
-    ));
+    assert!(matches!(net.fit(&mut adam, &xs, &[3], &FitOptions::default(), &mut rng), Err(NnError::TargetOutOfRange { class: 3, .. })));
+    assert!(matches!(net.fit(&mut adam, &xs, &[0, 1], &FitOptions::default(), &mut rng), Err(NnError::LengthMismatch { .. })));
     let empty: Vec<Vec<f64>> = vec![];
-    assert!(matches!(
-        net.fit(&mut adam, &empty, &[], &FitOptions::default(), &mut rng),
-        Err(NnError::EmptyDataset)
-    ));
-    let bad = NetworkConfig {
-        hidden: vec![100, 0],
-        ..NetworkConfig::ens(3)
-    };
-    assert!(
-        matches!(Network::new(bad, 0), Err(NnError::InvalidConfig { field, .. }) if field == "hidden[1]")
-    );
-    let bad_adam = AdamParams {
-        beta2: 1.0,
-        ..AdamParams::default()
-    };
-    assert!(
-        matches!(Adam::new(bad_adam, &net), Err(NnError::InvalidConfig { field, .. }) if field == "adam.beta2")
-    );
+    assert!(matches!(net.fit(&mut adam, &empty, &[], &FitOptions::default(), &mut rng), Err(NnError::EmptyDataset)));
+    let bad = NetworkConfig { hidden: vec![100, 0], ..NetworkConfig::ens(3) };
+    assert!(matches!(Network::new(bad, 0), Err(NnError::InvalidConfig { field, .. }) if field == "hidden[1]"));
+    let bad_adam = AdamParams { beta2: 1.0, ..AdamParams::default() };
+    assert!(matches!(Adam::new(bad_adam, &net), Err(NnError::InvalidConfig { field, .. }) if field == "adam.beta2"));
 }

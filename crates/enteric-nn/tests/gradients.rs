@@ -21,10 +21,7 @@ const H: f64 = 1e-6;
 fn check_gradient(net: &Network, x: &DMatrix<f64>, y: &[usize]) -> Result<(), TestCaseError> {
     let trace = net.forward_trace(x).unwrap();
     let hidden = &trace.pre_activations[..trace.pre_activations.len() - 1];
-    let margin = hidden
-        .iter()
-        .flat_map(|z| z.iter())
-        .fold(f64::INFINITY, |m, z| m.min(z.abs()));
+    let margin = hidden.iter().flat_map(|z| z.iter()).fold(f64::INFINITY, |m, z| m.min(z.abs()));
     prop_assume!(net.config().activation != Activation::Relu || margin > 1e-3);
 
     let (_, grads) = net.loss_and_gradient(x, y).unwrap();
@@ -46,10 +43,7 @@ fn check_gradient(net: &Network, x: &DMatrix<f64>, y: &[usize]) -> Result<(), Te
     let (mut na, mut nn) = (0.0, 0.0);
     for (k, (a, n)) in analytic.iter().zip(&numeric).enumerate() {
         let err = (a - n).abs();
-        prop_assert!(
-            err <= 1e-5 * a.abs().max(n.abs()) + 1e-8,
-            "parameter {k}: analytic {a}, numeric {n}"
-        );
+        prop_assert!(err <= 1e-5 * a.abs().max(n.abs()) + 1e-8, "parameter {k}: analytic {a}, numeric {n}");
         diff2 += err * err;
         na += a * a;
         nn += n * n;
@@ -60,17 +54,15 @@ fn check_gradient(net: &Network, x: &DMatrix<f64>, y: &[usize]) -> Result<(), Te
 }
 
 fn case() -> impl Strategy<Value = (u64, bool, bool, Vec<f64>, Vec<usize>)> {
-    (any::<u64>(), any::<bool>(), any::<bool>(), 1usize..6).prop_flat_map(
-        |(seed, pool, relu, batch)| {
-            (
-                Just(seed),
-                Just(pool),
-                Just(relu),
-                proptest::collection::vec(-2.0f64..2.0, 4 * batch),
-                proptest::collection::vec(0usize..3, batch),
-            )
-        },
-    )
+    (any::<u64>(), any::<bool>(), any::<bool>(), 1usize..6).prop_flat_map(|(seed, pool, relu, batch)| {
+        (
+            Just(seed),
+            Just(pool),
+            Just(relu),
+            proptest::collection::vec(-2.0f64..2.0, 4 * batch),
+            proptest::collection::vec(0usize..3, batch),
+        )
+    })
 }
 
 proptest! {
@@ -104,9 +96,7 @@ proptest! {
 #[test]
 fn ens_sized_network_gradient_matches_finite_differences() {
     let net = Network::new(NetworkConfig::ens(250), 7).unwrap();
-    let x = DMatrix::from_fn(250, 4, |i, j| {
-        0.5 * ((i * 7 + j * 13) as f64).sin() + 0.3 * j as f64
-    });
+    let x = DMatrix::from_fn(250, 4, |i, j| 0.5 * ((i * 7 + j * 13) as f64).sin() + 0.3 * j as f64);
     let y = [0, 2, 1, 2];
     let (_, grads) = net.loss_and_gradient(&x, &y).unwrap();
     let analytic = grads.to_flat();
@@ -122,10 +112,7 @@ fn ens_sized_network_gradient_matches_finite_differences() {
         let minus = probe.loss(&x, &y).unwrap();
         let numeric = (plus - minus) / (2.0 * H);
         let a = analytic[k];
-        assert!(
-            (a - numeric).abs() <= 1e-5 * a.abs().max(numeric.abs()) + 1e-8,
-            "parameter {k}: {a} vs {numeric}"
-        );
+        assert!((a - numeric).abs() <= 1e-5 * a.abs().max(numeric.abs()) + 1e-8, "parameter {k}: {a} vs {numeric}");
     }
 }
 

@@ -23,13 +23,7 @@ fn inflammation_scales_perceived_stretch() {
 #[test]
 fn inflammation_degree_out_of_range_is_an_error() {
     for bad in [-1.0, 100.0, 150.0, f64::NAN, f64::INFINITY] {
-        assert!(
-            matches!(
-                Inflammation::new(bad),
-                Err(NnError::InvalidInflammation { .. })
-            ),
-            "{bad}"
-        );
+        assert!(matches!(Inflammation::new(bad), Err(NnError::InvalidInflammation { .. })), "{bad}");
     }
     assert!(serde_json::from_str::<Inflammation>(r#"{"degree_percent": 100.0}"#).is_err());
     let ok: Inflammation = serde_json::from_str(r#"{"degree_percent": 30.0}"#).unwrap();

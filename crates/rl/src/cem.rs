@@ -80,12 +80,7 @@ impl Default for CemConfig {
 impl CemConfig {
     /// Checks every field against its valid range.
     pub fn validate(&self) -> Result<(), RlError> {
-        let bad = |field: &str, reason: String| {
-            Err(RlError::InvalidConfig {
-                field: field.into(),
-                reason,
-            })
-        };
+        let bad = |field: &str, reason: String| Err(RlError::InvalidConfig { field: field.into(), reason });
         for (field, v) in [
             ("episodes_per_iteration", self.episodes_per_iteration),
             ("max_iterations", self.max_iterations),
@@ -96,24 +91,15 @@ impl CemConfig {
             }
         }
         if !(0.0..=100.0).contains(&self.elite_percentile) {
-            return bad(
-                "elite_percentile",
-                format!("must be in [0, 100], found {}", self.elite_percentile),
-            );
+            return bad("elite_percentile", format!("must be in [0, 100], found {}", self.elite_percentile));
         }
-        self.fit.validate().map_err(|e| RlError::InvalidConfig {
-            field: "fit".into(),
-            reason: e.to_string(),
-        })?;
+        self.fit.validate().map_err(|e| RlError::InvalidConfig { field: "fit".into(), reason: e.to_string() })?;
         if let Some(p) = self.plateau {
             if p.patience == 0 {
                 return bad("plateau.patience", "must be at least 1".into());
             }
             if !(p.min_delta.is_finite() && p.min_delta >= 0.0) {
-                return bad(
-                    "plateau.min_delta",
-                    format!("must be finite and ≥ 0, found {}", p.min_delta),
-                );
+                return bad("plateau.min_delta", format!("must be finite and ≥ 0, found {}", p.min_delta));
             }
         }
         if let Some(t) = self.target_reward {
@@ -240,33 +226,17 @@ impl<P: TrainablePolicy> CemTrainer<P> {
     /// A new run from an initial policy.
     pub fn new(config: CemConfig, policy: P) -> Result<Self, RlError> {
         config.validate()?;
-        Ok(Self {
-            config,
-            policy,
-            completed: 0,
-            elite: Vec::new(),
-            plateau: PlateauState::default(),
-            stop: None,
-            curve: Vec::new(),
-        })
+        Ok(Self { config, policy, completed: 0, elite: Vec::new(), plateau: PlateauState::default(), stop: None, curve: Vec::new() })
     }
 
     /// Resumes a run from a checkpoint written by [`CemTrainer::save_checkpoint`]; the run
     /// continues exactly as if it had not been interrupted.
     pub fn resume(path: impl AsRef<Path>) -> Result<Self, RlError> {
         let path = path.as_ref();
-        let data: CheckpointData<P> =
-            read_versioned_json(path, CHECKPOINT_FORMAT, CHECKPOINT_FORMAT_VERSION)?;
-        let inconsistent = |reason: String| RlError::InconsistentCheckpoint {
-            path: path.to_path_buf(),
-            reason,
-        };
-        data.config
-            .validate()
-            .map_err(|e| inconsistent(e.to_string()))?;
-        data.policy
-            .validate_loaded(path)
-            .map_err(|e| inconsistent(e.to_string()))?;
+        let data: CheckpointData<P> = read_versioned_json(path, CHECKPOINT_FORMAT, CHECKPOINT_FORMAT_VERSION)?;
+        let inconsistent = |reason: String| RlError::InconsistentCheckpoint { path: path.to_path_buf(), reason };
+        data.config.validate().map_err(|e| inconsistent(e.to_string()))?;
+        data.policy.validate_loaded(path).map_err(|e| inconsistent(e.to_string()))?;
         if data.curve.len() != data.completed_iterations {
             return Err(inconsistent(format!(
                 "{} learning-curve rows for {} completed iterations",
@@ -323,10 +293,7 @@ impl<P: TrainablePolicy> CemTrainer<P> {
     /// Raises (or lowers) the iteration limit, e.g. to continue a finished run; a run that
     /// had stopped at its limit runs on if the new limit is higher.
     pub fn set_max_iterations(&mut self, max_iterations: usize) -> Result<(), RlError> {
-        let config = CemConfig {
-            max_iterations,
-            ..self.config.clone()
-        };
+        let config = CemConfig { max_iterations, ..self.config.clone() };
         config.validate()?;
         self.config = config;
         if self.stop == Some(StopReason::MaxIterations) && self.completed < max_iterations {
@@ -341,38 +308,23 @@ impl<P: TrainablePolicy> CemTrainer<P> {
         F: EnvironmentFactory,
     {
         if let Some(reason) = self.stop {
-            return Err(RlError::Finished {
-                reason: reason.to_string(),
-            });
+            return Err(RlError::Finished { reason: reason.to_string() });
         }
         let start = Instant::now();
         let k = self.completed;
         let (seed, m) = (self.config.seed, self.config.episodes_per_iteration);
-        let mut context_rng =
-            StdRng::seed_from_u64(stream_seed(Stream::Context, seed, &[k as u64]));
+        let mut context_rng = StdRng::seed_from_u64(stream_seed(Stream::Context, seed, &[k as u64]));
         let context = factory.context(k, &mut context_rng);
-        let episodes = rollouts(
-            &self.policy,
-            factory,
-            &context,
-            m,
-            &format!("iteration {k}"),
-            self.config.max_steps,
-            ActionSelection::Sample,
-            |i| {
+        let episodes =
+            rollouts(&self.policy, factory, &context, m, &format!("iteration {k}"), self.config.max_steps, ActionSelection::Sample, |i| {
                 (
                     stream_seed(Stream::EnvironmentReset, seed, &[k as u64, i as u64]),
                     stream_seed(Stream::Actions, seed, &[k as u64, i as u64]),
                 )
-            },
-        )?;
+            })?;
 
         // Candidate pool: the carried elite (in its stored order), then this iteration's episodes.
-        let carried = if self.config.elite_carry_over > 0 {
-            std::mem::take(&mut self.elite)
-        } else {
-            Vec::new()
-        };
+        let carried = if self.config.elite_carry_over > 0 { std::mem::take(&mut self.elite) } else { Vec::new() };
         let fresh = episodes.iter().enumerate().map(|(i, e)| EliteEpisode {
             iteration: k,
             episode: i,
@@ -385,25 +337,13 @@ impl<P: TrainablePolicy> CemTrainer<P> {
         let bound = percentile(&rewards, self.config.elite_percentile)?;
         let mut elite: Vec<EliteEpisode> = pool.into_iter().filter(|e| e.reward >= bound).collect();
 
-        let (obs, actions) = pairs(
-            elite
-                .iter()
-                .map(|e| (e.observations.as_slice(), e.actions.as_slice())),
-        );
+        let (obs, actions) = pairs(elite.iter().map(|e| (e.observations.as_slice(), e.actions.as_slice())));
         // Never empty: the bound is at most the best return and every episode has ≥ 1 step.
         let fit_seed = stream_seed(Stream::Fit, seed, &[k as u64]);
-        let loss = self
-            .policy
-            .fit(&obs, &actions, &self.config.fit, fit_seed)
-            .map_err(|e| RlError::Fit {
-                iteration: k,
-                source: Box::new(e),
-            })?;
+        let loss =
+            self.policy.fit(&obs, &actions, &self.config.fit, fit_seed).map_err(|e| RlError::Fit { iteration: k, source: Box::new(e) })?;
         if !loss.is_finite() {
-            return Err(RlError::Fit {
-                iteration: k,
-                source: format!("non-finite loss {loss}").into(),
-            });
+            return Err(RlError::Fit { iteration: k, source: format!("non-finite loss {loss}").into() });
         }
         let elite_samples = obs.len();
         let elite_episodes = elite.len();
@@ -439,12 +379,7 @@ impl<P: TrainablePolicy> CemTrainer<P> {
         if let Some(p) = self.config.plateau {
             match self.plateau.best {
                 Some(best) if reward_mean <= best + p.min_delta => self.plateau.since_best += 1,
-                _ => {
-                    self.plateau = PlateauState {
-                        best: Some(reward_mean),
-                        since_best: 0,
-                    }
-                }
+                _ => self.plateau = PlateauState { best: Some(reward_mean), since_best: 0 },
             }
             if self.plateau.since_best >= p.patience {
                 self.stop = Some(StopReason::Plateau);
@@ -460,11 +395,7 @@ impl<P: TrainablePolicy> CemTrainer<P> {
 
     /// Runs iterations until the run stops, writing the checkpoint and then the learning
     /// curve after every iteration.
-    pub fn train<F: EnvironmentFactory>(
-        &mut self,
-        factory: &F,
-        outputs: &TrainOutputs,
-    ) -> Result<StopReason, RlError> {
+    pub fn train<F: EnvironmentFactory>(&mut self, factory: &F, outputs: &TrainOutputs) -> Result<StopReason, RlError> {
         if self.completed >= self.config.max_iterations && self.stop.is_none() {
             self.stop = Some(StopReason::MaxIterations);
         }
@@ -499,20 +430,12 @@ impl<P: TrainablePolicy> CemTrainer<P> {
             stop: self.stop,
             curve: self.curve.clone(),
         };
-        Ok(write_versioned_json(
-            path.as_ref(),
-            CHECKPOINT_FORMAT,
-            CHECKPOINT_FORMAT_VERSION,
-            &data,
-        )?)
+        Ok(write_versioned_json(path.as_ref(), CHECKPOINT_FORMAT, CHECKPOINT_FORMAT_VERSION, &data)?)
     }
 
     /// Writes the learning curve as CSV, atomically.
     pub fn write_curve_csv(&self, path: impl AsRef<Path>) -> Result<(), RlError> {
-        Ok(write_atomic(
-            path.as_ref(),
-            curve_csv(&self.curve).as_bytes(),
-        )?)
+        Ok(write_atomic(path.as_ref(), curve_csv(&self.curve).as_bytes())?)
     }
 }
 
@@ -522,11 +445,8 @@ pub fn curve_csv(curve: &[IterationRecord]) -> String {
         "iteration,context,reward_mean,reward_min,reward_max,elite_bound,elite_episodes,elite_samples,loss,steps,wall_time_s\n",
     );
     for r in curve {
-        let context = if r.context.contains([',', '"', '\n', '\r']) {
-            format!("\"{}\"", r.context.replace('"', "\"\""))
-        } else {
-            r.context.clone()
-        };
+        let context =
+            if r.context.contains([',', '"', '\n', '\r']) { format!("\"{}\"", r.context.replace('"', "\"\"")) } else { r.context.clone() };
         let _ = writeln!(
             s,
             "{},{},{},{},{},{},{},{},{},{},{}",
@@ -565,23 +485,13 @@ where
     let results: Vec<Result<Episode, RlError>> = (0..n)
         .into_par_iter()
         .map(|i| {
-            let mut env = factory
-                .create(context)
-                .map_err(|e| RlError::EnvironmentCreation {
-                    phase: phase.to_owned(),
-                    episode: i,
-                    source: Box::new(e),
-                })?;
+            let mut env = factory.create(context).map_err(|e| RlError::EnvironmentCreation {
+                phase: phase.to_owned(),
+                episode: i,
+                source: Box::new(e),
+            })?;
             let (reset_seed, action_seed) = seeds(i);
-            run_episode(
-                &mut env,
-                policy,
-                reset_seed,
-                action_seed,
-                selection,
-                max_steps,
-            )
-            .map_err(|source| RlError::Episode {
+            run_episode(&mut env, policy, reset_seed, action_seed, selection, max_steps).map_err(|source| RlError::Episode {
                 phase: phase.to_owned(),
                 episode: i,
                 source,

@@ -57,10 +57,7 @@ pub trait EnvironmentFactory: Sync {
     fn context(&self, iteration: usize, rng: &mut StdRng) -> Self::Context;
 
     /// A fresh environment for one episode under `context`.
-    fn create(
-        &self,
-        context: &Self::Context,
-    ) -> Result<Self::Env, <Self::Env as Environment>::Error>;
+    fn create(&self, context: &Self::Context) -> Result<Self::Env, <Self::Env as Environment>::Error>;
 }
 
 /// The context of a factory that has none. Displays as the empty string.

@@ -54,41 +54,17 @@ pub fn run_episode<E: Environment, P: Policy + ?Sized>(
         });
     }
     let mut rng = StdRng::seed_from_u64(action_seed);
-    let mut obs = env
-        .reset(reset_seed)
-        .map_err(|e| EpisodeError::Environment {
-            step: 0,
-            source: Box::new(e),
-        })?;
-    let mut episode = Episode {
-        observations: Vec::new(),
-        actions: Vec::new(),
-        total_reward: 0.0,
-        terminated: false,
-        truncated: false,
-    };
+    let mut obs = env.reset(reset_seed).map_err(|e| EpisodeError::Environment { step: 0, source: Box::new(e) })?;
+    let mut episode = Episode { observations: Vec::new(), actions: Vec::new(), total_reward: 0.0, terminated: false, truncated: false };
     for step in 0..max_steps {
-        let p = policy
-            .action_probabilities(&obs)
-            .map_err(|e| EpisodeError::Policy {
-                step,
-                source: Box::new(e),
-            })?;
+        let p = policy.action_probabilities(&obs).map_err(|e| EpisodeError::Policy { step, source: Box::new(e) })?;
         check_distribution(&p, actions_n, step)?;
         let action = select_action(&p, selection, &mut rng);
-        let out = env.step(action).map_err(|e| EpisodeError::Environment {
-            step,
-            source: Box::new(e),
-        })?;
+        let out = env.step(action).map_err(|e| EpisodeError::Environment { step, source: Box::new(e) })?;
         if !out.reward.is_finite() {
-            return Err(EpisodeError::NonFiniteReward {
-                step,
-                reward: out.reward,
-            });
+            return Err(EpisodeError::NonFiniteReward { step, reward: out.reward });
         }
-        episode
-            .observations
-            .push(std::mem::replace(&mut obs, out.obs));
+        episode.observations.push(std::mem::replace(&mut obs, out.obs));
         episode.actions.push(action);
         episode.total_reward += out.reward;
         if out.terminated || out.truncated {
@@ -102,13 +78,7 @@ pub fn run_episode<E: Environment, P: Policy + ?Sized>(
 }
 
 fn check_distribution(p: &[f64], actions: usize, step: usize) -> Result<(), EpisodeError> {
-    let bad = |reason: String| {
-        Err(EpisodeError::BadProbabilities {
-            step,
-            actions,
-            reason,
-        })
-    };
+    let bad = |reason: String| Err(EpisodeError::BadProbabilities { step, actions, reason });
     if p.len() != actions {
         return bad(format!("{} probabilities", p.len()));
     }

@@ -24,12 +24,7 @@ pub struct EvaluationConfig {
 
 impl Default for EvaluationConfig {
     fn default() -> Self {
-        Self {
-            episodes: 10,
-            seed: 0,
-            selection: ActionSelection::Greedy,
-            max_steps: 1000,
-        }
+        Self { episodes: 10, seed: 0, selection: ActionSelection::Greedy, max_steps: 1000 }
     }
 }
 
@@ -55,54 +50,25 @@ impl Evaluation {
 
     /// Highest return.
     pub fn max(&self) -> f64 {
-        self.returns
-            .iter()
-            .copied()
-            .fold(f64::NEG_INFINITY, f64::max)
+        self.returns.iter().copied().fold(f64::NEG_INFINITY, f64::max)
     }
 }
 
 /// Runs `config.episodes` episodes of `policy` under `context`, in parallel; the result
 /// does not depend on the thread count.
-pub fn evaluate<P, F>(
-    policy: &P,
-    factory: &F,
-    context: &F::Context,
-    config: &EvaluationConfig,
-) -> Result<Evaluation, RlError>
+pub fn evaluate<P, F>(policy: &P, factory: &F, context: &F::Context, config: &EvaluationConfig) -> Result<Evaluation, RlError>
 where
     P: Policy + ?Sized,
     F: EnvironmentFactory,
 {
-    for (field, v) in [
-        ("episodes", config.episodes),
-        ("max_steps", config.max_steps),
-    ] {
+    for (field, v) in [("episodes", config.episodes), ("max_steps", config.max_steps)] {
         if v == 0 {
-            return Err(RlError::InvalidConfig {
-                field: format!("evaluation.{field}"),
-                reason: "must be at least 1".into(),
-            });
+            return Err(RlError::InvalidConfig { field: format!("evaluation.{field}"), reason: "must be at least 1".into() });
         }
     }
     let seed = config.seed;
-    let episodes = rollouts(
-        policy,
-        factory,
-        context,
-        config.episodes,
-        "evaluation",
-        config.max_steps,
-        config.selection,
-        |i| {
-            (
-                stream_seed(Stream::EvaluationReset, seed, &[i as u64]),
-                stream_seed(Stream::EvaluationActions, seed, &[i as u64]),
-            )
-        },
-    )?;
-    Ok(Evaluation {
-        returns: episodes.iter().map(|e| e.total_reward).collect(),
-        lengths: episodes.iter().map(|e| e.len()).collect(),
-    })
+    let episodes = rollouts(policy, factory, context, config.episodes, "evaluation", config.max_steps, config.selection, |i| {
+        (stream_seed(Stream::EvaluationReset, seed, &[i as u64]), stream_seed(Stream::EvaluationActions, seed, &[i as u64]))
+    })?;
+    Ok(Evaluation { returns: episodes.iter().map(|e| e.total_reward).collect(), lengths: episodes.iter().map(|e| e.len()).collect() })
 }

@@ -49,17 +49,15 @@ pub mod seed;
 pub mod toy;
 
 pub use cem::{
-    curve_csv, CemConfig, CemTrainer, EliteEpisode, IterationRecord, PlateauStop, StopReason,
-    TrainOutputs, CHECKPOINT_FORMAT, CHECKPOINT_FORMAT_VERSION,
+    curve_csv, CemConfig, CemTrainer, EliteEpisode, IterationRecord, PlateauStop, StopReason, TrainOutputs, CHECKPOINT_FORMAT,
+    CHECKPOINT_FORMAT_VERSION,
 };
 pub use env::{Environment, EnvironmentFactory, FnFactory, NoContext, Observation, Step};
 pub use episode::{run_episode, Episode};
 pub use error::{BoxError, EpisodeError, RlError};
 pub use evaluate::{evaluate, Evaluation, EvaluationConfig};
 pub use percentile::percentile;
-pub use policy::{
-    argmax, select_action, ActionSelection, EntericPolicy, Policy, TrainablePolicy, UniformPolicy,
-};
+pub use policy::{argmax, select_action, ActionSelection, EntericPolicy, Policy, TrainablePolicy, UniformPolicy};
 
 /// Re-exported: the network crate this crate trains.
 pub use peristalsis_enteric_nn as nn;

@@ -10,22 +10,13 @@ use crate::error::RlError;
 /// `q ∈ [0, 100]`; the values must be finite and not empty.
 pub fn percentile(values: &[f64], q: f64) -> Result<f64, RlError> {
     if values.is_empty() {
-        return Err(RlError::InvalidConfig {
-            field: "percentile.values".into(),
-            reason: "no values".into(),
-        });
+        return Err(RlError::InvalidConfig { field: "percentile.values".into(), reason: "no values".into() });
     }
     if !(0.0..=100.0).contains(&q) {
-        return Err(RlError::InvalidConfig {
-            field: "percentile.q".into(),
-            reason: format!("must be in [0, 100], found {q}"),
-        });
+        return Err(RlError::InvalidConfig { field: "percentile.q".into(), reason: format!("must be in [0, 100], found {q}") });
     }
     if let Some(v) = values.iter().find(|v| !v.is_finite()) {
-        return Err(RlError::InvalidConfig {
-            field: "percentile.values".into(),
-            reason: format!("non-finite value {v}"),
-        });
+        return Err(RlError::InvalidConfig { field: "percentile.values".into(), reason: format!("non-finite value {v}") });
     }
     let mut sorted = values.to_vec();
     sorted.sort_by(f64::total_cmp);
@@ -36,11 +27,7 @@ pub fn percentile(values: &[f64], q: f64) -> Result<f64, RlError> {
     let j = (lower as usize).min(n - 1);
     let (a, b) = (sorted[j], sorted[(j + 1).min(n - 1)]);
     let diff = b - a;
-    Ok(if gamma >= 0.5 {
-        b - diff * (1.0 - gamma)
-    } else {
-        a + diff * gamma
-    })
+    Ok(if gamma >= 0.5 { b - diff * (1.0 - gamma) } else { a + diff * gamma })
 }
 
 #[cfg(test)]
@@ -65,10 +52,7 @@ mod tests {
         assert_eq!(percentile(&[10.0, 0.0], 75.0).unwrap(), 7.5);
         // i = 4·0.7 = 2.8 (2.7999999999999998), γ = 0.7999999999999998:
         // 8 − 6·0.20000000000000018 = 6.799999999999999 (numpy prints the same).
-        assert_eq!(
-            percentile(&[100.0, -5.0, 1.5, 8.0, 2.0], 70.0).unwrap(),
-            6.799999999999999
-        );
+        assert_eq!(percentile(&[100.0, -5.0, 1.5, 8.0, 2.0], 70.0).unwrap(), 6.799999999999999);
         // Ties, n = 10, p70: sorted [0,0,0,0,0,0,0,1,1,1], i = 6.3, γ = 6.3 − 6 =
         // 0.2999999999999998 (6.3 is not exact in binary), result 0 + γ·1: numpy prints
         // 0.2999999999999998 here too, not 0.3.

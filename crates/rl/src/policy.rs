@@ -27,13 +27,7 @@ pub trait Policy: Send + Sync {
 pub trait TrainablePolicy: Policy + Clone + Serialize + DeserializeOwned {
     /// Fits the policy to `(observation, action)` pairs by supervised learning; returns the
     /// training loss (for the learning curve). All randomness derives from `seed`.
-    fn fit(
-        &mut self,
-        observations: &[&[f64]],
-        actions: &[usize],
-        options: &FitOptions,
-        seed: u64,
-    ) -> Result<f64, Self::Error>;
+    fn fit(&mut self, observations: &[&[f64]], actions: &[usize], options: &FitOptions, seed: u64) -> Result<f64, Self::Error>;
 
     /// Checks a policy read from `path` (shapes, finiteness). Default: nothing to check.
     fn validate_loaded(&self, path: &Path) -> Result<(), Self::Error> {
@@ -54,11 +48,7 @@ pub enum ActionSelection {
 
 /// Chooses an action: by inverse-CDF sampling with one uniform draw `u ∈ [0, 1)` (the first
 /// `a` with `u < Σ_{k≤a} pₖ`), or greedily.
-pub fn select_action(
-    probabilities: &[f64],
-    selection: ActionSelection,
-    rng: &mut impl Rng,
-) -> usize {
+pub fn select_action(probabilities: &[f64], selection: ActionSelection, rng: &mut impl Rng) -> usize {
     match selection {
         ActionSelection::Greedy => argmax(probabilities),
         ActionSelection::Sample => {
@@ -129,21 +119,9 @@ impl Policy for EntericPolicy {
 }
 
 impl TrainablePolicy for EntericPolicy {
-    fn fit(
-        &mut self,
-        observations: &[&[f64]],
-        actions: &[usize],
-        options: &FitOptions,
-        seed: u64,
-    ) -> Result<f64, NnError> {
+    fn fit(&mut self, observations: &[&[f64]], actions: &[usize], options: &FitOptions, seed: u64) -> Result<f64, NnError> {
         let mut rng = StdRng::seed_from_u64(seed);
-        let report = self.network.fit(
-            &mut self.optimizer,
-            observations,
-            actions,
-            options,
-            &mut rng,
-        )?;
+        let report = self.network.fit(&mut self.optimizer, observations, actions, options, &mut rng)?;
         Ok(report.final_loss())
     }
 
@@ -154,9 +132,7 @@ impl TrainablePolicy for EntericPolicy {
 }
 
 /// Observations paired with the actions taken on them (what the elite contributes).
-pub(crate) fn pairs<'a>(
-    episodes: impl Iterator<Item = (&'a [Observation], &'a [usize])>,
-) -> (Vec<&'a [f64]>, Vec<usize>) {
+pub(crate) fn pairs<'a>(episodes: impl Iterator<Item = (&'a [Observation], &'a [usize])>) -> (Vec<&'a [f64]>, Vec<usize>) {
     let mut obs = Vec::new();
     let mut actions = Vec::new();
     for (o, a) in episodes {

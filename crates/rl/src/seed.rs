@@ -27,9 +27,7 @@ pub fn splitmix64(x: u64) -> u64 {
 
 /// Folds a sequence of values into one seed by chained SplitMix64 (see the module docs).
 pub fn derive_seed(parts: &[u64]) -> u64 {
-    parts
-        .iter()
-        .fold(0x6A09_E667_F3BC_C909, |h, &p| splitmix64(h ^ p))
+    parts.iter().fold(0x6A09_E667_F3BC_C909, |h, &p| splitmix64(h ^ p))
 }
 
 /// The random streams of a run; the discriminant is the first value hashed.

@@ -35,13 +35,7 @@ pub struct TargetSpeedConfig {
 
 impl Default for TargetSpeedConfig {
     fn default() -> Self {
-        Self {
-            max_speed: 20,
-            window: 5.0,
-            horizon: 30,
-            sensors: 8,
-            noise: 0.05,
-        }
+        Self { max_speed: 20, window: 5.0, horizon: 30, sensors: 8, noise: 0.05 }
     }
 }
 
@@ -78,30 +72,15 @@ impl TargetSpeed {
     /// An environment with target speed `target`.
     pub fn new(config: TargetSpeedConfig, target: u32) -> Result<Self, ToyError> {
         if config.max_speed == 0 || config.horizon == 0 || config.sensors == 0 {
-            return Err(ToyError::InvalidConfig(
-                "max_speed, horizon and sensors must be ≥ 1",
-            ));
+            return Err(ToyError::InvalidConfig("max_speed, horizon and sensors must be ≥ 1"));
         }
-        if !(config.window.is_finite()
-            && config.window > 0.0
-            && config.noise.is_finite()
-            && config.noise >= 0.0)
-        {
+        if !(config.window.is_finite() && config.window > 0.0 && config.noise.is_finite() && config.noise >= 0.0) {
             return Err(ToyError::InvalidConfig("window must be > 0 and noise ≥ 0"));
         }
         if target > config.max_speed {
-            return Err(ToyError::TargetOutOfRange {
-                target,
-                max_speed: config.max_speed,
-            });
+            return Err(ToyError::TargetOutOfRange { target, max_speed: config.max_speed });
         }
-        Ok(Self {
-            config,
-            target,
-            speed: 0,
-            t: 0,
-            rng: StdRng::seed_from_u64(0),
-        })
+        Ok(Self { config, target, speed: 0, t: 0, rng: StdRng::seed_from_u64(0) })
     }
 
     fn reward_at(&self, speed: u32) -> f64 {
@@ -110,9 +89,7 @@ impl TargetSpeed {
 
     /// The optimal return `G*` (module docs).
     pub fn optimal_return(&self) -> f64 {
-        (1..=self.config.horizon)
-            .map(|t| self.reward_at((t as u32).min(self.target)))
-            .sum()
+        (1..=self.config.horizon).map(|t| self.reward_at((t as u32).min(self.target))).sum()
     }
 
     fn observe(&mut self) -> Observation {
@@ -149,12 +126,7 @@ impl Environment for TargetSpeed {
         };
         self.t += 1;
         let reward = self.reward_at(self.speed);
-        Ok(Step {
-            obs: self.observe(),
-            reward,
-            terminated: false,
-            truncated: self.t >= self.config.horizon,
-        })
+        Ok(Step { obs: self.observe(), reward, terminated: false, truncated: self.t >= self.config.horizon })
     }
 }
 

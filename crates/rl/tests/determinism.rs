@@ -4,10 +4,7 @@ use crate::common::{bits, cem_config, factory, small_policy};
 use peristalsis_rl::{CemTrainer, EntericPolicy, IterationRecord, TrainOutputs};
 
 fn train_in_pool(threads: usize, iterations: usize) -> CemTrainer<EntericPolicy> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     pool.install(|| {
         let mut t = CemTrainer::new(cem_config(42, iterations, 4), small_policy(42)).unwrap();
         t.train(&factory(), &TrainOutputs::default()).unwrap();
@@ -16,23 +13,14 @@ fn train_in_pool(threads: usize, iterations: usize) -> CemTrainer<EntericPolicy>
 }
 
 /// Every field but the wall time, as bits.
-fn deterministic_fields(
-    curve: &[IterationRecord],
-) -> Vec<(usize, String, [u64; 5], usize, usize, usize)> {
+fn deterministic_fields(curve: &[IterationRecord]) -> Vec<(usize, String, [u64; 5], usize, usize, usize)> {
     curve
         .iter()
         .map(|r| {
             (
                 r.iteration,
                 r.context.clone(),
-                [
-                    r.reward_mean,
-                    r.reward_min,
-                    r.reward_max,
-                    r.elite_bound,
-                    r.loss,
-                ]
-                .map(f64::to_bits),
+                [r.reward_mean, r.reward_min, r.reward_max, r.elite_bound, r.loss].map(f64::to_bits),
                 r.elite_episodes,
                 r.elite_samples,
                 r.steps,
@@ -48,10 +36,7 @@ fn one_and_two_threads_give_identical_runs() {
     let a = train_in_pool(1, 6);
     let b = train_in_pool(2, 6);
     assert_eq!(bits(a.policy()), bits(b.policy()));
-    assert_eq!(
-        deterministic_fields(a.curve()),
-        deterministic_fields(b.curve())
-    );
+    assert_eq!(deterministic_fields(a.curve()), deterministic_fields(b.curve()));
     assert_eq!(a.elite(), b.elite());
 }
 
@@ -61,10 +46,7 @@ fn one_and_two_threads_give_identical_runs() {
 fn interrupted_and_resumed_run_equals_uninterrupted_run() {
     let dir = tempfile::tempdir().unwrap();
     let checkpoint = dir.path().join("run.ckpt.json");
-    let outputs = TrainOutputs {
-        checkpoint: Some(checkpoint.clone()),
-        curve_csv: Some(dir.path().join("curve.csv")),
-    };
+    let outputs = TrainOutputs { checkpoint: Some(checkpoint.clone()), curve_csv: Some(dir.path().join("curve.csv")) };
 
     let mut whole = CemTrainer::new(cem_config(7, 7, 4), small_policy(7)).unwrap();
     whole.train(&factory(), &TrainOutputs::default()).unwrap();
@@ -81,10 +63,7 @@ fn interrupted_and_resumed_run_equals_uninterrupted_run() {
 
     assert_eq!(resumed.completed_iterations(), 7);
     assert_eq!(bits(resumed.policy()), bits(whole.policy()));
-    assert_eq!(
-        deterministic_fields(resumed.curve()),
-        deterministic_fields(whole.curve())
-    );
+    assert_eq!(deterministic_fields(resumed.curve()), deterministic_fields(whole.curve()));
     assert_eq!(resumed.elite(), whole.elite());
     assert_eq!(resumed.stop_reason(), whole.stop_reason());
 

@@ -8,14 +8,7 @@ fn trained(dir: &std::path::Path) -> (std::path::PathBuf, std::path::PathBuf) {
     let checkpoint = dir.join("cem.json");
     let curve = dir.join("curve.csv");
     let mut t = CemTrainer::new(cem_config(3, 2, 0), small_policy(3)).unwrap();
-    t.train(
-        &factory(),
-        &TrainOutputs {
-            checkpoint: Some(checkpoint.clone()),
-            curve_csv: Some(curve.clone()),
-        },
-    )
-    .unwrap();
+    t.train(&factory(), &TrainOutputs { checkpoint: Some(checkpoint.clone()), curve_csv: Some(curve.clone()) }).unwrap();
     (checkpoint, curve)
 }
 
@@ -27,10 +20,7 @@ fn truncated_checkpoint_names_the_file() {
     let bytes = std::fs::read(&checkpoint).unwrap();
     std::fs::write(&checkpoint, &bytes[..bytes.len() * 2 / 3]).unwrap();
     let err = CemTrainer::<EntericPolicy>::resume(&checkpoint).unwrap_err();
-    assert!(
-        matches!(&err, RlError::File(FileError::Corrupt { path, .. }) if path == &checkpoint),
-        "{err:?}"
-    );
+    assert!(matches!(&err, RlError::File(FileError::Corrupt { path, .. }) if path == &checkpoint), "{err:?}");
     assert!(err.to_string().contains("cem.json"), "{err}");
 }
 
@@ -54,14 +44,8 @@ fn wrong_kind_of_file_is_refused() {
     let (checkpoint, _) = trained(dir.path());
     let policy_file = dir.path().join("policy.json");
     small_policy(1).network.save(&policy_file).unwrap();
-    assert!(matches!(
-        CemTrainer::<EntericPolicy>::resume(&policy_file),
-        Err(RlError::File(FileError::WrongFormat { .. }))
-    ));
-    assert!(matches!(
-        Network::load(&checkpoint),
-        Err(NnError::File(FileError::WrongFormat { .. }))
-    ));
+    assert!(matches!(CemTrainer::<EntericPolicy>::resume(&policy_file), Err(RlError::File(FileError::WrongFormat { .. }))));
+    assert!(matches!(Network::load(&checkpoint), Err(NnError::File(FileError::WrongFormat { .. }))));
 }
 
 /// A corrupted policy (network) file names the file.
@@ -71,16 +55,9 @@ fn corrupted_policy_file_names_the_file() {
     let policy_file = dir.path().join("policy.json");
     small_policy(1).network.save(&policy_file).unwrap();
     let text = std::fs::read_to_string(&policy_file).unwrap();
-    std::fs::write(
-        &policy_file,
-        text.replacen("\"version\":1", "\"version\":\"one\"", 1),
-    )
-    .unwrap();
+    std::fs::write(&policy_file, text.replacen("\"version\":1", "\"version\":\"one\"", 1)).unwrap();
     let err = Network::load(&policy_file).unwrap_err();
-    assert!(
-        matches!(&err, NnError::File(FileError::Corrupt { .. })),
-        "{err:?}"
-    );
+    assert!(matches!(&err, NnError::File(FileError::Corrupt { .. })), "{err:?}");
     assert!(err.to_string().contains("policy.json"), "{err}");
 }
 
@@ -89,15 +66,11 @@ fn corrupted_policy_file_names_the_file() {
 fn inconsistent_checkpoint_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let (checkpoint, _) = trained(dir.path());
-    let mut value: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(&checkpoint).unwrap()).unwrap();
+    let mut value: serde_json::Value = serde_json::from_slice(&std::fs::read(&checkpoint).unwrap()).unwrap();
     value["data"]["completed_iterations"] = serde_json::json!(5);
     std::fs::write(&checkpoint, serde_json::to_vec(&value).unwrap()).unwrap();
     let err = CemTrainer::<EntericPolicy>::resume(&checkpoint).unwrap_err();
-    assert!(
-        matches!(err, RlError::InconsistentCheckpoint { .. }),
-        "{err:?}"
-    );
+    assert!(matches!(err, RlError::InconsistentCheckpoint { .. }), "{err:?}");
 }
 
 /// The learning curve CSV has a header and one row per iteration with every column.

@@ -2,23 +2,14 @@
 
 use crate::common::{cem_config, ens_policy, factory};
 use peristalsis_rl::toy::{Target, TargetSpeed, TargetSpeedConfig};
-use peristalsis_rl::{
-    evaluate, ActionSelection, CemTrainer, EvaluationConfig, Policy, TrainOutputs, UniformPolicy,
-};
+use peristalsis_rl::{evaluate, ActionSelection, CemTrainer, EvaluationConfig, Policy, TrainOutputs, UniformPolicy};
 
 fn fraction_of_optimal<P: Policy>(policy: &P, selection: ActionSelection) -> f64 {
     let f = factory();
     let (mut got, mut best) = (0.0, 0.0);
     for target in f.min_target..=f.max_target {
-        let config = EvaluationConfig {
-            episodes: 10,
-            seed: 99,
-            selection,
-            max_steps: TargetSpeedConfig::default().horizon,
-        };
-        got += evaluate(policy, &f, &Target(target), &config)
-            .unwrap()
-            .mean();
+        let config = EvaluationConfig { episodes: 10, seed: 99, selection, max_steps: TargetSpeedConfig::default().horizon };
+        got += evaluate(policy, &f, &Target(target), &config).unwrap().mean();
         best += TargetSpeed::new(f.config, target).unwrap().optimal_return();
     }
     got / best
@@ -39,14 +30,8 @@ fn cem_reaches_ninety_percent_of_optimal_return() {
         let greedy = fraction_of_optimal(trainer.policy(), ActionSelection::Greedy);
         let sampled = fraction_of_optimal(trainer.policy(), ActionSelection::Sample);
         eprintln!("seed {seed}: greedy {greedy:.3}, sampled {sampled:.3}, random {random:.3}");
-        assert!(
-            greedy >= 0.9,
-            "seed {seed}: greedy policy earns {greedy} of the optimum"
-        );
-        assert!(
-            sampled >= 0.9,
-            "seed {seed}: sampled policy earns {sampled} of the optimum"
-        );
+        assert!(greedy >= 0.9, "seed {seed}: greedy policy earns {greedy} of the optimum");
+        assert!(sampled >= 0.9, "seed {seed}: sampled policy earns {sampled} of the optimum");
         assert!(greedy > random + 0.5);
     }
 }

@@ -6,9 +6,8 @@ use peristalsis_rl::seed::{stream_seed, Stream};
 use peristalsis_rl::toy::{TargetSpeed, TargetSpeedConfig, ToyError};
 use peristalsis_rl::EnvironmentFactory;
 use peristalsis_rl::{
-    percentile, run_episode, ActionSelection, CemConfig, CemTrainer, EntericPolicy, Environment,
-    EpisodeError, FnFactory, Observation, PlateauStop, Policy, RlError, Step, StopReason,
-    TrainOutputs, TrainablePolicy, UniformPolicy,
+    percentile, run_episode, ActionSelection, CemConfig, CemTrainer, EntericPolicy, Environment, EpisodeError, FnFactory, Observation,
+    PlateauStop, Policy, RlError, Step, StopReason, TrainOutputs, TrainablePolicy, UniformPolicy,
 };
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
@@ -31,15 +30,8 @@ impl Policy for Recorder {
 }
 
 impl TrainablePolicy for Recorder {
-    fn fit(
-        &mut self,
-        obs: &[&[f64]],
-        actions: &[usize],
-        _: &FitOptions,
-        _: u64,
-    ) -> Result<f64, Self::Error> {
-        self.fitted
-            .push((obs.iter().map(|o| o.to_vec()).collect(), actions.to_vec()));
+    fn fit(&mut self, obs: &[&[f64]], actions: &[usize], _: &FitOptions, _: u64) -> Result<f64, Self::Error> {
+        self.fitted.push((obs.iter().map(|o| o.to_vec()).collect(), actions.to_vec()));
         Ok(0.5)
     }
 }
@@ -62,24 +54,13 @@ fn elite_is_episodes_at_or_above_the_percentile() {
             let mut env = f.create(&context).unwrap();
             let reset = stream_seed(Stream::EnvironmentReset, 11, &[0, i]);
             let actions = stream_seed(Stream::Actions, 11, &[0, i]);
-            run_episode(
-                &mut env,
-                &Recorder::default(),
-                reset,
-                actions,
-                ActionSelection::Sample,
-                config.max_steps,
-            )
-            .unwrap()
+            run_episode(&mut env, &Recorder::default(), reset, actions, ActionSelection::Sample, config.max_steps).unwrap()
         })
         .collect();
     let rewards: Vec<f64> = episodes.iter().map(|e| e.total_reward).collect();
     let bound = percentile(&rewards, 70.0).unwrap();
     assert_eq!(record.elite_bound.to_bits(), bound.to_bits());
-    let expected: Vec<_> = episodes
-        .iter()
-        .filter(|e| e.total_reward >= bound)
-        .collect();
+    let expected: Vec<_> = episodes.iter().filter(|e| e.total_reward >= bound).collect();
     assert_eq!(record.elite_episodes, expected.len());
     // 20 episodes, p70: the virtual index is 13.3, so at least the best 6 are elite.
     assert!(expected.len() >= 6);
@@ -87,10 +68,7 @@ fn elite_is_episodes_at_or_above_the_percentile() {
     let expected_actions: Vec<usize> = expected.iter().flat_map(|e| e.actions.clone()).collect();
     assert_eq!(fitted.1, expected_actions);
     assert_eq!(fitted.0.len(), record.elite_samples);
-    assert_eq!(
-        trainer.elite().iter().map(|e| e.reward).collect::<Vec<_>>(),
-        expected.iter().map(|e| e.total_reward).collect::<Vec<_>>()
-    );
+    assert_eq!(trainer.elite().iter().map(|e| e.reward).collect::<Vec<_>>(), expected.iter().map(|e| e.total_reward).collect::<Vec<_>>());
 }
 
 /// With carry-over the buffer holds at most the configured number of the best episodes.
@@ -111,80 +89,29 @@ fn carry_over_keeps_the_best_episodes() {
 fn stopping_rules() {
     // The uniform recorder never improves systematically: a plateau of patience 2 with a
     // huge min_delta stops after exactly 3 iterations (best set at 0, then 2 misses).
-    let config = CemConfig {
-        plateau: Some(PlateauStop {
-            patience: 2,
-            min_delta: 1e9,
-        }),
-        ..cem_config(1, 50, 0)
-    };
+    let config = CemConfig { plateau: Some(PlateauStop { patience: 2, min_delta: 1e9 }), ..cem_config(1, 50, 0) };
     let mut t = CemTrainer::new(config, Recorder::default()).unwrap();
-    assert_eq!(
-        t.train(&factory(), &TrainOutputs::default()).unwrap(),
-        StopReason::Plateau
-    );
+    assert_eq!(t.train(&factory(), &TrainOutputs::default()).unwrap(), StopReason::Plateau);
     assert_eq!(t.completed_iterations(), 3);
 
-    let config = CemConfig {
-        target_reward: Some(-1.0),
-        ..cem_config(1, 50, 0)
-    };
+    let config = CemConfig { target_reward: Some(-1.0), ..cem_config(1, 50, 0) };
     let mut t = CemTrainer::new(config, Recorder::default()).unwrap();
-    assert_eq!(
-        t.train(&factory(), &TrainOutputs::default()).unwrap(),
-        StopReason::TargetReached
-    );
+    assert_eq!(t.train(&factory(), &TrainOutputs::default()).unwrap(), StopReason::TargetReached);
     assert_eq!(t.completed_iterations(), 1);
 
     let mut t = CemTrainer::new(cem_config(1, 2, 0), Recorder::default()).unwrap();
-    assert_eq!(
-        t.train(&factory(), &TrainOutputs::default()).unwrap(),
-        StopReason::MaxIterations
-    );
-    assert!(matches!(
-        t.run_iteration(&factory()),
-        Err(RlError::Finished { .. })
-    ));
+    assert_eq!(t.train(&factory(), &TrainOutputs::default()).unwrap(), StopReason::MaxIterations);
+    assert!(matches!(t.run_iteration(&factory()), Err(RlError::Finished { .. })));
 }
 
 /// Invalid configurations are errors naming the field.
 #[test]
 fn invalid_config_names_the_field() {
     for (config, field) in [
-        (
-            CemConfig {
-                episodes_per_iteration: 0,
-                ..CemConfig::default()
-            },
-            "episodes_per_iteration",
-        ),
-        (
-            CemConfig {
-                elite_percentile: 101.0,
-                ..CemConfig::default()
-            },
-            "elite_percentile",
-        ),
-        (
-            CemConfig {
-                plateau: Some(PlateauStop {
-                    patience: 0,
-                    min_delta: 0.0,
-                }),
-                ..CemConfig::default()
-            },
-            "plateau.patience",
-        ),
-        (
-            CemConfig {
-                fit: FitOptions {
-                    batch_size: 0,
-                    ..FitOptions::default()
-                },
-                ..CemConfig::default()
-            },
-            "fit",
-        ),
+        (CemConfig { episodes_per_iteration: 0, ..CemConfig::default() }, "episodes_per_iteration"),
+        (CemConfig { elite_percentile: 101.0, ..CemConfig::default() }, "elite_percentile"),
+        (CemConfig { plateau: Some(PlateauStop { patience: 0, min_delta: 0.0 }), ..CemConfig::default() }, "plateau.patience"),
+        (CemConfig { fit: FitOptions { batch_size: 0, ..FitOptions::default() }, ..CemConfig::default() }, "fit"),
     ] {
         match CemTrainer::new(config, small_policy(0)) {
             Err(RlError::InvalidConfig { field: f, .. }) => assert_eq!(f, field),
@@ -210,12 +137,7 @@ impl Environment for Failing {
         if self.0 == 3 {
             Err(ToyError::InvalidAction(99))
         } else {
-            Ok(Step {
-                obs: vec![0.0; 8],
-                reward: 1.0,
-                terminated: false,
-                truncated: false,
-            })
+            Ok(Step { obs: vec![0.0; 8], reward: 1.0, terminated: false, truncated: false })
         }
     }
 }
@@ -226,11 +148,7 @@ fn environment_errors_name_episode_and_step() {
     let mut t = CemTrainer::<EntericPolicy>::new(cem_config(1, 2, 0), small_policy(1)).unwrap();
     let err = t.run_iteration(&FnFactory(|| Ok(Failing(0)))).unwrap_err();
     match &err {
-        RlError::Episode {
-            episode: 0,
-            source: EpisodeError::Environment { step: 2, .. },
-            ..
-        } => {}
+        RlError::Episode { episode: 0, source: EpisodeError::Environment { step: 2, .. }, .. } => {}
         other => panic!("{other:?}"),
     }
     assert!(err.to_string().contains("iteration 0"), "{err}");
@@ -248,14 +166,7 @@ fn episode_length_limits() {
     assert_eq!(e.len(), 5);
     assert!(e.truncated);
     // A policy with the wrong number of actions is refused.
-    let e = run_episode(
-        &mut env,
-        &UniformPolicy { actions: 2 },
-        1,
-        2,
-        ActionSelection::Sample,
-        5,
-    );
+    let e = run_episode(&mut env, &UniformPolicy { actions: 2 }, 1, 2, ActionSelection::Sample, 5);
     assert!(matches!(e, Err(EpisodeError::BadProbabilities { .. })));
 }
 

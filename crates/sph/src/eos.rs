@@ -50,11 +50,7 @@ impl Tait {
         positive("rest_density", self.rest_density, "kg/m³")?;
         positive("sound_speed", self.sound_speed, "m/s")?;
         if !(1.0..=10.0).contains(&self.gamma) {
-            return Err(SphError::InvalidParameter {
-                field: "gamma",
-                value: self.gamma,
-                reason: "must lie in [1, 10]".into(),
-            });
+            return Err(SphError::InvalidParameter { field: "gamma", value: self.gamma, reason: "must lie in [1, 10]".into() });
         }
         Ok(())
     }

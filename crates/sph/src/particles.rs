@@ -94,10 +94,18 @@ impl<const D: usize> Particles<D> {
         }
         for (i, (&m, &rho)) in self.masses.iter().zip(&self.densities).enumerate() {
             if !(m.is_finite() && m > 0.0) {
-                return Err(SphError::InvalidParameter { field: "masses", value: m, reason: format!("particle {i}: mass must be positive (kg)") });
+                return Err(SphError::InvalidParameter {
+                    field: "masses",
+                    value: m,
+                    reason: format!("particle {i}: mass must be positive (kg)"),
+                });
             }
             if !(rho.is_finite() && rho > 0.0) {
-                return Err(SphError::InvalidParameter { field: "densities", value: rho, reason: format!("particle {i}: density must be positive (kg/m³)") });
+                return Err(SphError::InvalidParameter {
+                    field: "densities",
+                    value: rho,
+                    reason: format!("particle {i}: density must be positive (kg/m³)"),
+                });
             }
         }
         Ok(())

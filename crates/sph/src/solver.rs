@@ -192,7 +192,11 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
     /// Sets the Verlet skin as a fraction of the support radius (default 0.1, range [0, 1]).
     pub fn with_skin(mut self, skin: f64) -> Result<Self, SphError> {
         if !(0.0..=1.0).contains(&skin) {
-            return Err(SphError::InvalidParameter { field: "skin", value: skin, reason: "must lie in [0, 1] (fraction of the support radius)".into() });
+            return Err(SphError::InvalidParameter {
+                field: "skin",
+                value: skin,
+                reason: "must lie in [0, 1] (fraction of the support radius)".into(),
+            });
         }
         self.skin = skin;
         self.forces_current = false;
@@ -341,15 +345,12 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
 
         let eos = self.eos;
         // Per-particle pressure and P/ρ² once, not once per pair.
-        particles
-            .pressures
-            .par_iter_mut()
-            .zip(self.scratch.par_iter_mut())
-            .zip(particles.densities.par_iter())
-            .for_each(|((p, s), &rho)| {
+        particles.pressures.par_iter_mut().zip(self.scratch.par_iter_mut()).zip(particles.densities.par_iter()).for_each(
+            |((p, s), &rho)| {
                 *p = eos.pressure(rho);
                 *s = (*p / (rho * rho), eos.sound_speed);
-            });
+            },
+        );
 
         let mirror = self.wall_velocity == WallVelocity::Adami2012 && particles.kinds.contains(&ParticleKind::Boundary);
         if mirror {
@@ -418,7 +419,10 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
                     sound_speeds: (ci, cj),
                     support_radius: h,
                 });
-                PairSum { acceleration: rij * (-(pi + pj + visc.radial) * f) + vij_visc * visc.along_velocity, density_rate: vij.dot(&rij) * f }
+                PairSum {
+                    acceleration: rij * (-(pi + pj + visc.radial) * f) + vij_visc * visc.along_velocity,
+                    density_rate: vij.dot(&rij) * f,
+                }
             },
             |t, j| PairSum { acceleration: t.acceleration * masses[j], density_rate: t.density_rate * masses[j] },
             |t, i| PairSum { acceleration: t.acceleration * (-masses[i]), density_rate: t.density_rate * masses[i] },

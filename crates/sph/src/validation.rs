@@ -140,7 +140,11 @@ struct PlateScene {
 fn plate_scene(particles_across: usize, layers: usize, columns: usize, upper_wall_speed: f64) -> Result<PlateScene, SphError> {
     let dx = PLATE_GAP / particles_across as f64;
     let lx = columns as f64 * dx;
-    let domain = Domain::<2>::new(Vector::<2>::new(0.0, -(layers as f64) * dx), Vector::<2>::new(lx, PLATE_GAP + layers as f64 * dx), [true, false])?;
+    let domain = Domain::<2>::new(
+        Vector::<2>::new(0.0, -(layers as f64) * dx),
+        Vector::<2>::new(lx, PLATE_GAP + layers as f64 * dx),
+        [true, false],
+    )?;
     let mass = REST_DENSITY * dx * dx;
     let mut particles = Particles::<2>::new();
     let rows = particles_across + 2 * layers;
@@ -182,9 +186,19 @@ fn row_profile(particles: &Particles<2>, spacing: f64, rows: usize) -> (Vec<f64>
 
 /// Runs a plate flow with `particles_across` fluid rows, sampling the profile at `times` (s,
 /// increasing; the last one is compared with the steady state when `steady_last`).
-pub fn run_plate_flow(flow: PlateFlow, viscosity: PlateViscosity, particles_across: usize, times: &[f64], steady_last: bool) -> Result<PlateFlowRun, SphError> {
+pub fn run_plate_flow(
+    flow: PlateFlow,
+    viscosity: PlateViscosity,
+    particles_across: usize,
+    times: &[f64],
+    steady_last: bool,
+) -> Result<PlateFlowRun, SphError> {
     if particles_across < 4 {
-        return Err(SphError::InvalidParameter { field: "resolution", value: particles_across as f64, reason: "need at least 4 particles across the gap".into() });
+        return Err(SphError::InvalidParameter {
+            field: "resolution",
+            value: particles_across as f64,
+            reason: "need at least 4 particles across the gap".into(),
+        });
     }
     let nu = PLATE_KINEMATIC_VISCOSITY;
     let dx = PLATE_GAP / particles_across as f64;
@@ -375,7 +389,8 @@ pub fn run_hydrostatic(rows: usize, duration: f64) -> Result<HydrostaticRun, Sph
     let eos = Tait::new(REST_DENSITY, c0)?;
     let layers = (support / dx).ceil() as usize;
     let columns = ((2.0 * support * 1.1 / dx).ceil() as usize + 2).max(20);
-    let domain = Domain::<2>::new(Vector::<2>::new(0.0, -(layers as f64) * dx), Vector::<2>::new(columns as f64 * dx, 2.0 * height), [true, false])?;
+    let domain =
+        Domain::<2>::new(Vector::<2>::new(0.0, -(layers as f64) * dx), Vector::<2>::new(columns as f64 * dx, 2.0 * height), [true, false])?;
     let mut particles = Particles::<2>::new();
     for r in 0..rows + layers {
         let y = (r as f64 - layers as f64 + 0.5) * dx;

@@ -34,11 +34,7 @@ impl Monaghan {
     /// A Monaghan viscosity with coefficient `alpha`.
     pub fn new(alpha: f64) -> Result<Self, SphError> {
         if !(alpha.is_finite() && (0.0..=10.0).contains(&alpha)) {
-            return Err(SphError::InvalidParameter {
-                field: "alpha",
-                value: alpha,
-                reason: "must lie in [0, 10]".into(),
-            });
+            return Err(SphError::InvalidParameter { field: "alpha", value: alpha, reason: "must lie in [0, 10]".into() });
         }
         Ok(Self { alpha })
     }
