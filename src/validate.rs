@@ -46,6 +46,12 @@ fn cases() -> Vec<Case> {
             in_all: true,
         },
         Case {
+            name: "shear-wave",
+            about: "3D decaying shear wave: Morris viscosity decay rate within 2%; 3D Monaghan effective viscosity",
+            run: |r| Ok(peristalsis_sph::validation::shear_wave(r)?),
+            in_all: true,
+        },
+        Case {
             name: "hydrostatic",
             about: "2D hydrostatic column: interior pressure within 2% of ρgH",
             run: |r| Ok(peristalsis_sph::validation::hydrostatic(r)?),

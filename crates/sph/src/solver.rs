@@ -8,12 +8,13 @@
 //! * momentum: dvᵢ/dt = −Σⱼ mⱼ (Pᵢ/ρᵢ² + Pⱼ/ρⱼ² + Πᵢⱼ) F rᵢⱼ + Σⱼ mⱼ Kᵢⱼ vᵢⱼ + g + external
 //!   terms, where Π and K come from the [`Viscosity`] model.
 //!
-//! The pair sums are *gathered*: each particle sums over its full neighbour row on its own,
-//! in the row's fixed order. Every pair is thus evaluated twice (once from each side), but no
-//! two threads write the same particle and the summation order does not depend on the
-//! number of threads: **results are bit-identical for any thread count** (tested). Because
-//! the pair expressions are symmetric, the force of j on i is the exact negative of that of
-//! i on j; total momentum is conserved up to the rounding of the per-particle sums.
+//! Each pair is evaluated **once** (a half neighbour list, i < j) into a pair buffer, then
+//! every particle sums its pairs in a fixed order: first those where it is the smaller index
+//! (in list order), then those where it is the larger (ascending pair number). No two
+//! threads write the same particle and the summation order does not depend on the number of
+//! threads, so **results are bit-identical for any thread count** (tested). The pair term
+//! G is shared, aᵢ += mⱼG and aⱼ −= mᵢG, so the forces mᵢmⱼG are equal and opposite and total
+//! momentum is conserved up to the rounding of the per-particle sums.
 //!
 //! **Time step** (LAMMPS `fix sph`): with aⁿ, ρ̇ⁿ from the previous evaluation,
 //! ρ += ½dt ρ̇ⁿ; ṽ = v + dt aⁿ (the extrapolated velocity the pair forces see);

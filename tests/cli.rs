@@ -1,0 +1,81 @@
+//! The CLI contract: `validate` JSON lines, exit codes, `bench` JSON, clear errors.
+
+use serde_json::Value;
+use std::process::{Command, Output};
+
+fn peristalsis(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_peristalsis")).args(args).output().expect("the binary runs")
+}
+
+fn json_lines(out: &Output) -> Vec<Value> {
+    String::from_utf8_lossy(&out.stdout).lines().map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("not JSON: {l}: {e}"))).collect()
+}
+
+/// Every field the issue requires of a validation line.
+fn assert_contract(v: &Value) {
+    for key in ["case", "error", "tolerance", "passed", "particles", "steps", "wall_seconds"] {
+        assert!(v.get(key).is_some(), "missing `{key}` in {v}");
+    }
+    assert!(v["particles"].as_u64().unwrap() > 0);
+    assert!(v["steps"].as_u64().unwrap() > 0);
+}
+
+#[test]
+fn validate_all_json_passes_and_follows_the_contract() {
+    let out = peristalsis(&["validate", "all", "--json"]);
+    assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    let lines = json_lines(&out);
+    let cases: Vec<&str> = lines.iter().map(|v| v["case"].as_str().unwrap()).collect();
+    for expected in ["poiseuille", "couette", "hydrostatic"] {
+        assert!(cases.contains(&expected), "`all` must include {expected}: {cases:?}");
+    }
+    for v in &lines {
+        assert_contract(v);
+        assert_eq!(v["passed"], Value::Bool(true), "{v}");
+    }
+    let poiseuille = lines.iter().find(|v| v["case"] == "poiseuille").unwrap();
+    let nu = poiseuille["monaghan_effective_viscosity"].as_f64().expect("effective viscosity reported");
+    assert!(nu.is_finite() && nu > 0.0);
+}
+
+#[test]
+fn a_failing_case_gives_a_nonzero_exit() {
+    // At 4 particles across the Poiseuille profile cannot meet 2%: the exit code must say so.
+    let out = peristalsis(&["validate", "poiseuille", "--json", "--resolution", "4"]);
+    assert_eq!(out.status.code(), Some(1), "stdout: {}", String::from_utf8_lossy(&out.stdout));
+    let lines = json_lines(&out);
+    assert_eq!(lines.len(), 1);
+    assert_eq!(lines[0]["passed"], Value::Bool(false));
+}
+
+#[test]
+fn unknown_case_and_bad_arguments_are_clear_errors() {
+    let out = peristalsis(&["validate", "no-such-case"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("unknown validation case") && err.contains("poiseuille"), "{err}");
+
+    let out = peristalsis(&["validate", "couette", "--resolution", "zero"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--resolution"));
+
+    let out = peristalsis(&["validate", "couette", "--resolution", "2"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("resolution"));
+
+    let out = peristalsis(&["bench", "sph", "--threads", "0"]);
+    assert!(!out.status.success());
+}
+
+#[test]
+fn bench_sph_prints_the_documented_json() {
+    let out = peristalsis(&["bench", "sph", "--particles", "1000", "--steps", "2", "--threads", "1", "--json"]);
+    assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    let v = &json_lines(&out)[0];
+    for key in ["particle_steps_per_second", "threads", "particles", "steps"] {
+        assert!(v.get(key).is_some(), "missing `{key}` in {v}");
+    }
+    assert_eq!(v["threads"], 1);
+    assert_eq!(v["steps"], 2);
+    assert!(v["particle_steps_per_second"].as_f64().unwrap() > 0.0);
+}

@@ -1,0 +1,3 @@
+//! Integration tests of the `peristalsis` command-line program (one test binary).
+
+mod cli;
