@@ -57,6 +57,18 @@ fn cases() -> Vec<Case> {
             run: |r| Ok(peristalsis_sph::validation::hydrostatic(r)?),
             in_all: true,
         },
+        Case {
+            name: "ring-laplace",
+            about: "spring ring under internal pressure settles at the Laplace-law strain within 1%",
+            run: |r| Ok(peristalsis_lsm::validation::ring_laplace(r)?),
+            in_all: true,
+        },
+        Case {
+            name: "ring-breathing",
+            about: "free breathing mode of a spring ring: frequency within 1% of ω² = 4(k/m)sin²(π/n)",
+            run: |r| Ok(peristalsis_lsm::validation::ring_breathing(r)?),
+            in_all: true,
+        },
     ]
 }
 

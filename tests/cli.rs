@@ -26,7 +26,7 @@ fn validate_all_json_passes_and_follows_the_contract() {
     assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
     let lines = json_lines(&out);
     let cases: Vec<&str> = lines.iter().map(|v| v["case"].as_str().unwrap()).collect();
-    for expected in ["poiseuille", "couette", "hydrostatic"] {
+    for expected in ["poiseuille", "couette", "hydrostatic", "shear-wave", "ring-laplace", "ring-breathing"] {
         assert!(cases.contains(&expected), "`all` must include {expected}: {cases:?}");
     }
     for v in &lines {

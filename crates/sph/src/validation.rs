@@ -471,7 +471,11 @@ pub struct ShearWaveRun {
 /// and fits ν from ln(A(t)/A(0)) = −νk²t by least squares through the origin over 20 samples.
 pub fn run_shear_wave(viscosity: PlateViscosity, particles_along: usize) -> Result<ShearWaveRun, SphError> {
     if particles_along < 8 {
-        return Err(SphError::InvalidParameter { field: "resolution", value: particles_along as f64, reason: "need at least 8 particles along the wave".into() });
+        return Err(SphError::InvalidParameter {
+            field: "resolution",
+            value: particles_along as f64,
+            reason: "need at least 8 particles along the wave".into(),
+        });
     }
     let started = Instant::now();
     let l = 1e-3;
@@ -520,7 +524,9 @@ fn shear_wave_with<K: Kernel, V: Viscosity>(
     let duration = 1.0 / (label * k * k);
     let samples = 20;
     let per_sample = ((duration / samples as f64) / dt).ceil() as usize;
-    let measure = |p: &Particles<3>| -> f64 { 2.0 * p.velocities.iter().zip(&p.positions).map(|(v, x)| v.x * (k * x.y).sin()).sum::<f64>() / p.len() as f64 };
+    let measure = |p: &Particles<3>| -> f64 {
+        2.0 * p.velocities.iter().zip(&p.positions).map(|(v, x)| v.x * (k * x.y).sin()).sum::<f64>() / p.len() as f64
+    };
     let a0 = measure(&particles);
     let (mut st, mut ss) = (0.0, 0.0);
     let mut t = 0.0;
@@ -534,7 +540,13 @@ fn shear_wave_with<K: Kernel, V: Viscosity>(
         st += t * t;
         ss += t * y;
     }
-    Ok(ShearWaveRun { fitted_viscosity: -ss / st / (k * k), label_viscosity: label, particles: particles.len(), steps: samples * per_sample, wall_seconds: started.elapsed().as_secs_f64() })
+    Ok(ShearWaveRun {
+        fitted_viscosity: -ss / st / (k * k),
+        label_viscosity: label,
+        particles: particles.len(),
+        steps: samples * per_sample,
+        wall_seconds: started.elapsed().as_secs_f64(),
+    })
 }
 
 /// The `shear-wave` case: the 3D decay rate of a shear wave with the Morris viscosity against
