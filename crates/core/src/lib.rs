@@ -102,15 +102,18 @@ impl<const D: usize> Domain<D> {
     #[inline]
     pub fn wrap(&self, x: &mut Vector<D>, image: &mut [i32; D]) {
         for axis in 0..D {
-            if self.periodic[axis] {
+            if self.periodic[axis] && x[axis].is_finite() {
                 let l = self.upper[axis] - self.lower[axis];
-                while x[axis] >= self.upper[axis] {
-                    x[axis] -= l;
-                    image[axis] += 1;
-                }
-                while x[axis] < self.lower[axis] {
-                    x[axis] += l;
-                    image[axis] -= 1;
+                if x[axis] >= self.upper[axis] || x[axis] < self.lower[axis] {
+                    // One floor, not a loop: a runaway particle must not hang the run (a
+                    // non-finite coordinate is left for the caller's finiteness check).
+                    let n = ((x[axis] - self.lower[axis]) / l).floor();
+                    x[axis] -= n * l;
+                    // Rounding can land exactly on the upper bound.
+                    if x[axis] >= self.upper[axis] {
+                        x[axis] -= l;
+                    }
+                    image[axis] = image[axis].saturating_add(n as i32);
                 }
             }
         }

@@ -48,6 +48,17 @@ pub enum SphError {
         /// Which quantity (`"position"`, `"velocity"`, `"density"`).
         quantity: &'static str,
     },
+    /// A density became zero or negative: the run blew up (typically a time step past the
+    /// stability limit).
+    #[error("step {step}: particle {particle} has density {density} kg/m³ (unstable run: reduce the time step)")]
+    NonPositiveDensity {
+        /// Step at which it was detected.
+        step: u64,
+        /// Particle index.
+        particle: usize,
+        /// The density, kg/m³.
+        density: f64,
+    },
     /// The time step exceeds a stability limit.
     #[error("time step {time_step} s exceeds the {binding} limit {limit} s")]
     UnstableTimeStep {

@@ -92,6 +92,14 @@ impl<const D: usize> Particles<D> {
                 return Err(SphError::LengthMismatch { field, found, expected: n });
             }
         }
+        for (i, (x, v)) in self.positions.iter().zip(&self.velocities).enumerate() {
+            if let Some(c) = x.iter().find(|c| !c.is_finite()) {
+                return Err(SphError::InvalidParameter { field: "positions", value: *c, reason: format!("particle {i}: position must be finite (m)") });
+            }
+            if let Some(c) = v.iter().find(|c| !c.is_finite()) {
+                return Err(SphError::InvalidParameter { field: "velocities", value: *c, reason: format!("particle {i}: velocity must be finite (m/s)") });
+            }
+        }
         for (i, (&m, &rho)) in self.masses.iter().zip(&self.densities).enumerate() {
             if !(m.is_finite() && m > 0.0) {
                 return Err(SphError::InvalidParameter {

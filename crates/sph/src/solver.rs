@@ -247,6 +247,14 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
         &self.accelerations
     }
 
+    /// Mutable accelerations of the last force evaluation, m/s²: a coupled integrator adds
+    /// its interaction terms (e.g. fluid–wall contact) here between
+    /// [`Solver::compute_forces_extrapolated`] and [`Solver::final_integrate`], so that they
+    /// also enter the next step's first half kick.
+    pub fn accelerations_mut(&mut self) -> &mut [Vector<D>] {
+        &mut self.accelerations
+    }
+
     /// Density rates of the last force evaluation, kg/(m³·s).
     pub fn density_rates(&self) -> &[f64] {
         &self.density_rates
@@ -302,6 +310,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
     /// Evaluates accelerations and density rates at the particles' current state (positions,
     /// velocities, densities).
     pub fn compute_forces(&mut self, particles: &mut Particles<D>) -> Result<(), SphError> {
+        particles.validate()?;
         self.velocity_estimates.clone_from(&particles.velocities);
         self.compute_forces_extrapolated(particles)
     }
@@ -309,9 +318,14 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
     /// Evaluates accelerations and density rates with the extrapolated velocities ṽ set by
     /// [`Solver::initial_integrate`] (the LAMMPS `vest`), as the middle of a step does.
     /// Coupled integrators call `initial_integrate`, this, then `final_integrate`.
+    ///
+    /// It does not re-validate the particles (the step already did, and checks the result):
+    /// a NaN arising mid-step is reported by the post-step check with its own particle.
     pub fn compute_forces_extrapolated(&mut self, particles: &mut Particles<D>) -> Result<(), SphError> {
-        particles.validate()?;
         let n = particles.len();
+        if particles.densities.len() != n || particles.velocities.len() != n || particles.masses.len() != n || particles.kinds.len() != n || particles.pressures.len() != n || particles.images.len() != n {
+            return particles.validate();
+        }
         self.ensure_neighbours(particles)?;
         if self.velocity_estimates.len() != n {
             self.velocity_estimates.clone_from(&particles.velocities);
@@ -513,6 +527,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
             return Err(SphError::InvalidParameter { field: "time_step", value: dt, reason: "must be positive and finite (s)".into() });
         }
         self.rebuilt = false;
+        particles.validate()?;
         self.initial_integrate(particles, dt)?;
         self.compute_forces_extrapolated(particles)?;
         self.final_integrate(particles, dt);
@@ -528,6 +543,9 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
                 && particles.velocities[i].iter().all(|c| c.is_finite())
                 && particles.densities[i].is_finite())
         });
+        if let Some(i) = (0..particles.len()).into_par_iter().find_first(|&i| particles.densities[i] <= 0.0).filter(|_| bad.is_none()) {
+            return Err(SphError::NonPositiveDensity { step: self.step, particle: i, density: particles.densities[i] });
+        }
         if let Some(i) = bad {
             let quantity = if !particles.densities[i].is_finite() {
                 "density"

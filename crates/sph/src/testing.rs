@@ -51,14 +51,16 @@ pub fn gradient_cells(dimension: usize) -> usize {
 /// normalisation constant wrong in its fifth digit.
 pub const NORMALISATION_TOLERANCE: f64 = 1e-9;
 
-/// Tolerance of [`check_kernel`] on H·|∫∇W|: 1e-6.
+/// Tolerance of [`check_kernel`] on H·|∫∇W|: 1e-4.
 ///
 /// The exact integral vanishes (∫∇W = ∮W dS = 0 for compact support). The midpoint rule on
-/// a shifted grid is not symmetric, so what remains is the quadrature error of a C¹ (at the
-/// origin, where ∇W ∝ F(|r|)·r) compactly supported integrand: measured ≤ 1e-9 for the
-/// shipped kernels at [`gradient_cells`]; 1e-6 is a thousand times above that, and
-/// ∇W = F·r with F off by a constant factor on one side of a breakpoint gives O(1e-2).
-pub const GRADIENT_INTEGRAL_TOLERANCE: f64 = 1e-6;
+/// a shifted grid is not symmetric, so what remains is the quadrature error of an integrand
+/// that is only C¹ at the origin for kernels with an odd power of r (Lucy's q³, the cubic
+/// spline's s³: ∇W ∋ |r|·r). Measured at [`gradient_cells`] over 40 offsets: worst
+/// 5.4e-6 (Lucy, 3D), 3.4e-6 (cubic spline, 3D), ≤ 3.3e-7 (Wendland C2, quartic), ≤ 1.9e-7 in
+/// 2D; 1e-4 leaves a margin of 20, while a gradient that is not odd (a bias b) gives
+/// H·|∫∇W| ≈ |b|·V·H, e.g. 0.3 for a bias of 1e-3 of H·|F(0)|.
+pub const GRADIENT_INTEGRAL_TOLERANCE: f64 = 1e-4;
 
 /// Relative step of the central finite differences of [`check_kernel`]: δ = 1e-5·H.
 ///
@@ -80,6 +82,11 @@ pub const DERIVATIVE_TOLERANCE: f64 = 1e-7;
 /// rounding errors (≈ 1e-15); 1e-12 still catches any algebraic slip.
 pub const DERIVATIVE_OVER_R_TOLERANCE: f64 = 1e-12;
 
+/// `x ≤ tolerance`, false for NaN (so a NaN never passes a check).
+fn within(x: f64, tolerance: f64) -> bool {
+    x <= tolerance
+}
+
 /// Surface area of the unit sphere in `dimension` = 2 (2π) or 3 (4π).
 fn sphere_area(dimension: usize) -> f64 {
     match dimension {
@@ -96,12 +103,7 @@ pub fn support_radius() -> impl Strategy<Value = f64> {
 
 /// The shipped kernel kinds.
 pub fn kernel_kind() -> impl Strategy<Value = KernelKind> {
-    prop_oneof![
-        Just(KernelKind::Lucy),
-        Just(KernelKind::CubicSpline),
-        Just(KernelKind::WendlandC2),
-        Just(KernelKind::LammpsQuartic),
-    ]
+    prop_oneof![Just(KernelKind::Lucy), Just(KernelKind::CubicSpline), Just(KernelKind::WendlandC2), Just(KernelKind::LammpsQuartic),]
 }
 
 /// A shipped kernel of any kind in `dimension` (2 or 3) with a [`support_radius`].
@@ -254,8 +256,10 @@ pub fn kernel_gradient_integral<const D: usize, K: Kernel>(kernel: &K, offset: &
 /// * normalisation |∫W − 1| ≤ [`NORMALISATION_TOLERANCE`];
 /// * H·|∫∇W| ≤ [`GRADIENT_INTEGRAL_TOLERANCE`] at three grid offsets;
 /// * W(r) ≥ 0 and finite at 1001 radii in [0, H];
-/// * W, W' and F exactly 0 at r = H and beyond (1.0000001H, 1.5H, 2H, 10H, 1e6H): compact
+/// * W, W' and F exactly 0 beyond the support (r = 1.0000001H, 1.5H, 2H, 10H, 1e6H): compact
 ///   support must be exact, because the solver sums F over the Verlet skin without a test;
+///   at r = H itself within 1e-12 of W(0) resp. F(0) (a kernel computing q = r·(1/H) can
+///   round q to 1 − ε there and return a tail ~ε³·W(0), harmless but not zero);
 /// * ∇W odd: |∇W(−r) + ∇W(r)| ≤ 1e-14·|∇W(r)| along several directions (the shipped kernels
 ///   compute it from |r| and a product, which is exactly odd; 1e-14 allows a kernel that
 ///   rounds differently on the two sides);
@@ -271,20 +275,6 @@ pub fn check_kernel<K: Kernel>(kernel: &K) -> Result<(), String> {
     if !(h.is_finite() && h > 0.0) {
         return Err(format!("support radius {h} is not positive and finite"));
     }
-    let integral = kernel_integral(kernel, d);
-    if !((integral - 1.0).abs() <= NORMALISATION_TOLERANCE) {
-        return Err(format!("∫W = {integral:.15}, |∫W − 1| = {:.3e} > {NORMALISATION_TOLERANCE:e}", (integral - 1.0).abs()));
-    }
-    for offset in [0.0, 0.3183, 0.7071] {
-        let g = if d == 2 {
-            kernel_gradient_integral::<2, K>(kernel, &Vector::<2>::new(offset, 0.5 * offset)).norm()
-        } else {
-            kernel_gradient_integral::<3, K>(kernel, &Vector::<3>::new(offset, 0.5 * offset, 0.25 * offset)).norm()
-        };
-        if !(g * h <= GRADIENT_INTEGRAL_TOLERANCE) {
-            return Err(format!("offset {offset}: H·|∫∇W| = {:.3e} > {GRADIENT_INTEGRAL_TOLERANCE:e}", g * h));
-        }
-    }
     for k in 0..=1000 {
         let r = h * k as f64 / 1000.0;
         let w = kernel.value(r);
@@ -292,14 +282,18 @@ pub fn check_kernel<K: Kernel>(kernel: &K) -> Result<(), String> {
             return Err(format!("W({r}) = {w} is negative or not finite"));
         }
     }
-    for factor in [1.0, 1.000_000_1, 1.5, 2.0, 10.0, 1e6] {
+    let (w0, f0) = (kernel.value(0.0), kernel.derivative_over_r(0.0));
+    let (wh, dwh, fh) = (kernel.value(h), kernel.derivative(h), kernel.derivative_over_r(h));
+    if !(within(wh.abs(), 1e-12 * w0.abs()) && within(fh.abs(), 1e-12 * f0.abs()) && within(dwh.abs(), 1e-12 * f0.abs() * h)) {
+        return Err(format!("not compactly supported: at r = H, W = {wh:e}, W' = {dwh:e}, F = {fh:e} (must be ≤ 1e-12 of W(0), F(0))"));
+    }
+    for factor in [1.000_000_1, 1.5, 2.0, 10.0, 1e6] {
         let r = h * factor;
         let (w, dw, f) = (kernel.value(r), kernel.derivative(r), kernel.derivative_over_r(r));
         if w != 0.0 || dw != 0.0 || f != 0.0 {
             return Err(format!("not compactly supported: at r = {factor}·H, W = {w:e}, W' = {dw:e}, F = {f:e} (must all be 0)"));
         }
     }
-    let f0 = kernel.derivative_over_r(0.0);
     if !f0.is_finite() {
         return Err(format!("F(0) = {f0} is not finite"));
     }
@@ -317,18 +311,32 @@ pub fn check_kernel<K: Kernel>(kernel: &K) -> Result<(), String> {
     for &r in &radii {
         let dw = kernel.derivative(r);
         let fd = (kernel.value(r + delta) - kernel.value(r - delta)) / (2.0 * delta);
-        if !((dw - fd).abs() <= DERIVATIVE_TOLERANCE * scale) {
+        if !within((dw - fd).abs(), DERIVATIVE_TOLERANCE * scale) {
             return Err(format!(
                 "W'({r}) = {dw:e} but the central difference gives {fd:e}: |Δ|/max|W'| = {:.3e} > {DERIVATIVE_TOLERANCE:e}",
                 (dw - fd).abs() / scale
             ));
         }
         let fr = kernel.derivative_over_r(r) * r;
-        if !((fr - dw).abs() <= DERIVATIVE_OVER_R_TOLERANCE * scale) {
+        if !within((fr - dw).abs(), DERIVATIVE_OVER_R_TOLERANCE * scale) {
             return Err(format!(
                 "F({r})·r = {fr:e} but W' = {dw:e}: |Δ|/max|W'| = {:.3e} > {DERIVATIVE_OVER_R_TOLERANCE:e}",
                 (fr - dw).abs() / scale
             ));
+        }
+    }
+    let integral = kernel_integral(kernel, d);
+    if !within((integral - 1.0).abs(), NORMALISATION_TOLERANCE) {
+        return Err(format!("∫W = {integral:.15}, |∫W − 1| = {:.3e} > {NORMALISATION_TOLERANCE:e}", (integral - 1.0).abs()));
+    }
+    for offset in [0.0, 0.31, 0.73] {
+        let g = if d == 2 {
+            kernel_gradient_integral::<2, K>(kernel, &Vector::<2>::new(offset, 0.5 * offset)).norm()
+        } else {
+            kernel_gradient_integral::<3, K>(kernel, &Vector::<3>::new(offset, 0.5 * offset, 0.25 * offset)).norm()
+        };
+        if !within(g * h, GRADIENT_INTEGRAL_TOLERANCE) {
+            return Err(format!("offset {offset}: H·|∫∇W| = {:.3e} > {GRADIENT_INTEGRAL_TOLERANCE:e}", g * h));
         }
     }
     Ok(())
@@ -350,7 +358,7 @@ fn check_odd<const D: usize, K: Kernel>(kernel: &K) -> Result<(), String> {
         let r = rij.norm();
         let g = kernel.gradient(&rij, r);
         let gm = kernel.gradient(&(-rij), (-rij).norm());
-        if !((g + gm).norm() <= 1e-14 * g.norm()) {
+        if !within((g + gm).norm(), 1e-14 * g.norm()) {
             return Err(format!("∇W not odd at r = {rij:?}: ∇W(r) = {g:?}, ∇W(−r) = {gm:?}"));
         }
     }

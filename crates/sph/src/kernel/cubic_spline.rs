@@ -40,10 +40,11 @@ impl Kernel for CubicSpline {
     #[inline]
     fn value(&self, r: f64) -> f64 {
         let s = r * self.inv_length;
-        if s >= 2.0 {
+        if r >= self.support {
             0.0
         } else if s >= 1.0 {
-            let t = 2.0 - s;
+            // (H − r)/ℓ, not 2 − r/ℓ: exactly zero at r = H.
+            let t = (self.support - r) * self.inv_length;
             self.sigma * 0.25 * t * t * t
         } else {
             self.sigma * (1.0 - 1.5 * s * s + 0.75 * s * s * s)
@@ -52,10 +53,11 @@ impl Kernel for CubicSpline {
     #[inline]
     fn derivative(&self, r: f64) -> f64 {
         let s = r * self.inv_length;
-        if s >= 2.0 {
+        if r >= self.support {
             0.0
         } else if s >= 1.0 {
-            let t = 2.0 - s;
+            // (H − r)/ℓ, not 2 − r/ℓ: exactly zero at r = H.
+            let t = (self.support - r) * self.inv_length;
             -0.75 * self.sigma * self.inv_length * t * t
         } else {
             self.sigma * self.inv_length * (-3.0 * s + 2.25 * s * s)
@@ -64,10 +66,11 @@ impl Kernel for CubicSpline {
     #[inline]
     fn derivative_over_r(&self, r: f64) -> f64 {
         let s = r * self.inv_length;
-        if s >= 2.0 {
+        if r >= self.support {
             0.0
         } else if s >= 1.0 {
-            let t = 2.0 - s;
+            // (H − r)/ℓ, not 2 − r/ℓ: exactly zero at r = H.
+            let t = (self.support - r) * self.inv_length;
             -0.75 * self.sigma * self.inv_length * self.inv_length * t * t / s
         } else {
             self.sigma * self.inv_length * self.inv_length * (-3.0 + 2.25 * s)

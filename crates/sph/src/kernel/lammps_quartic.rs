@@ -37,23 +37,27 @@ impl Kernel for LammpsQuartic {
     }
     #[inline]
     fn value(&self, r: f64) -> f64 {
-        let q = r * self.inv_support;
-        if q >= 1.0 {
+        // Compare r with H itself: r·(1/H) can round to 1 − ε at r = H.
+        if r >= self.support {
             return 0.0;
         }
+        let q = r * self.inv_support;
         let s = 1.0 - q * q;
         let s2 = s * s;
         self.sigma * s2 * s2
     }
     #[inline]
     fn derivative(&self, r: f64) -> f64 {
+        if r >= self.support {
+            return 0.0;
+        }
         r * self.derivative_over_r(r)
     }
     #[inline]
     fn derivative_over_r(&self, r: f64) -> f64 {
         // Branch-free (see `Lucy::derivative_over_r`).
-        let q = (r * self.inv_support).min(1.0);
-        let s = 1.0 - q * q;
+        // (H − r)(H + r)/H², exactly zero at r = H.
+        let s = ((self.support - r).max(0.0) * (self.support + r)) * self.inv_support * self.inv_support;
         -8.0 * self.sigma * s * s * s * self.inv_support * self.inv_support
     }
 }

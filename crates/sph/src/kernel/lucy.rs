@@ -38,22 +38,27 @@ impl Kernel for Lucy {
     }
     #[inline]
     fn value(&self, r: f64) -> f64 {
-        let q = r * self.inv_support;
-        if q >= 1.0 {
+        // Compare r with H itself: r·(1/H) can round to 1 − ε at r = H.
+        if r >= self.support {
             return 0.0;
         }
+        let q = r * self.inv_support;
         let s = 1.0 - q;
         self.sigma * (1.0 + 3.0 * q) * s * s * s
     }
     #[inline]
     fn derivative(&self, r: f64) -> f64 {
+        if r >= self.support {
+            return 0.0;
+        }
         r * self.derivative_over_r(r)
     }
     #[inline]
     fn derivative_over_r(&self, r: f64) -> f64 {
         // Branch-free: the pair loop calls this for every listed pair, and a data-dependent
         // branch at the support edge would mispredict for the pairs in the Verlet skin.
-        let s = (1.0 - r * self.inv_support).max(0.0);
+        // (H − r)/H, not 1 − r/H: exactly zero at r = H.
+        let s = ((self.support - r) * self.inv_support).max(0.0);
         -12.0 * self.sigma * s * s * self.inv_support * self.inv_support
     }
 }

@@ -62,3 +62,35 @@ pub trait Viscosity: Send + Sync {
     /// A short name for reports.
     fn name(&self) -> &'static str;
 }
+
+/// A viscosity chosen at run time (from a scenario file): dispatches by `match`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AnyViscosity {
+    /// [`Monaghan`] as LAMMPS computes it ("lammps-compatible").
+    Monaghan(Monaghan),
+    /// [`Morris1997`] laminar viscosity ("physical").
+    Morris1997(Morris1997),
+}
+
+impl Viscosity for AnyViscosity {
+    #[inline]
+    fn pair<const D: usize>(&self, pair: &PairContext<D>) -> ViscousPair {
+        match self {
+            AnyViscosity::Monaghan(v) => v.pair(pair),
+            AnyViscosity::Morris1997(v) => v.pair(pair),
+        }
+    }
+    fn kinematic_viscosity(&self, rest_density: f64, sound_speed: f64, support_radius: f64) -> f64 {
+        match self {
+            AnyViscosity::Monaghan(v) => v.kinematic_viscosity(rest_density, sound_speed, support_radius),
+            AnyViscosity::Morris1997(v) => v.kinematic_viscosity(rest_density, sound_speed, support_radius),
+        }
+    }
+    fn name(&self) -> &'static str {
+        match self {
+            AnyViscosity::Monaghan(v) => v.name(),
+            AnyViscosity::Morris1997(v) => v.name(),
+        }
+    }
+}

@@ -1,0 +1,105 @@
+//! The peristaltic actuator (model-spec 3).
+//!
+//! A propulsive segment of `section_rings` rings starts at the axial position x_c, which
+//! moves at the wave speed and wraps around the periodic tube: x_c += v_WAVE·dt. Every
+//! particle of those rings feels a force f toward the tube axis (the centre line of a 2D
+//! channel). The receiving segment is the next `section_rings` rings ahead of the wave.
+//! Rings are identified by their index (the lattice is Lagrangian), and ring r owns the
+//! axial interval [x₀ + r·pitch, x₀ + (r + 1)·pitch) of the undeformed tube.
+
+use crate::CouplingError;
+use peristalsis_core::Vector;
+use peristalsis_lsm::Membrane;
+use serde::{Deserialize, Serialize};
+
+/// The moving contraction.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PeristalticActuator {
+    /// Rings in the propulsive (and the receiving) segment. Default 10 (ΔL = 0.063 m); range ≥ 1.
+    pub section_rings: usize,
+    /// Force on each particle of the propulsive segment toward the axis, N. Default 1e-3;
+    /// range [0, 1].
+    pub force: f64,
+    /// Wave speed v_WAVE, m/s. Default 0; range [−1, 1] (a controller changes it between steps).
+    pub wave_speed: f64,
+    /// Start x_c of the propulsive segment, m (wrapped into the tube). Default 0.
+    pub position: f64,
+    /// Whether the force is applied (off during settling). Default true.
+    pub enabled: bool,
+}
+
+impl Default for PeristalticActuator {
+    fn default() -> Self {
+        Self { section_rings: 10, force: 1e-3, wave_speed: 0.0, position: 0.0, enabled: true }
+    }
+}
+
+impl PeristalticActuator {
+    /// Checks the fields against their ranges for a membrane of `rings` rings.
+    pub fn validate(&self, rings: usize) -> Result<(), CouplingError> {
+        if self.section_rings == 0 || 2 * self.section_rings > rings {
+            return Err(CouplingError::Invalid {
+                field: "actuator.section_rings",
+                value: self.section_rings as f64,
+                limit: "must be ≥ 1 and leave room for the receiving segment (2·section_rings ≤ rings)",
+            });
+        }
+        if !(self.force.is_finite() && (0.0..=1.0).contains(&self.force)) {
+            return Err(CouplingError::Invalid { field: "actuator.force", value: self.force, limit: "must lie in [0, 1] N" });
+        }
+        if !(self.wave_speed.is_finite() && self.wave_speed.abs() <= 1.0) {
+            return Err(CouplingError::Invalid { field: "actuator.wave_speed", value: self.wave_speed, limit: "must lie in [−1, 1] m/s" });
+        }
+        if !self.position.is_finite() {
+            return Err(CouplingError::Invalid { field: "actuator.position", value: self.position, limit: "must be finite (m)" });
+        }
+        Ok(())
+    }
+
+    /// First ring of the propulsive segment.
+    pub fn propulsive_ring<const D: usize>(&self, membrane: &Membrane<D>) -> usize {
+        let l = &membrane.layout;
+        let r = ((self.position - l.axial_origin) / l.axial_pitch).floor();
+        (r.rem_euclid(l.rings as f64) as usize) % l.rings
+    }
+
+    /// First ring of the receiving segment (ahead of the wave; behind it for v_WAVE < 0).
+    pub fn receiving_ring<const D: usize>(&self, membrane: &Membrane<D>) -> usize {
+        let rings = membrane.layout.rings;
+        let start = self.propulsive_ring(membrane);
+        if self.wave_speed >= 0.0 {
+            (start + self.section_rings) % rings
+        } else {
+            (start + rings - self.section_rings) % rings
+        }
+    }
+
+    /// Moves the wave by `wave_speed·dt`, wrapping around a tube of `rings` rings.
+    pub fn advance<const D: usize>(&mut self, membrane: &Membrane<D>, dt: f64) {
+        let l = &membrane.layout;
+        let length = l.rings as f64 * l.axial_pitch;
+        self.position = l.axial_origin + (self.position + self.wave_speed * dt - l.axial_origin).rem_euclid(length);
+    }
+
+    /// Adds the contraction's accelerations (f/m toward the axis) into `acc`.
+    pub fn add_accelerations<const D: usize>(&self, membrane: &Membrane<D>, acc: &mut [Vector<D>]) {
+        if !self.enabled || self.force == 0.0 {
+            return;
+        }
+        let ppr = membrane.layout.particles_per_ring;
+        let rings = membrane.layout.rings;
+        let start = self.propulsive_ring(membrane);
+        for k in 0..self.section_rings {
+            let ring = (start + k) % rings;
+            for p in ring * ppr..(ring + 1) * ppr {
+                let radial = membrane.axis.radial_vector(&membrane.positions[p]);
+                let r = radial.norm();
+                // A particle on the axis has no inward direction: the ring is closed there.
+                if r > 0.0 {
+                    acc[p] -= radial * (self.force / (r * membrane.masses[p]));
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,90 @@
+//! Errors of the coupled model.
+
+use peristalsis_lsm::LsmError;
+use peristalsis_sph::SphError;
+
+/// Bad input: a parameter out of range, or a scene that cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CouplingError {
+    /// A parameter is out of its documented range.
+    #[error("invalid {field} = {value}: {limit}")]
+    Invalid {
+        /// Field name.
+        field: &'static str,
+        /// Offending value.
+        value: f64,
+        /// The valid range.
+        limit: &'static str,
+    },
+    /// The time step is past a stability limit (model-spec 6) and no override was given.
+    #[error("time step {time_step} s exceeds the {binding} stability limit {limit:.4e} s (set allow_unstable_time_step to override)")]
+    UnstableTimeStep {
+        /// Requested time step, s.
+        time_step: f64,
+        /// Which limit binds.
+        binding: &'static str,
+        /// Its value, s.
+        limit: f64,
+    },
+    /// The fluid part.
+    #[error("fluid: {0}")]
+    Sph(#[from] SphError),
+    /// The membrane part.
+    #[error("membrane: {0}")]
+    Lsm(#[from] LsmError),
+    /// The simulation box.
+    #[error("domain: {0}")]
+    Domain(#[from] peristalsis_core::DomainError),
+}
+
+/// Why a step of the coupled world stopped. The run must not continue: the state is not
+/// trustworthy (or the configured guard says the physics has left its valid range).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StepError {
+    /// A fluid or membrane value became NaN or infinite.
+    #[error("step {step}: {body} particle {particle} has a non-finite {quantity}")]
+    NonFinite {
+        /// Step at which it was detected.
+        step: u64,
+        /// `"fluid"` or `"membrane"`.
+        body: &'static str,
+        /// Particle index within its body.
+        particle: usize,
+        /// Which quantity.
+        quantity: &'static str,
+    },
+    /// The density error exceeded the guard threshold.
+    #[error("step {step}: fluid particle {particle} has a density error {error:.3} above the guard limit {limit}")]
+    DensityError {
+        /// Step.
+        step: u64,
+        /// Fluid particle with the largest error.
+        particle: usize,
+        /// |ρ/ρ₀ − 1|.
+        error: f64,
+        /// The configured limit.
+        limit: f64,
+    },
+    /// Too much luminal liquid crossed the membrane.
+    #[error("step {step}: {leaked} luminal particles ({fraction:.3} of the lumen) crossed the membrane, above the guard limit {limit} (first: fluid particle {particle})")]
+    Leak {
+        /// Step.
+        step: u64,
+        /// Number of leaked luminal particles.
+        leaked: usize,
+        /// Leaked fraction.
+        fraction: f64,
+        /// The configured limit.
+        limit: f64,
+        /// One leaked particle.
+        particle: usize,
+    },
+    /// The SPH solver failed.
+    #[error("step {step}: fluid: {source}")]
+    Sph {
+        /// Step.
+        step: u64,
+        /// The solver's error.
+        source: SphError,
+    },
+}

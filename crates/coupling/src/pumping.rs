@@ -1,0 +1,675 @@
+//! Prescribed-wall peristaltic pumping against Shapiro, Jaffrin & Weinberg (1969).
+//!
+//! A kinematic wall
+//!
+//! h(x, t) = a [1 + φ sin(2π(x − ct)/λ)]
+//!
+//! (a the mean half-width of a planar channel or the mean radius of a tube, φ the amplitude
+//! ratio, c the wave speed, λ the wavelength) pumps a viscous liquid. In the long-wave,
+//! Stokes limit (λ ≫ a, Re = ca/ν → 0) lubrication theory in the wave frame, where the flow
+//! is steady and the walls move at −c, gives the wave-frame flux q from the condition that the
+//! pressure rise over one wavelength vanishes:
+//!
+//! * tube: q = −cπ⟨h⁻²⟩/⟨h⁻⁴⟩, and the lab-frame time-mean flux Q̄ = q + cπ⟨h²⟩, so with
+//!   Θ = Q̄/(πa²c): **Θ₀ = φ²(16 − φ²)/(4 + 6φ²)**;
+//! * channel (per unit width): q = −2c⟨h⁻²⟩/⟨h⁻³⟩, Q̄ = q + 2c⟨h⟩, so with Θ = Q̄/(2ac):
+//!   **Θ₀ = 3φ²/(2 + φ²)**
+//!
+//! (⟨·⟩ the mean over a wavelength; Shapiro, Jaffrin & Weinberg, J. Fluid Mech. 37 (1969)
+//! 799, the Δp = 0 point of their pumping curves). Corrections are O((2πa/λ)²) in the
+//! wavenumber and O(Re·2πa/λ) in inertia (Jaffrin, Int. J. Eng. Sci. 11 (1973) 681).
+//!
+//! **Measurement.** For a periodic wave train the flow is steady in the wave frame, so the
+//! lab-frame flux at a section is Q(x, t) = q + 2c h(x − ct) (channel) and its spatial mean at
+//! any instant equals its time mean at a fixed x: Q̄ = (1/λ) Σᵢ Vᵢ uₓ,ᵢ over the fluid
+//! particles (Vᵢ = mᵢ/ρᵢ, per unit depth in 2D). The run lets the start-up transient decay
+//! (its slowest viscous mode decays in ~(2a(1 + φ))²/(π²ν), a few hundredths of a period at
+//! Re = 0.5) and averages this instantaneous flux over a window.
+//!
+//! **Method.** The liquid is weakly compressible SPH ([`peristalsis_sph::Solver`], Wendland C2
+//! kernel of support 3 spacings, Morris 1997 viscosity), periodic along x over exactly one
+//! wavelength, so the mean pressure gradient is zero. The wall is `layers` (⌈support/spacing⌉)
+//! layers of [`ParticleKind::Boundary`] particles on material points that do not move axially:
+//! layer k sits at h(x, t) + (k + ½)·spacing from the axis and moves with ∂h/∂t radially. The
+//! no-slip condition comes from the mirrored fluid velocity of
+//! [`peristalsis_sph::WallVelocity::Adami2012`]. Wall positions are exact at every step: the
+//! wall velocity is set to its value at t + dt/2 before the drift and the positions are
+//! overwritten with the exact h(x, t + dt) before the force evaluation.
+//!
+//! The wall's pressure ([`WallDensity`]): by default it is extrapolated from the fluid as in
+//! Adami, Hu & Adams (J. Comput. Phys. 231 (2012) 7057, eq. 27),
+//! p_w = [Σ_f p_f W_wf − a_w·Σ_f ρ_f r_wf W_wf] / Σ_f W_wf with a_w = ∂²h/∂t² the wall
+//! acceleration, and the wall particle's density is set from the equation of state and its
+//! mass to ρ_w V_w with V_w its current volume. That is what the tube needs: its wall rings
+//! keep their particle count while their radius changes by up to (1 + φ)/(1 − φ), so a wall
+//! density integrated by continuity (the solver's default, [`WallDensity::Continuity`]) would
+//! follow the ring's compression instead of the fluid's pressure.
+//!
+//! Units are SI: a = 1 mm, ν = 1e-6 m²/s, ρ₀ = 1000 kg/m³; c = Re·ν/a.
+
+use peristalsis_core::{Domain, ValidationReport, Vector};
+use peristalsis_sph::kernel::{Kernel, WendlandC2};
+use peristalsis_sph::viscosity::Morris1997;
+use peristalsis_sph::{ParticleKind, Particles, Solver, SphError, Tait, TimeStepLimits};
+use rayon::prelude::*;
+use std::f64::consts::PI;
+use std::time::Instant;
+
+/// Mean half-width (channel) or mean radius (tube) a, m.
+pub const MEAN_RADIUS: f64 = 1e-3;
+/// Kinematic viscosity of the liquid, m²/s.
+pub const KINEMATIC_VISCOSITY: f64 = 1e-6;
+/// Rest density of the liquid, kg/m³.
+pub const REST_DENSITY: f64 = 1000.0;
+/// Kernel support radius in particle spacings (as the plate flows of `peristalsis_sph`).
+pub const SUPPORT_IN_SPACINGS: f64 = 3.0;
+/// Verlet skin as a fraction of the support.
+const SKIN: f64 = 0.1;
+/// Fraction of the binding explicit time-step limit used (as the plate flows).
+const TIME_STEP_SAFETY: f64 = 0.9;
+/// Samples of the instantaneous flux kept in [`PumpingRun::flux_series`] (about).
+const SERIES_SAMPLES: usize = 400;
+
+/// Which conduit the wave pumps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Geometry {
+    /// A planar 2D channel between walls at y = ±h(x, t); Θ = Q̄/(2ac) per unit width.
+    Channel,
+    /// An axisymmetric 3D tube of radius h(x, t); Θ = Q̄/(πa²c).
+    Tube,
+}
+
+impl Geometry {
+    /// Spatial dimension of the simulation (2 or 3).
+    pub fn dimension(self) -> usize {
+        match self {
+            Geometry::Channel => 2,
+            Geometry::Tube => 3,
+        }
+    }
+
+    /// Tolerance of the validation case: 10% for the channel, 15% for the coarser tube.
+    pub fn tolerance(self) -> f64 {
+        match self {
+            Geometry::Channel => 0.10,
+            Geometry::Tube => 0.15,
+        }
+    }
+}
+
+/// How the wall particles get their density (hence pressure).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum WallDensity {
+    /// Pressure extrapolated from the fluid (Adami et al. 2012, eq. 27, with the wall
+    /// acceleration), density from the equation of state, mass = density × current volume.
+    #[default]
+    Extrapolated,
+    /// Integrated by the continuity equation like a fluid particle (the solver's default,
+    /// LAMMPS `fix sph/stationary`); only meaningful for the channel, whose wall columns move
+    /// rigidly (a divergence-free wall motion).
+    Continuity,
+}
+
+/// Parameters of a pumping run. Build with [`PumpingParameters::new`] (geometry defaults)
+/// and change fields as needed; [`PumpingParameters::validate`] names any field out of range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PumpingParameters {
+    /// Channel (2D) or tube (3D). Default channel.
+    pub geometry: Geometry,
+    /// Amplitude ratio φ = (wall excursion)/a, dimensionless. Default 0.4; range [0, 0.9].
+    pub amplitude: f64,
+    /// Wavelength over the mean half-width or radius, λ/a. Default 10; range [10, 100]
+    /// (long-wave theory needs λ ≫ a; the error is O((2πa/λ)²)).
+    pub wavelength_over_radius: f64,
+    /// Reynolds number Re = ca/ν. Default 0.5; range (0, 0.5] (the theory is Re → 0).
+    pub reynolds: f64,
+    /// Particle spacings per mean half-width or radius, a/Δx. Default 12 (channel) or 8
+    /// (tube); range [4, 64]. λ/Δx is rounded to an integer (the axial spacing is adjusted
+    /// to fit one wavelength exactly).
+    pub particles_across: usize,
+    /// Sound speed over wave speed, c₀/c (the inverse Mach number at the wave speed, which
+    /// is about the largest flow speed). Default 40; range [10, 1000]. The viscous pressure
+    /// differences over a wavelength are ~10μc/a, so the density varies by ~20/(Re(c₀/c)²):
+    /// about 1% at the defaults.
+    pub sound_speed_ratio: f64,
+    /// Time allowed for the start-up transient before averaging, in wave periods λ/c.
+    /// Default 0.2; range [0, 10].
+    pub settling_periods: f64,
+    /// Averaging window of the instantaneous flux, in wave periods. Default 0.3; range
+    /// (0, 10]. The instantaneous spatial-mean flux is steady once the transient has gone,
+    /// so a fraction of a period suffices; a whole period also averages out the passage of
+    /// the wave over the discrete wall.
+    pub averaging_periods: f64,
+    /// How the wall particles get their density. Default [`WallDensity::Extrapolated`].
+    pub wall_density: WallDensity,
+    /// Uniform initial (background) pressure over ρ₀c₀², dimensionless. Default 0.05; range
+    /// [0, 0.5]. The fluid starts compressed to this pressure (density from the equation of
+    /// state, mass = density × lattice volume) so that the viscous pressure swings, which
+    /// reach a few percent of ρ₀c₀² at c₀ = 40c, stay positive: negative pressure makes the
+    /// pair forces attractive (the tensile instability) and pulls fluid into the wall where
+    /// it expands. A uniform pressure does no work in the periodic domain.
+    pub background_pressure: f64,
+}
+
+impl Default for PumpingParameters {
+    fn default() -> Self {
+        Self::new(Geometry::Channel, 0.4)
+    }
+}
+
+/// The default resolution (spacings per a) of a geometry.
+fn default_resolution(geometry: Geometry) -> usize {
+    match geometry {
+        Geometry::Channel => 12,
+        Geometry::Tube => 8,
+    }
+}
+
+impl PumpingParameters {
+    /// The defaults for `geometry` at amplitude ratio `amplitude`.
+    pub fn new(geometry: Geometry, amplitude: f64) -> Self {
+        Self {
+            geometry,
+            amplitude,
+            wavelength_over_radius: 10.0,
+            reynolds: 0.5,
+            particles_across: default_resolution(geometry),
+            sound_speed_ratio: 40.0,
+            settling_periods: 0.2,
+            averaging_periods: 0.3,
+            wall_density: WallDensity::Extrapolated,
+            background_pressure: 0.05,
+        }
+    }
+
+    /// Checks every field against its documented range; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), PumpingError> {
+        fn check(field: &'static str, value: f64, ok: bool, reason: &str) -> Result<(), PumpingError> {
+            if ok && value.is_finite() {
+                Ok(())
+            } else {
+                Err(PumpingError::InvalidParameter { field, value, reason: reason.into() })
+            }
+        }
+        let p = self;
+        check("amplitude", p.amplitude, (0.0..=0.9).contains(&p.amplitude), "must lie in [0, 0.9]")?;
+        check(
+            "wavelength_over_radius",
+            p.wavelength_over_radius,
+            (10.0..=100.0).contains(&p.wavelength_over_radius),
+            "must lie in [10, 100] (long-wave theory)",
+        )?;
+        check("reynolds", p.reynolds, p.reynolds > 0.0 && p.reynolds <= 0.5, "must lie in (0, 0.5] (Stokes-flow theory)")?;
+        let n = p.particles_across as f64;
+        check("particles_across", n, (4..=64).contains(&p.particles_across), "must lie in [4, 64]")?;
+        check("sound_speed_ratio", p.sound_speed_ratio, (10.0..=1000.0).contains(&p.sound_speed_ratio), "must lie in [10, 1000]")?;
+        check("settling_periods", p.settling_periods, (0.0..=10.0).contains(&p.settling_periods), "must lie in [0, 10] periods")?;
+        check(
+            "averaging_periods",
+            p.averaging_periods,
+            p.averaging_periods > 0.0 && p.averaging_periods <= 10.0,
+            "must lie in (0, 10] periods",
+        )?;
+        check(
+            "background_pressure",
+            p.background_pressure,
+            (0.0..=0.5).contains(&p.background_pressure),
+            "must lie in [0, 0.5] (fraction of ρ₀c₀²)",
+        )?;
+        if p.geometry == Geometry::Tube && p.wall_density == WallDensity::Continuity {
+            return Err(PumpingError::InvalidParameter {
+                field: "wall_density",
+                value: f64::NAN,
+                reason: "continuity wall densities follow the compression of the tube's wall rings; use Extrapolated".into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Wave speed c = Re·ν/a, m/s.
+    pub fn wave_speed(&self) -> f64 {
+        self.reynolds * KINEMATIC_VISCOSITY / MEAN_RADIUS
+    }
+
+    /// Wavelength λ, m.
+    pub fn wavelength(&self) -> f64 {
+        self.wavelength_over_radius * MEAN_RADIUS
+    }
+
+    /// Wave period λ/c, s.
+    pub fn period(&self) -> f64 {
+        self.wavelength() / self.wave_speed()
+    }
+}
+
+/// What can go wrong in a pumping run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PumpingError {
+    /// A parameter is outside its documented range.
+    #[error("invalid pumping parameter {field} = {value}: {reason}")]
+    InvalidParameter {
+        /// Field name as in [`PumpingParameters`].
+        field: &'static str,
+        /// The offending value (NaN for non-numeric fields).
+        value: f64,
+        /// The valid range.
+        reason: String,
+    },
+    /// The SPH solver failed (an unstable or non-finite state, a bad setup).
+    #[error(transparent)]
+    Sph(#[from] SphError),
+}
+
+/// The outcome of a pumping run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PumpingRun {
+    /// Measured dimensionless time-mean flux Θ (Q̄/(2ac) or Q̄/(πa²c)).
+    pub theta: f64,
+    /// The long-wave Stokes value Θ₀ ([`theta_theory`]).
+    pub theta_theory: f64,
+    /// Standard deviation of the instantaneous Θ over the averaging window.
+    pub theta_std: f64,
+    /// Θ averaged over the first and the second half of the window (a drift check).
+    pub theta_halves: (f64, f64),
+    /// Particles (fluid and wall).
+    pub particles: usize,
+    /// Fluid particles.
+    pub fluid_particles: usize,
+    /// Time steps taken.
+    pub steps: usize,
+    /// Time step, s.
+    pub time_step: f64,
+    /// Wall-clock seconds.
+    pub wall_seconds: f64,
+    /// Fluid volume at the start over the conduit's volume (2aλ or πa²λ(1 + φ²/2)): how well
+    /// the lattice fills the initial shape.
+    pub fill_volume_ratio: f64,
+    /// Largest |ρ/ρ_b − 1| of the fluid at the end (ρ_b the initial, background density).
+    pub density_error_max: f64,
+    /// Fluid particles more than half a spacing outside the wall surface at the end (a leak
+    /// check; should be 0).
+    pub escaped_particles: usize,
+    /// The instantaneous Θ sampled over the whole run: (time in wave periods, Θ).
+    pub flux_series: Vec<(f64, f64)>,
+}
+
+/// The long-wave, Re → 0, zero-pressure-rise dimensionless flux Θ₀ of Shapiro et al. (1969):
+/// 3φ²/(2 + φ²) for the channel, φ²(16 − φ²)/(4 + 6φ²) for the tube.
+pub fn theta_theory(geometry: Geometry, amplitude: f64) -> f64 {
+    let p2 = amplitude * amplitude;
+    match geometry {
+        Geometry::Channel => 3.0 * p2 / (2.0 + p2),
+        Geometry::Tube => p2 * (16.0 - p2) / (4.0 + 6.0 * p2),
+    }
+}
+
+/// The prescribed wall: h = a[1 + φ sin(k(x − ct))], k = 2π/λ.
+#[derive(Debug, Clone, Copy)]
+struct Wave {
+    a: f64,
+    phi: f64,
+    k: f64,
+    c: f64,
+}
+
+impl Wave {
+    fn phase(&self, x: f64, t: f64) -> f64 {
+        self.k * (x - self.c * t)
+    }
+    fn h(&self, x: f64, t: f64) -> f64 {
+        self.a * (1.0 + self.phi * self.phase(x, t).sin())
+    }
+    fn dh_dt(&self, x: f64, t: f64) -> f64 {
+        -self.a * self.phi * self.k * self.c * self.phase(x, t).cos()
+    }
+    fn d2h_dt2(&self, x: f64, t: f64) -> f64 {
+        -self.a * self.phi * (self.k * self.c).powi(2) * self.phase(x, t).sin()
+    }
+}
+
+/// One wall material point: at axial position `x`, `offset` outside the wall surface along
+/// the transverse unit vector `direction`.
+#[derive(Debug, Clone, Copy)]
+struct WallPoint<const D: usize> {
+    index: usize,
+    x: f64,
+    offset: f64,
+    direction: Vector<D>,
+    /// Tube: particles on this point's ring (its volume is 2πr/count · Δx²); 0 for the channel.
+    ring_count: usize,
+}
+
+struct Scene<const D: usize> {
+    particles: Particles<D>,
+    wall: Vec<WallPoint<D>>,
+    domain: Domain<D>,
+    /// Transverse spacing Δx (= a/n), m.
+    spacing: f64,
+    /// Axial spacing λ/round(λ/Δx), m.
+    axial_spacing: f64,
+}
+
+fn transverse<const D: usize>(v: &Vector<D>) -> f64 {
+    (1..D).map(|a| v[a] * v[a]).sum::<f64>().sqrt()
+}
+
+fn build_scene<const D: usize>(p: &PumpingParameters, wave: &Wave, density: f64) -> Result<Scene<D>, SphError> {
+    let a = MEAN_RADIUS;
+    let dx = a / p.particles_across as f64;
+    let lambda = p.wavelength();
+    let columns = (lambda / dx).round() as usize;
+    let dxa = lambda / columns as f64;
+    let layers = SUPPORT_IN_SPACINGS.ceil() as usize;
+    let reach = a * (1.0 + p.amplitude) + (layers as f64 + 1.0) * dx;
+    let mut lower = Vector::<D>::zeros();
+    let mut upper = Vector::<D>::zeros();
+    let mut periodic = [false; D];
+    upper[0] = lambda;
+    periodic[0] = true;
+    for ax in 1..D {
+        lower[ax] = -reach;
+        upper[ax] = reach;
+    }
+    let domain = Domain::<D>::new(lower, upper, periodic)?;
+    let fluid_mass = density * dxa * dx.powi(D as i32 - 1);
+    let mut particles = Particles::<D>::new();
+    let mut wall = Vec::new();
+    let across = (2.0 * reach / dx).ceil() as usize;
+    for c in 0..columns {
+        let x = (c as f64 + 0.5) * dxa;
+        let h0 = wave.h(x, 0.0);
+        // Fluid: the transverse lattice (j + ½)Δx − reach inside the wall surface.
+        let sites = if D == 2 { across } else { across * across };
+        for s in 0..sites {
+            let mut pos = Vector::<D>::zeros();
+            pos[0] = x;
+            let mut rem = s;
+            for ax in 1..D {
+                pos[ax] = -reach + ((rem % across) as f64 + 0.5) * dx;
+                rem /= across;
+            }
+            if transverse(&pos) < h0 {
+                particles.push(ParticleKind::Fluid, pos, Vector::<D>::zeros(), fluid_mass, density);
+            }
+        }
+        // Wall: layers of material points outside the surface.
+        for k in 0..layers {
+            let offset = (k as f64 + 0.5) * dx;
+            let mut directions = Vec::new();
+            let mut ring_count = 0;
+            if D == 2 {
+                for sign in [1.0, -1.0] {
+                    let mut e = Vector::<D>::zeros();
+                    e[1] = sign;
+                    directions.push(e);
+                }
+            } else {
+                // As many as keep the arc spacing ≤ Δx at the ring's largest radius; the
+                // rings of neighbouring columns and layers are staggered by half an arc.
+                let r_max = a * (1.0 + p.amplitude) + offset;
+                ring_count = (2.0 * PI * r_max / dx).ceil() as usize;
+                let stagger = if (c + k) % 2 == 0 { 0.0 } else { 0.5 };
+                for j in 0..ring_count {
+                    let theta = 2.0 * PI * (j as f64 + stagger) / ring_count as f64;
+                    let mut e = Vector::<D>::zeros();
+                    e[1] = theta.cos();
+                    e[2] = theta.sin();
+                    directions.push(e);
+                }
+            }
+            for e in directions {
+                let point = WallPoint { index: particles.len(), x, offset, direction: e, ring_count };
+                let (pos, vel) = wall_state(&point, wave, 0.0);
+                let mass = density * wall_volume(&point, wave, 0.0, dx, dxa);
+                particles.push(ParticleKind::Boundary, pos, vel, mass, density);
+                wall.push(point);
+            }
+        }
+    }
+    Ok(Scene { particles, wall, domain, spacing: dx, axial_spacing: dxa })
+}
+
+fn wall_state<const D: usize>(w: &WallPoint<D>, wave: &Wave, t: f64) -> (Vector<D>, Vector<D>) {
+    let mut pos = w.direction * (wave.h(w.x, t) + w.offset);
+    pos[0] = w.x;
+    (pos, w.direction * wave.dh_dt(w.x, t))
+}
+
+fn wall_volume<const D: usize>(w: &WallPoint<D>, wave: &Wave, t: f64, dx: f64, dxa: f64) -> f64 {
+    if w.ring_count == 0 {
+        dx * dxa
+    } else {
+        2.0 * PI * (wave.h(w.x, t) + w.offset) / w.ring_count as f64 * dx * dxa
+    }
+}
+
+/// Sets the wall particles' densities from the fluid pressure around them (Adami et al.
+/// 2012, eq. 27) and their masses to density × current volume.
+fn extrapolate_wall<const D: usize>(
+    solver: &Solver<D, WendlandC2, Morris1997>,
+    particles: &mut Particles<D>,
+    wall: &[WallPoint<D>],
+    wave: &Wave,
+    t: f64,
+    dx: f64,
+    dxa: f64,
+) {
+    let list = solver.neighbour_list();
+    let support = solver.kernel.support_radius();
+    let eos = solver.eos;
+    let domain = solver.domain;
+    let (positions, densities, kinds) = (&particles.positions, &particles.densities, &particles.kinds);
+    let values: Vec<(f64, f64)> = wall
+        .par_iter()
+        .map(|w| {
+            let b = w.index;
+            let xb = positions[b];
+            let acc = w.direction * wave.d2h_dt2(w.x, t);
+            let (mut num, mut den) = (0.0, 0.0);
+            if list.len() == positions.len() {
+                list.for_each_neighbour(b, |f| {
+                    if kinds[f] == ParticleKind::Fluid {
+                        let r = domain.minimum_image(xb - positions[f]);
+                        let d = r.norm();
+                        if d < support {
+                            let wk = solver.kernel.value(d);
+                            num += (eos.pressure(densities[f]) - densities[f] * acc.dot(&r)) * wk;
+                            den += wk;
+                        }
+                    }
+                });
+            }
+            let pressure = if den > 0.0 { num / den } else { 0.0 };
+            // The Tait inverse needs p > −B; clamp far from it (a cavitating wall is a bug).
+            let density = eos.density(pressure.max(-0.5 * eos.stiffness()));
+            (density, density * wall_volume(w, wave, t, dx, dxa))
+        })
+        .collect();
+    for (w, (rho, m)) in wall.iter().zip(values) {
+        particles.densities[w.index] = rho;
+        particles.masses[w.index] = m;
+    }
+}
+
+/// Instantaneous Θ: (1/λ) Σ Vᵢ uₓ,ᵢ over the fluid, over 2ac (channel) or πa²c (tube).
+fn instantaneous_theta<const D: usize>(particles: &Particles<D>, p: &PumpingParameters) -> f64 {
+    let flux: f64 = (0..particles.len())
+        .filter(|&i| particles.kinds[i] == ParticleKind::Fluid)
+        .map(|i| particles.masses[i] / particles.densities[i] * particles.velocities[i][0])
+        .sum::<f64>()
+        / p.wavelength();
+    let a = MEAN_RADIUS;
+    let scale = if D == 2 { 2.0 * a * p.wave_speed() } else { PI * a * a * p.wave_speed() };
+    flux / scale
+}
+
+fn non_finite<const D: usize>(particles: &Particles<D>, step: usize) -> Option<SphError> {
+    (0..particles.len()).find_map(|i| {
+        let quantity = if !particles.densities[i].is_finite() {
+            "density"
+        } else if !particles.velocities[i].iter().all(|v| v.is_finite()) {
+            "velocity"
+        } else if !particles.positions[i].iter().all(|v| v.is_finite()) {
+            "position"
+        } else {
+            return None;
+        };
+        Some(SphError::NonFinite { step: step as u64, particle: i, quantity })
+    })
+}
+
+fn run_dimension<const D: usize>(p: &PumpingParameters) -> Result<PumpingRun, PumpingError> {
+    let started = Instant::now();
+    let a = MEAN_RADIUS;
+    let c = p.wave_speed();
+    let wave = Wave { a, phi: p.amplitude, k: 2.0 * PI / p.wavelength(), c };
+    let c0 = p.sound_speed_ratio * c;
+    let eos = Tait::new(REST_DENSITY, c0)?;
+    let stiffness_pressure = REST_DENSITY * c0 * c0;
+    let density0 = eos.density(p.background_pressure * stiffness_pressure);
+    let Scene { mut particles, wall, domain, spacing, axial_spacing } = build_scene::<D>(p, &wave, density0)?;
+    let support = SUPPORT_IN_SPACINGS * spacing;
+    let kernel = WendlandC2::new(support, D)?;
+    let viscosity = Morris1997::new(REST_DENSITY * KINEMATIC_VISCOSITY)?;
+    let mut solver = Solver::new(kernel, eos, viscosity, domain)?.with_skin(SKIN)?;
+
+    // The largest flow speed is about the wave speed (the lab-frame centreline speed under a
+    // crest is ≈ c at φ = 0.6); the wall itself moves at ≤ 2πφac/λ < c.
+    // The compressed fluid is stiffer: take the local sound speed 5% of ρ₀c₀² above the
+    // background pressure.
+    let sound_speed = eos.local_sound_speed(eos.density((p.background_pressure + 0.05) * stiffness_pressure));
+    let limits = TimeStepLimits::new(support, sound_speed, c, KINEMATIC_VISCOSITY, 0.0);
+    let max_dt = TIME_STEP_SAFETY * limits.max_time_step();
+    let period = p.period();
+    let settle_time = p.settling_periods * period;
+    let total_time = settle_time + p.averaging_periods * period;
+    let steps = (total_time / max_dt).ceil().max(1.0) as usize;
+    let dt = total_time / steps as f64;
+    let settle_steps = ((settle_time / dt).round() as usize).min(steps - 1);
+    let sample_every = (steps / SERIES_SAMPLES).max(1);
+
+    let fluid_volume: f64 = (0..particles.len())
+        .filter(|&i| particles.kinds[i] == ParticleKind::Fluid)
+        .map(|i| particles.masses[i] / particles.densities[i])
+        .sum();
+    let conduit_volume = if D == 2 { 2.0 * a * p.wavelength() } else { PI * a * a * (1.0 + 0.5 * p.amplitude.powi(2)) * p.wavelength() };
+
+    let extrapolate = p.wall_density == WallDensity::Extrapolated;
+    let mut series = Vec::new();
+    let mut window = Vec::with_capacity(steps - settle_steps);
+    for step in 0..steps {
+        let t = step as f64 * dt;
+        for w in &wall {
+            particles.velocities[w.index] = wall_state(w, &wave, t + 0.5 * dt).1;
+        }
+        solver.initial_integrate(&mut particles, dt)?;
+        for w in &wall {
+            particles.positions[w.index] = wall_state(w, &wave, t + dt).0;
+        }
+        if extrapolate {
+            extrapolate_wall(&solver, &mut particles, &wall, &wave, t + dt, spacing, axial_spacing);
+        }
+        solver.compute_forces_extrapolated(&mut particles)?;
+        solver.final_integrate(&mut particles, dt);
+        let theta = instantaneous_theta(&particles, p);
+        if !theta.is_finite() {
+            return Err(non_finite(&particles, step + 1)
+                .unwrap_or(SphError::NonFinite { step: step as u64 + 1, particle: 0, quantity: "velocity" })
+                .into());
+        }
+        if step + 1 > settle_steps {
+            window.push(theta);
+        }
+        if (step + 1) % sample_every == 0 {
+            series.push(((t + dt) / period, theta));
+        }
+    }
+    if let Some(e) = non_finite(&particles, steps) {
+        return Err(e.into());
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let theta = mean(&window);
+    let theta_std = (window.iter().map(|x| (x - theta).powi(2)).sum::<f64>() / window.len().max(1) as f64).sqrt();
+    let half = window.len() / 2;
+    let theta_halves = (mean(&window[..half]), mean(&window[half..]));
+    let t_end = steps as f64 * dt;
+    let (mut density_error_max, mut escaped) = (0.0f64, 0usize);
+    for i in 0..particles.len() {
+        if particles.kinds[i] == ParticleKind::Fluid {
+            density_error_max = density_error_max.max((particles.densities[i] / density0 - 1.0).abs());
+            if transverse(&particles.positions[i]) > wave.h(particles.positions[i][0], t_end) + 0.5 * spacing {
+                escaped += 1;
+            }
+        }
+    }
+    Ok(PumpingRun {
+        theta,
+        theta_theory: theta_theory(p.geometry, p.amplitude),
+        theta_std,
+        theta_halves,
+        particles: particles.len(),
+        fluid_particles: particles.fluid_count(),
+        steps,
+        time_step: dt,
+        wall_seconds: started.elapsed().as_secs_f64(),
+        fill_volume_ratio: fluid_volume / conduit_volume,
+        density_error_max,
+        escaped_particles: escaped,
+        flux_series: series,
+    })
+}
+
+/// Runs the prescribed-wall pumping case and measures Θ.
+pub fn run(params: &PumpingParameters) -> Result<PumpingRun, PumpingError> {
+    params.validate()?;
+    match params.geometry {
+        Geometry::Channel => run_dimension::<2>(params),
+        Geometry::Tube => run_dimension::<3>(params),
+    }
+}
+
+/// The `peristaltic-pumping` validation case: Θ against Θ₀ at amplitude `amplitude`, with
+/// `resolution` spacings per a (default 12 for the channel, 8 for the tube) and the other
+/// parameters at their defaults (λ = 10a, Re = 0.5, c₀ = 40c).
+///
+/// `error` = |Θ − Θ₀|/Θ₀ (the absolute difference when Θ₀ = 0), tolerance 10% (channel) or
+/// 15% (tube): the budget of the O((2πa/λ)²) long-wave and O(Re) inertia corrections, which
+/// the Stokes theory omits, plus the resolution of the throat (a(1 − φ) is only
+/// (1 − φ)·resolution spacings wide). The details also report the drift of Θ between the two
+/// halves of the averaging window over Θ₀ (`theta_drift`; measured ≈ 2.5% for the channel:
+/// the instantaneous flux fluctuates by a few percent as the wall particles pass the wave).
+pub fn validate(geometry: Geometry, amplitude: f64, resolution: Option<usize>) -> Result<ValidationReport, PumpingError> {
+    let mut params = PumpingParameters::new(geometry, amplitude);
+    if let Some(n) = resolution {
+        params.particles_across = n;
+    }
+    let run = run(&params)?;
+    let scale = if run.theta_theory > 0.0 { run.theta_theory } else { 1.0 };
+    let error = (run.theta - run.theta_theory).abs() / scale;
+    let drift = (run.theta_halves.1 - run.theta_halves.0).abs() / scale;
+    Ok(ValidationReport {
+        case: "peristaltic-pumping".into(),
+        error,
+        tolerance: geometry.tolerance(),
+        particles: run.particles,
+        steps: run.steps,
+        wall_seconds: run.wall_seconds,
+        details: vec![
+            ("theta".into(), run.theta),
+            ("theta_theory".into(), run.theta_theory),
+            ("theta_std".into(), run.theta_std),
+            ("amplitude".into(), amplitude),
+            ("reynolds".into(), params.reynolds),
+            ("wavelength_over_radius".into(), params.wavelength_over_radius),
+            ("geometry".into(), geometry.dimension() as f64),
+            ("particles_across".into(), params.particles_across as f64),
+            ("sound_speed_ratio".into(), params.sound_speed_ratio),
+            ("time_step".into(), run.time_step),
+            ("fill_volume_ratio".into(), run.fill_volume_ratio),
+            ("density_error_max".into(), run.density_error_max),
+            ("escaped_particles".into(), run.escaped_particles as f64),
+            ("theta_drift".into(), drift),
+        ],
+        checks: Vec::new(),
+    })
+}

@@ -1,0 +1,244 @@
+//! Ready-made worlds, each parameterised by resolution.
+//!
+//! * [`tube`] with [`Liquid::Bath`]: the paper's scene (model-spec 1.1): a periodic tube of
+//!   `rings × particles_per_ring` membrane particles in a periodic box of liquid filled at
+//!   the lattice pitch dL = 2πR/particles_per_ring, inside and outside the tube, minus the
+//!   sites the membrane occupies. At paper resolution: 2500 membrane and ~12,100 liquid.
+//! * [`tube`] with [`Liquid::LumenOnly`]: the same tube with liquid inside only.
+//! * [`channel`]: a 2D channel between two membrane walls.
+//!
+//! **Resolution scaling.** Parameters are given at the paper's resolution (25 particles per
+//! ring); at another resolution, with s = dL/dL_paper, the builders keep the physics per unit
+//! wall area and per unit volume: masses ρ₀dL³, SPH support 2dL, contact cutoff ∝ s,
+//! contact energy ∝ s³ (so its force ∝ s², like the actuator force f ∝ s², both per particle
+//! whose wall area ∝ s²). Spring stiffness is kept (a square spring lattice has a 2D modulus
+//! ≈ k independent of its pitch). The tube length L = rings·dL is kept by default
+//! (rings = 4·particles_per_ring).
+
+use crate::{CosineContact, CouplingError, PeristalticActuator, World, WorldParameters};
+use peristalsis_core::{Domain, Vector};
+use peristalsis_lsm::{ChannelParameters, SpringNetwork, TubeParameters};
+use peristalsis_sph::kernel::{AnyKernel, KernelKind};
+use peristalsis_sph::viscosity::{AnyViscosity, Monaghan, Morris1997};
+use peristalsis_sph::{ParticleKind, Particles, Solver, Tait};
+use serde::{Deserialize, Serialize};
+
+/// The paper's tube radius, m.
+pub const PAPER_RADIUS: f64 = 0.025;
+/// The paper's particles per ring.
+pub const PAPER_PARTICLES_PER_RING: usize = 25;
+
+/// Which viscosity model the liquid uses (model-spec 2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case", tag = "model")]
+pub enum ViscosityModel {
+    /// LAMMPS `sph/taitwater`: Monaghan Π with α; the viscosity is set by the sound speed
+    /// (label μ = ρ₀αHc₀/8).
+    LammpsCompatible {
+        /// α, dimensionless, default 1.
+        alpha: f64,
+    },
+    /// Morris 1997 laminar viscosity with an explicit dynamic viscosity, Pa·s.
+    Physical {
+        /// μ, Pa·s.
+        dynamic_viscosity: f64,
+    },
+}
+
+impl ViscosityModel {
+    fn build(&self) -> Result<AnyViscosity, CouplingError> {
+        Ok(match *self {
+            ViscosityModel::LammpsCompatible { alpha } => AnyViscosity::Monaghan(Monaghan::new(alpha)?),
+            ViscosityModel::Physical { dynamic_viscosity } => AnyViscosity::Morris1997(Morris1997::new(dynamic_viscosity)?),
+        })
+    }
+}
+
+/// Where the liquid is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Liquid {
+    /// Inside and outside the tube, in a periodic box (the paper, model-spec 1.1).
+    Bath,
+    /// Inside the tube only.
+    LumenOnly,
+}
+
+/// Parameters of the ready-made scenes (values at the paper's resolution; see the module
+/// docs for how they scale).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SceneParameters {
+    /// Membrane particles per ring. Default 25; range [8, 200].
+    pub particles_per_ring: usize,
+    /// Rings. Default `None` = 4·particles_per_ring (the paper's tube length).
+    pub rings: Option<usize>,
+    /// Tube radius R (channel half-width), m. Default 0.025.
+    pub radius: f64,
+    /// Side of the periodic liquid box across the tube (bath only), in lattice pitches.
+    /// Default 11 (model-spec 1.1).
+    pub bath_pitches: usize,
+    /// Rest density ρ₀, kg/m³. Default 1000.
+    pub rest_density: f64,
+    /// Sound speed c₀, m/s. Default 0.5 (the paper's: 0.005, 0.05, 0.5).
+    pub sound_speed: f64,
+    /// Viscosity model. Default LAMMPS-compatible with α = 1.
+    pub viscosity: ViscosityModel,
+    /// Spring stiffness k (F = k(r − r₀)), N/m. Default 0.5 (model-spec 1.2).
+    pub spring_stiffness: f64,
+    /// World parameters (time step, contact, guard...), contact at paper resolution.
+    pub world: WorldParameters,
+    /// The actuator, force at paper resolution.
+    pub actuator: PeristalticActuator,
+}
+
+impl Default for SceneParameters {
+    fn default() -> Self {
+        Self {
+            particles_per_ring: PAPER_PARTICLES_PER_RING,
+            rings: None,
+            radius: PAPER_RADIUS,
+            bath_pitches: 11,
+            rest_density: 1000.0,
+            sound_speed: 0.5,
+            viscosity: ViscosityModel::LammpsCompatible { alpha: 1.0 },
+            spring_stiffness: 0.5,
+            world: WorldParameters::default(),
+            actuator: PeristalticActuator::default(),
+        }
+    }
+}
+
+impl SceneParameters {
+    /// Checks the scene fields (the world and actuator are checked when the world is built).
+    pub fn validate(&self) -> Result<(), CouplingError> {
+        if !(8..=200).contains(&self.particles_per_ring) {
+            return Err(CouplingError::Invalid { field: "particles_per_ring", value: self.particles_per_ring as f64, limit: "must lie in [8, 200]" });
+        }
+        if let Some(r) = self.rings {
+            if r < 4 {
+                return Err(CouplingError::Invalid { field: "rings", value: r as f64, limit: "must be ≥ 4" });
+            }
+        }
+        for (field, v) in [("radius", self.radius), ("rest_density", self.rest_density), ("sound_speed", self.sound_speed), ("spring_stiffness", self.spring_stiffness)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(CouplingError::Invalid { field, value: v, limit: "must be positive and finite" });
+            }
+        }
+        if self.bath_pitches < 5 {
+            return Err(CouplingError::Invalid { field: "bath_pitches", value: self.bath_pitches as f64, limit: "must be ≥ 5" });
+        }
+        Ok(())
+    }
+
+    /// Lattice pitch dL = 2πR/particles_per_ring, m.
+    pub fn pitch(&self) -> f64 {
+        2.0 * std::f64::consts::PI * self.radius / self.particles_per_ring as f64
+    }
+
+    /// Number of rings.
+    pub fn ring_count(&self) -> usize {
+        self.rings.unwrap_or(4 * self.particles_per_ring)
+    }
+
+    fn scale(&self) -> f64 {
+        self.particles_per_ring as f64 / PAPER_PARTICLES_PER_RING as f64
+    }
+
+    /// The world and actuator parameters scaled to this resolution.
+    fn scaled(&self) -> (WorldParameters, PeristalticActuator) {
+        let s = 1.0 / self.scale();
+        let mut world = self.world.clone();
+        let scale_contact = |c: CosineContact| CosineContact { strength: c.strength * s * s * s, cutoff: c.cutoff * s };
+        world.contact = scale_contact(world.contact);
+        world.membrane_repulsion = world.membrane_repulsion.map(scale_contact);
+        world.depth = self.pitch();
+        let mut actuator = self.actuator;
+        actuator.force *= s * s;
+        (world, actuator)
+    }
+}
+
+/// The tube scene, in a bath or with liquid in the lumen only.
+pub fn tube(params: &SceneParameters, liquid: Liquid) -> Result<World<3, AnyKernel, AnyViscosity>, CouplingError> {
+    params.validate()?;
+    let dl = params.pitch();
+    let rings = params.ring_count();
+    let rho0 = params.rest_density;
+    let membrane = TubeParameters {
+        rings,
+        particles_per_ring: params.particles_per_ring,
+        radius: params.radius,
+        axial_pitch: dl,
+        particle_mass: rho0 * dl * dl * dl,
+        ..TubeParameters::default()
+    }
+    .build()?;
+    let half_box = 0.5 * params.bath_pitches as f64 * dl;
+    let length = rings as f64 * dl;
+    // Same x range as the membrane's own box, so both wrap alike.
+    let lower = Vector::<3>::new(-0.5 * dl, -half_box, -half_box);
+    let upper = Vector::<3>::new(length - 0.5 * dl, half_box, half_box);
+    let bath = liquid == Liquid::Bath;
+    let domain = Domain::<3>::new(lower, upper, [true, bath, bath])?;
+    let mut fluid = Particles::<3>::new();
+    let across = params.bath_pitches;
+    for i in 0..rings {
+        for j in 0..across {
+            for k in 0..across {
+                // Staggered half a pitch from the ring planes: no site falls on the wall.
+                let x = Vector::<3>::new((i as f64 + 0.5) * dl, -half_box + (j as f64 + 0.5) * dl, -half_box + (k as f64 + 0.5) * dl);
+                let r = (x[1] * x[1] + x[2] * x[2]).sqrt();
+                if !bath && r >= params.radius {
+                    continue;
+                }
+                // "Minus the sites the membrane occupies": none within half a pitch of the wall.
+                let occupied = [i, (i + 1) % rings].iter().any(|&ring| {
+                    (0..params.particles_per_ring).any(|p| domain.minimum_image(membrane.positions[ring * params.particles_per_ring + p] - x).norm() < 0.5 * dl)
+                });
+                if !occupied {
+                    fluid.push(ParticleKind::Fluid, x, Vector::<3>::zeros(), rho0 * dl * dl * dl, rho0);
+                }
+            }
+        }
+    }
+    let kernel = AnyKernel::new(KernelKind::Lucy, 2.0 * dl, 3)?;
+    let sph = Solver::new(kernel, Tait::new(rho0, params.sound_speed)?, params.viscosity.build()?, domain)?;
+    let (world, actuator) = params.scaled();
+    World::new(fluid, sph, membrane, SpringNetwork::hookean(params.spring_stiffness)?, actuator, world)
+}
+
+/// A 2D channel between two membrane walls at y = ±R, liquid between them.
+pub fn channel(params: &SceneParameters) -> Result<World<2, AnyKernel, AnyViscosity>, CouplingError> {
+    params.validate()?;
+    let dl = params.pitch();
+    let rings = params.ring_count();
+    let rho0 = params.rest_density;
+    let membrane = ChannelParameters {
+        columns: rings,
+        axial_pitch: dl,
+        half_width: params.radius,
+        particle_mass: rho0 * dl * dl * dl,
+        depth: dl,
+        ..ChannelParameters::default()
+    }
+    .build()?;
+    let length = rings as f64 * dl;
+    let half = 2.0 * params.radius;
+    let domain = Domain::<2>::new(Vector::<2>::new(-0.5 * dl, -half), Vector::<2>::new(length - 0.5 * dl, half), [true, false])?;
+    let mut fluid = Particles::<2>::new();
+    let rows = (2.0 * params.radius / dl).floor() as usize;
+    let offset = -(rows as f64) * 0.5 * dl;
+    for i in 0..rings {
+        for j in 0..rows {
+            let x = Vector::<2>::new((i as f64 + 0.5) * dl, offset + (j as f64 + 0.5) * dl);
+            // 2D particles are per unit depth: m = ρ₀dL² (the world multiplies by the depth
+            // where a 3D mass is needed).
+            fluid.push(ParticleKind::Fluid, x, Vector::<2>::zeros(), rho0 * dl * dl, rho0);
+        }
+    }
+    let kernel = AnyKernel::new(KernelKind::Lucy, 2.0 * dl, 2)?;
+    let sph = Solver::new(kernel, Tait::new(rho0, params.sound_speed)?, params.viscosity.build()?, domain)?;
+    let (world, actuator) = params.scaled();
+    World::new(fluid, sph, membrane, SpringNetwork::hookean(params.spring_stiffness)?, actuator, world)
+}

@@ -1,0 +1,671 @@
+//! The coupled world: fluid, membrane, contact, actuator, one integrator.
+//!
+//! One step (the velocity Verlet of LAMMPS `fix sph` for the liquid, `fix nve` for the wall,
+//! interleaved so that every force is evaluated once at the same configuration):
+//!
+//! 1. liquid: ρ += ½dt ρ̇, ṽ = v + dt a, v += ½dt a, x += dt v (sph `initial_integrate`);
+//!    membrane: v += ½dt a, x += dt v;
+//! 2. SPH pair forces at the new positions;
+//! 3. membrane accelerations: springs + actuator + optional membrane–membrane repulsion +
+//!    optional axial anchor;
+//! 4. fluid–membrane contact, added to both (equal and opposite forces);
+//! 5. liquid: v += ½dt a, ρ += ½dt ρ̇; membrane: v += ½dt a; the wave moves x_c += v_WAVE dt;
+//! 6. observables and the stability guard.
+//!
+//! Contact sums are gathered per particle from cell lists in a fixed order, so, like the
+//! SPH solver, the world gives bit-identical results for any number of threads.
+
+use crate::actuator::PeristalticActuator;
+use crate::contact::CosineContact;
+use crate::{CouplingError, StepError};
+use peristalsis_core::{ForceTerm, Vector};
+use peristalsis_lsm::{LatticeShape, Membrane, SpringNetwork};
+use peristalsis_sph::kernel::Kernel;
+use peristalsis_sph::neighbour::CellList;
+use peristalsis_sph::viscosity::Viscosity;
+use peristalsis_sph::{ParticleKind, Particles, Solver};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// The stability guard's thresholds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GuardParameters {
+    /// Largest tolerated |ρ/ρ₀ − 1| of any fluid particle. Default 1.0 (the paper's
+    /// low-viscosity liquid is a compressible gas with density errors of tens of percent,
+    /// model-spec 2.2); range (0, ∞).
+    pub max_density_error: f64,
+    /// Largest tolerated fraction of the luminal liquid outside the membrane. Default 0.05;
+    /// range [0, 1].
+    pub max_leak_fraction: f64,
+}
+
+impl Default for GuardParameters {
+    fn default() -> Self {
+        Self { max_density_error: 1.0, max_leak_fraction: 0.05 }
+    }
+}
+
+/// Parameters of the coupled world.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldParameters {
+    /// Time step, s. Default 2e-3 (the paper); range (0, ∞), checked against the limits.
+    pub time_step: f64,
+    /// Fluid–membrane contact. Default A = 2e-6 J, r_c = 6e-3 m.
+    pub contact: CosineContact,
+    /// Membrane–membrane repulsion between non-bonded particles (model-spec 1.3), or none.
+    /// Default: the same form as the contact.
+    pub membrane_repulsion: Option<CosineContact>,
+    /// Axial anchor: a spring of this stiffness (N/m) ties each membrane particle's axial
+    /// position to its initial one (the mesentery). Default 0 (off, as the paper).
+    pub anchor_stiffness: f64,
+    /// Stability guard.
+    pub guard: GuardParameters,
+    /// Run even if the time step is past a stability limit. Default false.
+    pub allow_unstable_time_step: bool,
+    /// 2D only: the out-of-plane depth a particle stands for, m (a fluid particle's 3D mass
+    /// is m·depth, so the contact, given in N, makes the same accelerations as in 3D).
+    /// Ignored in 3D. Default 6.2832e-3 (the paper's pitch).
+    pub depth: f64,
+}
+
+impl Default for WorldParameters {
+    fn default() -> Self {
+        Self {
+            time_step: 2e-3,
+            contact: CosineContact::default(),
+            membrane_repulsion: Some(CosineContact::default()),
+            anchor_stiffness: 0.0,
+            guard: GuardParameters::default(),
+            allow_unstable_time_step: false,
+            depth: 2.0 * std::f64::consts::PI * 0.025 / 25.0,
+        }
+    }
+}
+
+impl WorldParameters {
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), CouplingError> {
+        if !(self.time_step.is_finite() && self.time_step > 0.0) {
+            return Err(CouplingError::Invalid { field: "time_step", value: self.time_step, limit: "must be positive (s)" });
+        }
+        self.contact.validate("contact")?;
+        if let Some(c) = &self.membrane_repulsion {
+            c.validate("membrane_repulsion")?;
+        }
+        if !(self.anchor_stiffness.is_finite() && self.anchor_stiffness >= 0.0) {
+            return Err(CouplingError::Invalid { field: "anchor_stiffness", value: self.anchor_stiffness, limit: "must be ≥ 0 (N/m)" });
+        }
+        if !(self.guard.max_density_error > 0.0) {
+            return Err(CouplingError::Invalid { field: "guard.max_density_error", value: self.guard.max_density_error, limit: "must be positive" });
+        }
+        if !(0.0..=1.0).contains(&self.guard.max_leak_fraction) {
+            return Err(CouplingError::Invalid { field: "guard.max_leak_fraction", value: self.guard.max_leak_fraction, limit: "must lie in [0, 1]" });
+        }
+        if !(self.depth.is_finite() && self.depth > 0.0) {
+            return Err(CouplingError::Invalid { field: "depth", value: self.depth, limit: "must be positive (m)" });
+        }
+        Ok(())
+    }
+}
+
+/// The explicit stability limits of a coupled world (model-spec 6), s.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StabilityLimits {
+    /// Acoustic CFL limit of the liquid.
+    pub cfl: f64,
+    /// Viscous diffusion limit.
+    pub viscous: f64,
+    /// Body-force limit.
+    pub body_force: f64,
+    /// Spring network: 2/ω_max (Gershgorin bound of the network, with the contact and
+    /// anchor stiffness added to each particle).
+    pub springs: f64,
+    /// Contact: 2/√(k_c/m) with k_c = Aπ²/r_c² and the lightest fluid particle.
+    pub contact: f64,
+}
+
+impl StabilityLimits {
+    /// The binding limit and its value.
+    pub fn binding(&self) -> (&'static str, f64) {
+        let all = [("CFL", self.cfl), ("viscous", self.viscous), ("body force", self.body_force), ("spring", self.springs), ("contact", self.contact)];
+        all.into_iter().fold(("CFL", f64::INFINITY), |best, x| if x.1 < best.1 { x } else { best })
+    }
+}
+
+/// What one step measured (cheap observables, model-spec 3 and 1.4).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct StepStats {
+    /// Steps since the clock started (settling excluded).
+    pub step: u64,
+    /// Time since the clock started, s.
+    pub time: f64,
+    /// Wave speed, m/s.
+    pub wave_speed: f64,
+    /// Start of the propulsive segment, m.
+    pub wave_position: f64,
+    /// Axial centre-of-mass velocity of the luminal liquid, m/s.
+    pub luminal_velocity: f64,
+    /// Axial centre-of-mass velocity of the membrane, m/s.
+    pub wall_velocity: f64,
+    /// Luminal liquid relative to the wall, m/s.
+    pub relative_velocity: f64,
+    /// Unwrapped axial centre of mass of the luminal liquid, m.
+    pub luminal_com: f64,
+    /// Mean radial strain of the receiving segment against R.
+    pub strain: f64,
+    /// Mean radial strain of the receiving segment against the radius after settling.
+    pub strain_settled: f64,
+    /// Mean spring tension over the membrane, N.
+    pub tension_mean: f64,
+    /// Largest spring tension, N.
+    pub tension_max: f64,
+    /// max |ρ/ρ₀ − 1| over the liquid.
+    pub density_error_max: f64,
+    /// mean |ρ/ρ₀ − 1| over the liquid.
+    pub density_error_mean: f64,
+    /// Luminal particles outside the local deformed wall.
+    pub leaks: usize,
+    /// Rings whose lumen is closed (cross-section below 10% of πR²; channel gap below 10%).
+    pub closed_rings: usize,
+    /// Whether the receiving segment holds a ring that is closed and was propulsive on an
+    /// earlier pass of the wave (the wave has wrapped around onto its own wake).
+    pub receiving_reached_closed: bool,
+    /// Kinetic energy of liquid and membrane, J.
+    pub kinetic_energy: f64,
+}
+
+/// The coupled intestine model.
+pub struct World<const D: usize, K: Kernel, V: Viscosity> {
+    /// The liquid.
+    pub fluid: Particles<D>,
+    /// The SPH solver of the liquid (its domain is the world's box).
+    pub sph: Solver<D, K, V>,
+    /// The wall.
+    pub membrane: Membrane<D>,
+    /// The wall's springs.
+    pub springs: SpringNetwork,
+    /// The moving contraction; a controller may change `wave_speed` between steps.
+    pub actuator: PeristalticActuator,
+    /// Parameters.
+    pub params: WorldParameters,
+    luminal: Vec<bool>,
+    luminal_count: usize,
+    membrane_acc: Vec<Vector<D>>,
+    anchor_origin: Vec<f64>,
+    bonded: Vec<Vec<u32>>,
+    settled_radius: f64,
+    visited: Vec<bool>,
+    initialized: bool,
+    step: u64,
+    time: f64,
+    wall_origin: f64,
+    strains: Vec<f64>,
+}
+
+impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
+    /// Assembles a world and checks its parameters and time step. Luminal liquid = fluid
+    /// particles closer to the membrane's axis than its reference radius.
+    pub fn new(
+        fluid: Particles<D>,
+        sph: Solver<D, K, V>,
+        membrane: Membrane<D>,
+        springs: SpringNetwork,
+        actuator: PeristalticActuator,
+        params: WorldParameters,
+    ) -> Result<Self, CouplingError> {
+        params.validate()?;
+        fluid.validate()?;
+        membrane.validate()?;
+        springs.validate()?;
+        actuator.validate(membrane.layout.rings)?;
+        let luminal: Vec<bool> = (0..fluid.len())
+            .map(|i| fluid.kinds[i] == ParticleKind::Fluid && membrane.axis.distance(&fluid.positions[i]) < membrane.reference_radius)
+            .collect();
+        let luminal_count = luminal.iter().filter(|&&l| l).count();
+        let mut bonded = vec![Vec::new(); membrane.len()];
+        for b in &membrane.bonds {
+            bonded[b.i].push(b.j as u32);
+            bonded[b.j].push(b.i as u32);
+        }
+        let anchor_origin = (0..membrane.len()).map(|p| membrane.domain.unwrap(&membrane.positions[p], &membrane.images[p])[0]).collect();
+        let settled_radius = membrane.reference_radius;
+        let rings = membrane.layout.rings;
+        let mut world = Self {
+            membrane_acc: vec![Vector::<D>::zeros(); membrane.len()],
+            fluid,
+            sph,
+            membrane,
+            springs,
+            actuator,
+            params,
+            luminal,
+            luminal_count,
+            anchor_origin,
+            bonded,
+            settled_radius,
+            visited: vec![false; rings],
+            initialized: false,
+            step: 0,
+            time: 0.0,
+            wall_origin: 0.0,
+            strains: Vec::new(),
+        };
+        world.wall_origin = world.wall_com();
+        world.check_time_step()?;
+        Ok(world)
+    }
+
+    /// Number of luminal liquid particles.
+    pub fn luminal_count(&self) -> usize {
+        self.luminal_count
+    }
+
+    /// Whether fluid particle `i` counts as luminal liquid.
+    pub fn is_luminal(&self, i: usize) -> bool {
+        self.luminal[i]
+    }
+
+    /// The radius the membrane settled at (R before [`World::settle`]), m.
+    pub fn settled_radius(&self) -> f64 {
+        self.settled_radius
+    }
+
+    /// Time since the clock started, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Steps since the clock started.
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+
+    /// Total particles (liquid + membrane).
+    pub fn particle_count(&self) -> usize {
+        self.fluid.len() + self.membrane.len()
+    }
+
+    /// The explicit stability limits at the current state.
+    pub fn stability_limits(&self) -> StabilityLimits {
+        let sph = self.sph.time_step_limits(&self.fluid);
+        // Per-particle stiffness of the springs (Gershgorin) plus contact and anchor.
+        let contact_k = self.params.contact.max_stiffness();
+        let repulsion_k = self.params.membrane_repulsion.map_or(0.0, |c| c.max_stiffness());
+        let w_springs = self.springs.max_angular_frequency(&self.membrane);
+        let m_min = self.membrane.masses.iter().cloned().fold(f64::INFINITY, f64::min);
+        let extra = (contact_k + repulsion_k + self.params.anchor_stiffness) / m_min;
+        let w = (w_springs * w_springs + extra).sqrt();
+        let fluid_mass = self.fluid_mass_factor() * self.fluid.masses.iter().cloned().fold(f64::INFINITY, f64::min);
+        StabilityLimits {
+            cfl: sph.cfl,
+            viscous: sph.viscous,
+            body_force: sph.body_force,
+            springs: if w > 0.0 { 2.0 / w } else { f64::INFINITY },
+            contact: 2.0 / (contact_k / fluid_mass).sqrt(),
+        }
+    }
+
+    /// Errors if the time step is past the binding limit, unless overridden.
+    pub fn check_time_step(&self) -> Result<(), CouplingError> {
+        let (binding, limit) = self.stability_limits().binding();
+        if self.params.time_step > limit && !self.params.allow_unstable_time_step {
+            return Err(CouplingError::UnstableTimeStep { time_step: self.params.time_step, binding, limit });
+        }
+        Ok(())
+    }
+
+    /// In 2D a fluid particle stands for a column of `depth`: its 3D mass is m·depth.
+    fn fluid_mass_factor(&self) -> f64 {
+        if D == 2 {
+            self.params.depth
+        } else {
+            1.0
+        }
+    }
+
+    fn wall_com(&self) -> f64 {
+        let m = &self.membrane;
+        let total: f64 = m.masses.iter().sum();
+        (0..m.len()).map(|p| m.masses[p] * m.domain.unwrap(&m.positions[p], &m.images[p])[0]).sum::<f64>() / total
+    }
+
+    /// Unwrapped axial centre of mass of the luminal liquid, m.
+    pub fn luminal_com(&self) -> f64 {
+        let domain = &self.sph.domain;
+        let (mut mx, mut m) = (0.0, 0.0);
+        for i in 0..self.fluid.len() {
+            if self.luminal[i] {
+                mx += self.fluid.masses[i] * self.fluid.unwrapped_position(domain, i)[0];
+                m += self.fluid.masses[i];
+            }
+        }
+        if m > 0.0 {
+            mx / m
+        } else {
+            0.0
+        }
+    }
+
+    /// Fills `out` with the receiving segment's radial strains against R (ring order).
+    pub fn receiving_strains(&self, out: &mut Vec<f64>) {
+        let first = self.actuator.receiving_ring(&self.membrane);
+        // The span is always valid: the actuator was validated against the ring count.
+        let _ = self.membrane.radial_strains_into(first, self.actuator.section_rings, out);
+    }
+
+    /// Evaluates all forces at the current state (done automatically before the first step).
+    pub fn initialize(&mut self) -> Result<(), StepError> {
+        let step = self.step;
+        self.sph.compute_forces(&mut self.fluid).map_err(|source| StepError::Sph { step, source })?;
+        self.membrane_forces_and_contact();
+        self.initialized = true;
+        Ok(())
+    }
+
+    fn membrane_forces_and_contact(&mut self) {
+        let m = &self.membrane;
+        let acc = &mut self.membrane_acc;
+        acc.iter_mut().for_each(|a| *a = Vector::<D>::zeros());
+        self.springs.add_accelerations(m, acc);
+        self.actuator.add_accelerations(m, acc);
+        if self.params.anchor_stiffness > 0.0 {
+            let k = self.params.anchor_stiffness;
+            for p in 0..m.len() {
+                let x = m.domain.unwrap(&m.positions[p], &m.images[p])[0];
+                acc[p][0] -= k * (x - self.anchor_origin[p]) / m.masses[p];
+            }
+        }
+        let domain = self.sph.domain;
+        let contact = self.params.contact;
+        let membrane_cells = CellList::build(&domain, &m.positions, contact.cutoff.max(self.params.membrane_repulsion.map_or(0.0, |c| c.cutoff)));
+        let fluid_cells = CellList::build(&domain, &self.fluid.positions, contact.cutoff);
+        let (Ok(membrane_cells), Ok(fluid_cells)) = (membrane_cells, fluid_cells) else {
+            // Only a periodic axis shorter than 2·r_c fails, which the scene builders exclude;
+            // without cells there is no contact to add.
+            return;
+        };
+        if let Some(rep) = self.params.membrane_repulsion {
+            let bonded = &self.bonded;
+            acc.par_iter_mut().enumerate().for_each(|(p, a)| {
+                let xp = m.positions[p];
+                membrane_cells.for_each_adjacent_cell(&xp, |slice| {
+                    for &q in slice {
+                        let q = q as usize;
+                        if q == p || bonded[p].contains(&(q as u32)) {
+                            continue;
+                        }
+                        let d = domain.minimum_image(xp - m.positions[q]);
+                        let r = d.norm();
+                        if r < rep.cutoff && r > 0.0 {
+                            *a += d * (rep.force(r) / (r * m.masses[p]));
+                        }
+                    }
+                });
+            });
+        }
+        // Membrane side of the contact.
+        let fluid = &self.fluid;
+        acc.par_iter_mut().enumerate().for_each(|(p, a)| {
+            let xp = m.positions[p];
+            fluid_cells.for_each_adjacent_cell(&xp, |slice| {
+                for &i in slice {
+                    let i = i as usize;
+                    if fluid.kinds[i] != ParticleKind::Fluid {
+                        continue;
+                    }
+                    let d = domain.minimum_image(xp - fluid.positions[i]);
+                    let r = d.norm();
+                    if r < contact.cutoff && r > 0.0 {
+                        *a += d * (contact.force(r) / (r * m.masses[p]));
+                    }
+                }
+            });
+        });
+        // Liquid side: the same pair forces, opposite sign, into the SPH accelerations.
+        let factor = self.fluid_mass_factor();
+        let positions = &self.fluid.positions;
+        let masses = &self.fluid.masses;
+        let kinds = &self.fluid.kinds;
+        self.sph.accelerations_mut().par_iter_mut().enumerate().for_each(|(i, a)| {
+            if kinds[i] != ParticleKind::Fluid {
+                return;
+            }
+            let xi = positions[i];
+            let mi = masses[i] * factor;
+            membrane_cells.for_each_adjacent_cell(&xi, |slice| {
+                for &p in slice {
+                    let d = domain.minimum_image(xi - m.positions[p as usize]);
+                    let r = d.norm();
+                    if r < contact.cutoff && r > 0.0 {
+                        *a += d * (contact.force(r) / (r * mi));
+                    }
+                }
+            });
+        });
+    }
+
+    /// Advances the world by one time step.
+    pub fn step(&mut self) -> Result<StepStats, StepError> {
+        if !self.initialized {
+            self.initialize()?;
+        }
+        let dt = self.params.time_step;
+        let step = self.step + 1;
+        self.sph.initial_integrate(&mut self.fluid, dt).map_err(|source| StepError::Sph { step, source })?;
+        {
+            let m = &mut self.membrane;
+            let half = 0.5 * dt;
+            for p in 0..m.len() {
+                m.velocities[p] += self.membrane_acc[p] * half;
+                let v = m.velocities[p];
+                m.positions[p] += v * dt;
+                let (x, img) = (&mut m.positions[p], &mut m.images[p]);
+                m.domain.wrap(x, img);
+            }
+        }
+        self.sph.compute_forces_extrapolated(&mut self.fluid).map_err(|source| StepError::Sph { step, source })?;
+        self.membrane_forces_and_contact();
+        self.sph.final_integrate(&mut self.fluid, dt);
+        {
+            let m = &mut self.membrane;
+            for p in 0..m.len() {
+                m.velocities[p] += self.membrane_acc[p] * (0.5 * dt);
+            }
+            m.time += dt;
+            m.steps += 1;
+        }
+        if self.actuator.enabled {
+            let first = self.actuator.propulsive_ring(&self.membrane);
+            for k in 0..self.actuator.section_rings {
+                let r = (first + k) % self.membrane.layout.rings;
+                self.visited[r] = true;
+            }
+        }
+        self.actuator.advance(&self.membrane, dt);
+        self.step = step;
+        self.time += dt;
+        self.guard()
+    }
+
+    fn guard(&mut self) -> Result<StepStats, StepError> {
+        let step = self.step;
+        for (p, (x, v)) in self.membrane.positions.iter().zip(&self.membrane.velocities).enumerate() {
+            if !(x.iter().all(|c| c.is_finite()) && v.iter().all(|c| c.is_finite())) {
+                let quantity = if x.iter().all(|c| c.is_finite()) { "velocity" } else { "position" };
+                return Err(StepError::NonFinite { step, body: "membrane", particle: p, quantity });
+            }
+        }
+        for i in 0..self.fluid.len() {
+            let ok = self.fluid.positions[i].iter().all(|c| c.is_finite())
+                && self.fluid.velocities[i].iter().all(|c| c.is_finite())
+                && self.fluid.densities[i].is_finite();
+            if !ok {
+                return Err(StepError::NonFinite { step, body: "fluid", particle: i, quantity: "state" });
+            }
+        }
+        let stats = self.observe();
+        if stats.density_error_max > self.params.guard.max_density_error {
+            let rho0 = self.sph.eos.rest_density;
+            let particle = (0..self.fluid.len())
+                .filter(|&i| self.fluid.kinds[i] == ParticleKind::Fluid)
+                .max_by(|&a, &b| (self.fluid.densities[a] / rho0 - 1.0).abs().total_cmp(&(self.fluid.densities[b] / rho0 - 1.0).abs()))
+                .unwrap_or(0);
+            return Err(StepError::DensityError { step, particle, error: stats.density_error_max, limit: self.params.guard.max_density_error });
+        }
+        if self.luminal_count > 0 {
+            let fraction = stats.leaks as f64 / self.luminal_count as f64;
+            if fraction > self.params.guard.max_leak_fraction {
+                let particle = self.leaked_particles().first().copied().unwrap_or(0);
+                return Err(StepError::Leak { step, leaked: stats.leaks, fraction, limit: self.params.guard.max_leak_fraction, particle });
+            }
+        }
+        Ok(stats)
+    }
+
+    /// Mean radial distance of each ring's particles, m.
+    fn ring_radii(&self) -> Vec<f64> {
+        (0..self.membrane.layout.rings).map(|r| self.membrane.ring_radius(r)).collect()
+    }
+
+    /// Axial drift of the wall since the start (it recoils when not anchored), m.
+    fn wall_drift(&self) -> f64 {
+        self.wall_com() - self.wall_origin
+    }
+
+    /// Luminal particles outside the local deformed wall: farther from the axis than the
+    /// outermost particle of the rings at their axial position (corrected for the wall's
+    /// drift) plus the contact cutoff (model-spec 1.4: liquid outside follows a collapsing wall inward,
+    /// so r > R would count it wrongly).
+    pub fn leaked_particles(&self) -> Vec<usize> {
+        let m = &self.membrane;
+        let ppr = m.layout.particles_per_ring;
+        // The wall's envelope per ring: its farthest particle from the axis (a folded ring's
+        // mean radius would flag liquid that is still inside the fold).
+        let envelope: Vec<f64> =
+            (0..m.layout.rings).map(|r| (r * ppr..(r + 1) * ppr).map(|p| m.radial_distance(p)).fold(0.0, f64::max)).collect();
+        let drift = self.wall_drift();
+        let margin = self.params.contact.cutoff;
+        (0..self.fluid.len())
+            .into_par_iter()
+            .filter(|&i| {
+                if !self.luminal[i] {
+                    return false;
+                }
+                let x = self.fluid.positions[i];
+                // The two rings around the particle's (drift-corrected) axial position.
+                let ring = m.ring_at_axial_position(x[0] - drift - 0.5 * m.layout.axial_pitch);
+                let next = (ring + 1) % envelope.len();
+                m.axis.distance(&x) > envelope[ring].max(envelope[next]) + margin
+            })
+            .collect()
+    }
+
+    fn closed(&self, ring: usize, radius: f64) -> bool {
+        let m = &self.membrane;
+        let ppr = m.layout.particles_per_ring;
+        match m.layout.shape {
+            LatticeShape::Channel => {
+                let gap: f64 = (ring * ppr..(ring + 1) * ppr).map(|p| m.axis.distance(&m.positions[p])).sum();
+                gap < 0.1 * 2.0 * radius
+            }
+            _ => {
+                // Shoelace area of the ring's cross-section (the two coordinates across the axis).
+                let pts: Vec<(f64, f64)> = (ring * ppr..(ring + 1) * ppr)
+                    .map(|p| {
+                        let r = m.axis.radial_vector(&m.positions[p]);
+                        if D == 3 {
+                            (r[1], r[D - 1])
+                        } else {
+                            (r[0], r[D - 1])
+                        }
+                    })
+                    .collect();
+                let mut area = 0.0;
+                for k in 0..pts.len() {
+                    let (a, b) = (pts[k], pts[(k + 1) % pts.len()]);
+                    area += a.0 * b.1 - b.0 * a.1;
+                }
+                0.5 * area.abs() < 0.1 * std::f64::consts::PI * radius * radius
+            }
+        }
+    }
+
+    /// Runs `duration` seconds with the actuator off, then records the settled radius and
+    /// restarts the clock (model-spec 1.4: the start is not at rest).
+    pub fn settle(&mut self, duration: f64) -> Result<(), StepError> {
+        let enabled = self.actuator.enabled;
+        self.actuator.enabled = false;
+        let steps = (duration / self.params.time_step).round() as u64;
+        for _ in 0..steps {
+            self.step()?;
+        }
+        self.actuator.enabled = enabled;
+        // The actuator force is part of the stored accelerations: re-evaluate them.
+        self.initialize()?;
+        self.settled_radius = self.membrane.mean_radius();
+        self.visited.iter_mut().for_each(|v| *v = false);
+        self.step = 0;
+        self.time = 0.0;
+        Ok(())
+    }
+
+    /// The observables of the current state.
+    pub fn observe(&mut self) -> StepStats {
+        let sph = self.sph.stats(&self.fluid);
+        let (mut mv, mut m) = (0.0, 0.0);
+        for i in 0..self.fluid.len() {
+            if self.luminal[i] {
+                mv += self.fluid.masses[i] * self.fluid.velocities[i][0];
+                m += self.fluid.masses[i];
+            }
+        }
+        let luminal_velocity = if m > 0.0 { mv / m } else { 0.0 };
+        let wm: f64 = self.membrane.masses.iter().sum();
+        let wall_velocity = (0..self.membrane.len()).map(|p| self.membrane.masses[p] * self.membrane.velocities[p][0]).sum::<f64>() / wm;
+        let mut strains = std::mem::take(&mut self.strains);
+        self.receiving_strains(&mut strains);
+        let strain = strains.iter().sum::<f64>() / strains.len().max(1) as f64;
+        let r0 = self.membrane.reference_radius;
+        // ε against the settled radius: (r − R_s)/R_s = (1 + ε)R/R_s − 1.
+        let strain_settled = (1.0 + strain) * r0 / self.settled_radius - 1.0;
+        self.strains = strains;
+        let tensions = self.springs.tensions(&self.membrane);
+        let tension_mean = tensions.iter().sum::<f64>() / tensions.len().max(1) as f64;
+        let tension_max = tensions.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let closed: Vec<bool> = (0..self.membrane.layout.rings).map(|r| self.closed(r, r0)).collect();
+        let first = self.actuator.receiving_ring(&self.membrane);
+        let receiving_reached_closed = (0..self.actuator.section_rings).any(|k| {
+            let r = (first + k) % self.membrane.layout.rings;
+            closed[r] && self.visited[r]
+        });
+        let fluid_ke = self.fluid_mass_factor() * self.fluid.fluid_kinetic_energy();
+        StepStats {
+            step: self.step,
+            time: self.time,
+            wave_speed: self.actuator.wave_speed,
+            wave_position: self.actuator.position,
+            luminal_velocity,
+            wall_velocity,
+            relative_velocity: luminal_velocity - wall_velocity,
+            luminal_com: self.luminal_com(),
+            strain,
+            strain_settled,
+            tension_mean,
+            tension_max,
+            density_error_max: sph.density_error_max,
+            density_error_mean: sph.density_error_mean,
+            leaks: self.leaked_particles().len(),
+            closed_rings: closed.iter().filter(|&&c| c).count(),
+            receiving_reached_closed,
+            kinetic_energy: fluid_ke + self.membrane.kinetic_energy(),
+        }
+    }
+
+    /// Total axial-and-transverse momentum of liquid and membrane, kg·m/s (liquid in 3D
+    /// units: m·depth in 2D).
+    pub fn total_momentum(&self) -> Vector<D> {
+        self.fluid.fluid_momentum() * self.fluid_mass_factor() + self.membrane.momentum()
+    }
+}

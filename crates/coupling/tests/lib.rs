@@ -1,0 +1,3 @@
+//! Integration tests of the coupling crate (one test binary).
+
+mod pumping;

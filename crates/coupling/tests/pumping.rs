@@ -1,0 +1,143 @@
+//! Prescribed-wall peristaltic pumping against Shapiro, Jaffrin & Weinberg (1969).
+
+use peristalsis_coupling::pumping::{self, theta_theory, Geometry, PumpingError, PumpingParameters, WallDensity};
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * b.abs().max(1e-300)
+}
+
+/// Θ₀ against values worked out by hand from the closed forms.
+#[test]
+fn theta_theory_matches_hand_values() {
+    // Channel 3φ²/(2 + φ²): φ = 0.4 → 0.48/2.16, φ = 0.6 → 1.08/2.36.
+    assert!(close(theta_theory(Geometry::Channel, 0.4), 0.48 / 2.16, 1e-12));
+    assert!(close(theta_theory(Geometry::Channel, 0.6), 1.08 / 2.36, 1e-12));
+    // Tube φ²(16 − φ²)/(4 + 6φ²): φ = 0.4 → 0.16·15.84/4.96.
+    assert!(close(theta_theory(Geometry::Tube, 0.4), 0.16 * 15.84 / 4.96, 1e-12));
+    assert_eq!(theta_theory(Geometry::Channel, 0.0), 0.0);
+    assert_eq!(theta_theory(Geometry::Tube, 0.0), 0.0);
+}
+
+/// The closed forms against the lubrication integrals they come from, by quadrature:
+/// tube Θ = ⟨h²⟩ − ⟨h⁻²⟩/⟨h⁻⁴⟩, channel Θ = ⟨h⟩ − ⟨h⁻²⟩/⟨h⁻³⟩ (h in units of a).
+#[test]
+fn theta_theory_matches_lubrication_integrals() {
+    let n = 20_000;
+    for phi in [0.1, 0.3, 0.4, 0.6, 0.9] {
+        let mean = |k: i32| {
+            (0..n).map(|i| (1.0 + phi * (2.0 * std::f64::consts::PI * (i as f64 + 0.5) / n as f64).sin()).powi(k)).sum::<f64>()
+                / n as f64
+        };
+        let tube = mean(2) - mean(-2) / mean(-4);
+        let channel = mean(1) - mean(-2) / mean(-3);
+        assert!(close(theta_theory(Geometry::Tube, phi), tube, 1e-9), "tube φ = {phi}");
+        assert!(close(theta_theory(Geometry::Channel, phi), channel, 1e-9), "channel φ = {phi}");
+    }
+}
+
+fn invalid_field(p: &PumpingParameters) -> &'static str {
+    match p.validate() {
+        Err(PumpingError::InvalidParameter { field, .. }) => field,
+        other => panic!("expected an invalid-parameter error, got {other:?}"),
+    }
+}
+
+/// Every out-of-range parameter is an error naming its field, from `validate` and from `run`
+/// (before any simulation).
+#[test]
+fn invalid_parameters_name_the_field() {
+    let base = PumpingParameters::default();
+    assert!(base.validate().is_ok());
+    assert!(PumpingParameters::new(Geometry::Tube, 0.4).validate().is_ok());
+    let cases: [(&str, PumpingParameters); 10] = [
+        ("amplitude", PumpingParameters { amplitude: 0.95, ..base }),
+        ("amplitude", PumpingParameters { amplitude: -0.1, ..base }),
+        ("wavelength_over_radius", PumpingParameters { wavelength_over_radius: 5.0, ..base }),
+        ("reynolds", PumpingParameters { reynolds: 0.6, ..base }),
+        ("reynolds", PumpingParameters { reynolds: f64::NAN, ..base }),
+        ("particles_across", PumpingParameters { particles_across: 2, ..base }),
+        ("sound_speed_ratio", PumpingParameters { sound_speed_ratio: 5.0, ..base }),
+        ("settling_periods", PumpingParameters { settling_periods: -1.0, ..base }),
+        ("averaging_periods", PumpingParameters { averaging_periods: 0.0, ..base }),
+        ("wall_density", PumpingParameters { geometry: Geometry::Tube, wall_density: WallDensity::Continuity, ..base }),
+    ];
+    for (field, p) in cases {
+        assert_eq!(invalid_field(&p), field);
+        let err = pumping::run(&p).unwrap_err();
+        assert!(err.to_string().contains(field), "{err}");
+    }
+    assert!(matches!(pumping::validate(Geometry::Channel, 0.4, Some(1)), Err(PumpingError::InvalidParameter { field: "particles_across", .. })));
+}
+
+fn check_case(geometry: Geometry, amplitude: f64) {
+    let report = pumping::validate(geometry, amplitude, None).unwrap();
+    let detail = |name: &str| report.details.iter().find(|(n, _)| n == name).map(|(_, v)| *v).unwrap();
+    println!(
+        "{:?} φ = {amplitude}: Θ = {:.4}, Θ₀ = {:.4}, error {:.4} (tolerance {}), {} particles, {} steps, {:.1} s",
+        geometry,
+        detail("theta"),
+        detail("theta_theory"),
+        report.error,
+        report.tolerance,
+        report.particles,
+        report.steps,
+        report.wall_seconds
+    );
+    assert_eq!(report.case, "peristaltic-pumping");
+    assert_eq!(detail("geometry"), geometry.dimension() as f64);
+    assert_eq!(detail("amplitude"), amplitude);
+    assert!(detail("reynolds") <= 0.5 && detail("wavelength_over_radius") >= 10.0);
+    assert_eq!(detail("escaped_particles"), 0.0, "fluid leaked through the wall");
+    assert!(report.passed(), "error {} above tolerance {}", report.error, report.tolerance);
+}
+
+// Tolerances (10% channel, 15% tube) are the issue's: they budget the O((2πa/λ)²) long-wave
+// and O(Re) inertia corrections at λ = 10a, Re = 0.5 that the Stokes theory omits, the
+// compressibility at c₀ = 40c and the resolution of the throat. Measured: about −3% (φ = 0.4)
+// and −2% (φ = 0.6) for the channel at its default 12 spacings per a.
+
+/// Planar channel at φ = 0.4 (CI-sized: ~3.6k particles, ~7k steps).
+#[test]
+fn channel_pumping_at_amplitude_0_4() {
+    check_case(Geometry::Channel, 0.4);
+}
+
+/// Planar channel at φ = 0.6, where the throat is 0.4a wide.
+#[test]
+fn channel_pumping_at_amplitude_0_6() {
+    check_case(Geometry::Channel, 0.6);
+}
+
+/// Axisymmetric tube at φ = 0.4 (3D, minutes in release: run with `--ignored`).
+#[test]
+#[ignore]
+fn tube_pumping_at_amplitude_0_4() {
+    check_case(Geometry::Tube, 0.4);
+}
+
+#[test]
+#[ignore]
+fn explore() {
+    let g = if std::env::var("TUBE").is_ok() { Geometry::Tube } else { Geometry::Channel };
+    let phi: f64 = std::env::var("PHI").map(|s| s.parse().unwrap()).unwrap_or(0.4);
+    let mut p = PumpingParameters::new(g, phi);
+    if let Ok(n) = std::env::var("N") { p.particles_across = n.parse().unwrap(); }
+    if let Ok(n) = std::env::var("M") { p.sound_speed_ratio = n.parse().unwrap(); }
+    if let Ok(n) = std::env::var("L") { p.wavelength_over_radius = n.parse().unwrap(); }
+    if let Ok(n) = std::env::var("RE") { p.reynolds = n.parse().unwrap(); }
+    if let Ok(n) = std::env::var("SET") { p.settling_periods = n.parse().unwrap(); }
+    if let Ok(n) = std::env::var("AVG") { p.averaging_periods = n.parse().unwrap(); }
+    if std::env::var("CONT").is_ok() { p.wall_density = WallDensity::Continuity; }
+    let r = pumping::run(&p).unwrap();
+    for (t, th) in r.flux_series.iter().step_by(10) { println!("{t:.4} {th:.5}"); }
+    println!("{:?}", PumpingRun2(&r));
+    let _ = PumpingError::Sph(peristalsis_sph::SphError::NonFinite{step:0,particle:0,quantity:"x"});
+}
+struct PumpingRun2<'a>(&'a pumping::PumpingRun);
+impl std::fmt::Debug for PumpingRun2<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let r = self.0;
+        write!(f, "theta {:.5} theory {:.5} err {:.4} std {:.5} halves {:?} N {} fluid {} steps {} dt {:.3e} wall {:.1}s fill {:.4} drho {:.4} esc {}",
+          r.theta, r.theta_theory, (r.theta-r.theta_theory)/r.theta_theory, r.theta_std, r.theta_halves, r.particles, r.fluid_particles, r.steps, r.time_step, r.wall_seconds, r.fill_volume_ratio, r.density_error_max, r.escaped_particles)
+    }
+}
