@@ -7,10 +7,12 @@ use std::time::Instant;
 /// Arguments of `peristalsis bench`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// What to measure: `sph` (one 3D SPH step of a periodic liquid box at the paper's pitch).
-    #[arg(value_parser = ["sph"])]
+    /// What to measure: `sph` (one 3D SPH step of a periodic liquid box at the paper's
+    /// pitch) or `paper` (one coupled step of the paper's scene, beside the bare SPH step of
+    /// the same liquid).
+    #[arg(value_parser = ["sph", "paper"])]
     target: String,
-    /// Number of particles (rounded to a whole cube).
+    /// Number of particles (rounded to a whole cube; `sph` only).
     #[arg(long, default_value_t = 12_000, value_parser = clap::value_parser!(u64).range(125..=20_000_000))]
     particles: u64,
     /// Timed steps (after one warm-up step).
@@ -28,6 +30,9 @@ pub struct Args {
 pub fn run(args: &Args) -> Result<()> {
     let threads = args.threads.map(|t| t as usize).unwrap_or_else(rayon::current_num_threads);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().context("building the thread pool")?;
+    if args.target == "paper" {
+        return pool.install(|| paper(args, threads));
+    }
     let (n, seconds, neighbours) = pool.install(|| -> Result<(usize, f64, f64)> {
         let (mut particles, mut solver) = peristalsis_sph::scenes::paper_fluid_box(args.particles as usize, 1)?;
         let dt = 1e-3;
@@ -59,6 +64,49 @@ pub fn run(args: &Args) -> Result<()> {
         println!(
             "{}: {n} particles, {} steps on {threads} thread(s): {rate:.3e} particle-steps/s ({neighbours:.1} neighbours per particle)",
             args.target, args.steps
+        );
+    }
+    Ok(())
+}
+
+/// One coupled step of the paper's scene, and the bare SPH step of the same liquid.
+fn paper(args: &Args, threads: usize) -> Result<()> {
+    use peristalsis_coupling::scenes::{tube, Liquid, SceneParameters};
+    let mut world = tube(&SceneParameters::default(), Liquid::Bath)?;
+    world.actuator.wave_speed = 0.05;
+    world.step()?;
+    let start = Instant::now();
+    for _ in 0..args.steps {
+        world.step()?;
+    }
+    let coupled = start.elapsed().as_secs_f64();
+    let mut bare = tube(&SceneParameters::default(), Liquid::Bath)?;
+    let dt = bare.params.time_step;
+    bare.sph.step(&mut bare.fluid, dt)?;
+    let start = Instant::now();
+    for _ in 0..args.steps {
+        bare.sph.step(&mut bare.fluid, dt)?;
+    }
+    let sph = start.elapsed().as_secs_f64();
+    let n = world.particle_count();
+    let rate = n as f64 * args.steps as f64 / coupled;
+    let ratio = coupled / sph;
+    if args.json {
+        println!(
+            "{}",
+            json!({"target": "paper", "particle_steps_per_second": rate, "threads": threads, "particles": n, "steps": args.steps,
+                   "membrane_particles": world.membrane.len(), "liquid_particles": world.fluid.len(),
+                   "coupled_step_seconds": coupled / args.steps as f64, "bare_sph_step_seconds": sph / args.steps as f64,
+                   "coupled_over_bare_sph": ratio})
+        );
+    } else {
+        println!(
+            "paper: {} membrane + {} liquid particles, {} steps on {threads} thread(s): {rate:.3e} particle-steps/s; coupled step {:.2} ms = {ratio:.2} x the bare SPH step ({:.2} ms)",
+            world.membrane.len(),
+            world.fluid.len(),
+            args.steps,
+            coupled * 1e3 / args.steps as f64,
+            sph * 1e3 / args.steps as f64
         );
     }
     Ok(())

@@ -10,6 +10,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let wave: f64 = args.next().map(|a| a.parse()).transpose()?.unwrap_or(0.05);
     let mut params = SceneParameters::default();
     params.world.guard.max_leak_fraction = 1.0;
+    params.world.guard.max_density_error = 100.0;
+    if let Ok(c0) = std::env::var("SOUND_SPEED") {
+        params.sound_speed = c0.parse()?;
+    }
+    if let Ok(skin) = std::env::var("SKIN") {
+        params.neighbour_skin = skin.parse()?;
+    }
     let mut world = tube(&params, Liquid::Bath)?;
     println!("membrane {} particles, liquid {} particles ({} luminal)", world.membrane.len(), world.fluid.len(), world.luminal_count());
     let limits = world.stability_limits();
@@ -29,6 +36,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             );
         }
     }
-    println!("{:.2} s wall", t0.elapsed().as_secs_f64());
+    println!("{:.2} s wall, {} neighbour rebuilds", t0.elapsed().as_secs_f64(), world.sph.neighbour_rebuilds());
     Ok(())
 }

@@ -49,7 +49,9 @@ impl PeristalticActuator {
             return Err(CouplingError::Invalid { field: "actuator.force", value: self.force, limit: "must lie in [0, 1] N" });
         }
         if !(self.wave_speed.is_finite() && self.wave_speed.abs() <= 1.0) {
-            return Err(CouplingError::Invalid { field: "actuator.wave_speed", value: self.wave_speed, limit: "must lie in [−1, 1] m/s" });
+            return Err(CouplingError::Invalid {
+                field: "actuator.wave_speed", value: self.wave_speed, limit: "must lie in [−1, 1] m/s"
+            });
         }
         if !self.position.is_finite() {
             return Err(CouplingError::Invalid { field: "actuator.position", value: self.position, limit: "must be finite (m)" });

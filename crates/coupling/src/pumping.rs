@@ -45,6 +45,10 @@
 //! density integrated by continuity (the solver's default, [`WallDensity::Continuity`]) would
 //! follow the ring's compression instead of the fluid's pressure.
 //!
+//! **Known limitation (tube).** At 6 spacings per a the tube leaks: ~7% of the fluid
+//! particles end up half a spacing or more inside the first wall layer, all found where the
+//! wall is expanding, and Θ drifts down during the window (reported as `escaped_particles`).
+//!
 //! Units are SI: a = 1 mm, ν = 1e-6 m²/s, ρ₀ = 1000 kg/m³; c = Re·ν/a.
 
 use peristalsis_core::{Domain, ValidationReport, Vector};

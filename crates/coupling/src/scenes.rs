@@ -86,6 +86,9 @@ pub struct SceneParameters {
     pub viscosity: ViscosityModel,
     /// Spring stiffness k (F = k(r − r₀)), N/m. Default 0.5 (model-spec 1.2).
     pub spring_stiffness: f64,
+    /// Verlet skin of the liquid's neighbour list, as a fraction of the SPH support.
+    /// Default 0.1; range [0, 1] (a performance knob only: results are the same).
+    pub neighbour_skin: f64,
     /// World parameters (time step, contact, guard...), contact at paper resolution.
     pub world: WorldParameters,
     /// The actuator, force at paper resolution.
@@ -103,6 +106,7 @@ impl Default for SceneParameters {
             sound_speed: 0.5,
             viscosity: ViscosityModel::LammpsCompatible { alpha: 1.0 },
             spring_stiffness: 0.5,
+            neighbour_skin: 0.1,
             world: WorldParameters::default(),
             actuator: PeristalticActuator::default(),
         }
@@ -113,14 +117,23 @@ impl SceneParameters {
     /// Checks the scene fields (the world and actuator are checked when the world is built).
     pub fn validate(&self) -> Result<(), CouplingError> {
         if !(8..=200).contains(&self.particles_per_ring) {
-            return Err(CouplingError::Invalid { field: "particles_per_ring", value: self.particles_per_ring as f64, limit: "must lie in [8, 200]" });
+            return Err(CouplingError::Invalid {
+                field: "particles_per_ring",
+                value: self.particles_per_ring as f64,
+                limit: "must lie in [8, 200]",
+            });
         }
         if let Some(r) = self.rings {
             if r < 4 {
                 return Err(CouplingError::Invalid { field: "rings", value: r as f64, limit: "must be ≥ 4" });
             }
         }
-        for (field, v) in [("radius", self.radius), ("rest_density", self.rest_density), ("sound_speed", self.sound_speed), ("spring_stiffness", self.spring_stiffness)] {
+        for (field, v) in [
+            ("radius", self.radius),
+            ("rest_density", self.rest_density),
+            ("sound_speed", self.sound_speed),
+            ("spring_stiffness", self.spring_stiffness),
+        ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(CouplingError::Invalid { field, value: v, limit: "must be positive and finite" });
             }
@@ -194,7 +207,8 @@ pub fn tube(params: &SceneParameters, liquid: Liquid) -> Result<World<3, AnyKern
                 }
                 // "Minus the sites the membrane occupies": none within half a pitch of the wall.
                 let occupied = [i, (i + 1) % rings].iter().any(|&ring| {
-                    (0..params.particles_per_ring).any(|p| domain.minimum_image(membrane.positions[ring * params.particles_per_ring + p] - x).norm() < 0.5 * dl)
+                    (0..params.particles_per_ring)
+                        .any(|p| domain.minimum_image(membrane.positions[ring * params.particles_per_ring + p] - x).norm() < 0.5 * dl)
                 });
                 if !occupied {
                     fluid.push(ParticleKind::Fluid, x, Vector::<3>::zeros(), rho0 * dl * dl * dl, rho0);
@@ -203,7 +217,8 @@ pub fn tube(params: &SceneParameters, liquid: Liquid) -> Result<World<3, AnyKern
         }
     }
     let kernel = AnyKernel::new(KernelKind::Lucy, 2.0 * dl, 3)?;
-    let sph = Solver::new(kernel, Tait::new(rho0, params.sound_speed)?, params.viscosity.build()?, domain)?;
+    let sph =
+        Solver::new(kernel, Tait::new(rho0, params.sound_speed)?, params.viscosity.build()?, domain)?.with_skin(params.neighbour_skin)?;
     let (world, actuator) = params.scaled();
     World::new(fluid, sph, membrane, SpringNetwork::hookean(params.spring_stiffness)?, actuator, world)
 }
@@ -238,7 +253,8 @@ pub fn channel(params: &SceneParameters) -> Result<World<2, AnyKernel, AnyViscos
         }
     }
     let kernel = AnyKernel::new(KernelKind::Lucy, 2.0 * dl, 2)?;
-    let sph = Solver::new(kernel, Tait::new(rho0, params.sound_speed)?, params.viscosity.build()?, domain)?;
+    let sph =
+        Solver::new(kernel, Tait::new(rho0, params.sound_speed)?, params.viscosity.build()?, domain)?.with_skin(params.neighbour_skin)?;
     let (world, actuator) = params.scaled();
     World::new(fluid, sph, membrane, SpringNetwork::hookean(params.spring_stiffness)?, actuator, world)
 }

@@ -31,18 +31,21 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct GuardParameters {
-    /// Largest tolerated |ρ/ρ₀ − 1| of any fluid particle. Default 1.0 (the paper's
-    /// low-viscosity liquid is a compressible gas with density errors of tens of percent,
-    /// model-spec 2.2); range (0, ∞).
+    /// Largest tolerated |ρ/ρ₀ − 1| of any fluid particle. Default 5 — a runaway detector,
+    /// not an accuracy bound: the paper's low-viscosity liquid (c₀ = 0.005 m/s, Mach 20) is a
+    /// compressible gas, and its scene measured max |ρ/ρ₀ − 1| ≈ 3 (mean 0.5) in its first
+    /// second (model-spec 2.2); range (0, ∞).
     pub max_density_error: f64,
-    /// Largest tolerated fraction of the luminal liquid outside the membrane. Default 0.05;
-    /// range [0, 1].
+    /// Largest tolerated fraction of the luminal liquid outside the membrane. Default 0.15:
+    /// the paper's scene leaks through the mesh where the section closes (model-spec 1.4;
+    /// measured 5–7% in the first second at each paper sound speed), so the guard stops a
+    /// wall that no longer holds its contents, not the first leak; range [0, 1].
     pub max_leak_fraction: f64,
 }
 
 impl Default for GuardParameters {
     fn default() -> Self {
-        Self { max_density_error: 1.0, max_leak_fraction: 0.05 }
+        Self { max_density_error: 5.0, max_leak_fraction: 0.15 }
     }
 }
 
@@ -98,10 +101,18 @@ impl WorldParameters {
             return Err(CouplingError::Invalid { field: "anchor_stiffness", value: self.anchor_stiffness, limit: "must be ≥ 0 (N/m)" });
         }
         if !(self.guard.max_density_error > 0.0) {
-            return Err(CouplingError::Invalid { field: "guard.max_density_error", value: self.guard.max_density_error, limit: "must be positive" });
+            return Err(CouplingError::Invalid {
+                field: "guard.max_density_error",
+                value: self.guard.max_density_error,
+                limit: "must be positive",
+            });
         }
         if !(0.0..=1.0).contains(&self.guard.max_leak_fraction) {
-            return Err(CouplingError::Invalid { field: "guard.max_leak_fraction", value: self.guard.max_leak_fraction, limit: "must lie in [0, 1]" });
+            return Err(CouplingError::Invalid {
+                field: "guard.max_leak_fraction",
+                value: self.guard.max_leak_fraction,
+                limit: "must lie in [0, 1]",
+            });
         }
         if !(self.depth.is_finite() && self.depth > 0.0) {
             return Err(CouplingError::Invalid { field: "depth", value: self.depth, limit: "must be positive (m)" });
@@ -129,7 +140,13 @@ pub struct StabilityLimits {
 impl StabilityLimits {
     /// The binding limit and its value.
     pub fn binding(&self) -> (&'static str, f64) {
-        let all = [("CFL", self.cfl), ("viscous", self.viscous), ("body force", self.body_force), ("spring", self.springs), ("contact", self.contact)];
+        let all = [
+            ("CFL", self.cfl),
+            ("viscous", self.viscous),
+            ("body force", self.body_force),
+            ("spring", self.springs),
+            ("contact", self.contact),
+        ];
         all.into_iter().fold(("CFL", f64::INFINITY), |best, x| if x.1 < best.1 { x } else { best })
     }
 }
@@ -379,14 +396,14 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         }
         let domain = self.sph.domain;
         let contact = self.params.contact;
-        let membrane_cells = CellList::build(&domain, &m.positions, contact.cutoff.max(self.params.membrane_repulsion.map_or(0.0, |c| c.cutoff)));
         let fluid_cells = CellList::build(&domain, &self.fluid.positions, contact.cutoff);
-        let (Ok(membrane_cells), Ok(fluid_cells)) = (membrane_cells, fluid_cells) else {
+        let Ok(fluid_cells) = fluid_cells else {
             // Only a periodic axis shorter than 2·r_c fails, which the scene builders exclude;
             // without cells there is no contact to add.
             return;
         };
         if let Some(rep) = self.params.membrane_repulsion {
+            let Ok(membrane_cells) = CellList::build(&domain, &m.positions, rep.cutoff) else { return };
             let bonded = &self.bonded;
             acc.par_iter_mut().enumerate().for_each(|(p, a)| {
                 let xp = m.positions[p];
@@ -405,45 +422,40 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
                 });
             });
         }
-        // Membrane side of the contact.
+        // Contact pairs are found from the membrane side only (the wall is the smaller set, and
+        // only liquid within r_c of it interacts): each membrane particle sums its pairs in
+        // cell order, and the equal and opposite forces are then added to the liquid in
+        // membrane order, serially — a fixed order, so the result is thread-count independent.
         let fluid = &self.fluid;
-        acc.par_iter_mut().enumerate().for_each(|(p, a)| {
-            let xp = m.positions[p];
-            fluid_cells.for_each_adjacent_cell(&xp, |slice| {
-                for &i in slice {
-                    let i = i as usize;
-                    if fluid.kinds[i] != ParticleKind::Fluid {
-                        continue;
+        let factor = if D == 2 { self.params.depth } else { 1.0 };
+        let pairs: Vec<Vec<(u32, Vector<D>)>> = acc
+            .par_iter_mut()
+            .enumerate()
+            .map(|(p, a)| {
+                let xp = m.positions[p];
+                let mut mine = Vec::new();
+                fluid_cells.for_each_adjacent_cell(&xp, |slice| {
+                    for &i in slice {
+                        if fluid.kinds[i as usize] != ParticleKind::Fluid {
+                            continue;
+                        }
+                        let d = domain.minimum_image(xp - fluid.positions[i as usize]);
+                        let r = d.norm();
+                        if r < contact.cutoff && r > 0.0 {
+                            let force = d * (contact.force(r) / r);
+                            *a += force / m.masses[p];
+                            mine.push((i, force));
+                        }
                     }
-                    let d = domain.minimum_image(xp - fluid.positions[i]);
-                    let r = d.norm();
-                    if r < contact.cutoff && r > 0.0 {
-                        *a += d * (contact.force(r) / (r * m.masses[p]));
-                    }
-                }
-            });
-        });
-        // Liquid side: the same pair forces, opposite sign, into the SPH accelerations.
-        let factor = self.fluid_mass_factor();
-        let positions = &self.fluid.positions;
+                });
+                mine
+            })
+            .collect();
         let masses = &self.fluid.masses;
-        let kinds = &self.fluid.kinds;
-        self.sph.accelerations_mut().par_iter_mut().enumerate().for_each(|(i, a)| {
-            if kinds[i] != ParticleKind::Fluid {
-                return;
-            }
-            let xi = positions[i];
-            let mi = masses[i] * factor;
-            membrane_cells.for_each_adjacent_cell(&xi, |slice| {
-                for &p in slice {
-                    let d = domain.minimum_image(xi - m.positions[p as usize]);
-                    let r = d.norm();
-                    if r < contact.cutoff && r > 0.0 {
-                        *a += d * (contact.force(r) / (r * mi));
-                    }
-                }
-            });
-        });
+        let fluid_acc = self.sph.accelerations_mut();
+        for (i, force) in pairs.iter().flatten() {
+            fluid_acc[*i as usize] -= force / (masses[*i as usize] * factor);
+        }
     }
 
     /// Advances the world by one time step.
@@ -512,7 +524,12 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
                 .filter(|&i| self.fluid.kinds[i] == ParticleKind::Fluid)
                 .max_by(|&a, &b| (self.fluid.densities[a] / rho0 - 1.0).abs().total_cmp(&(self.fluid.densities[b] / rho0 - 1.0).abs()))
                 .unwrap_or(0);
-            return Err(StepError::DensityError { step, particle, error: stats.density_error_max, limit: self.params.guard.max_density_error });
+            return Err(StepError::DensityError {
+                step,
+                particle,
+                error: stats.density_error_max,
+                limit: self.params.guard.max_density_error,
+            });
         }
         if self.luminal_count > 0 {
             let fraction = stats.leaks as f64 / self.luminal_count as f64;
@@ -522,11 +539,6 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
             }
         }
         Ok(stats)
-    }
-
-    /// Mean radial distance of each ring's particles, m.
-    fn ring_radii(&self) -> Vec<f64> {
-        (0..self.membrane.layout.rings).map(|r| self.membrane.ring_radius(r)).collect()
     }
 
     /// Axial drift of the wall since the start (it recoils when not anchored), m.

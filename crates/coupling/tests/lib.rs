@@ -1,3 +1,4 @@
 //! Integration tests of the coupling crate (one test binary).
 
 mod pumping;
+mod world;

@@ -25,8 +25,7 @@ fn theta_theory_matches_lubrication_integrals() {
     let n = 20_000;
     for phi in [0.1, 0.3, 0.4, 0.6, 0.9] {
         let mean = |k: i32| {
-            (0..n).map(|i| (1.0 + phi * (2.0 * std::f64::consts::PI * (i as f64 + 0.5) / n as f64).sin()).powi(k)).sum::<f64>()
-                / n as f64
+            (0..n).map(|i| (1.0 + phi * (2.0 * std::f64::consts::PI * (i as f64 + 0.5) / n as f64).sin()).powi(k)).sum::<f64>() / n as f64
         };
         let tube = mean(2) - mean(-2) / mean(-4);
         let channel = mean(1) - mean(-2) / mean(-3);
@@ -66,7 +65,10 @@ fn invalid_parameters_name_the_field() {
         let err = pumping::run(&p).unwrap_err();
         assert!(err.to_string().contains(field), "{err}");
     }
-    assert!(matches!(pumping::validate(Geometry::Channel, 0.4, Some(1)), Err(PumpingError::InvalidParameter { field: "particles_across", .. })));
+    assert!(matches!(
+        pumping::validate(Geometry::Channel, 0.4, Some(1)),
+        Err(PumpingError::InvalidParameter { field: "particles_across", .. })
+    ));
 }
 
 fn check_case(geometry: Geometry, amplitude: f64) {
@@ -93,8 +95,9 @@ fn check_case(geometry: Geometry, amplitude: f64) {
 
 // Tolerances (10% channel, 15% tube) are the issue's: they budget the O((2πa/λ)²) long-wave
 // and O(Re) inertia corrections at λ = 10a, Re = 0.5 that the Stokes theory omits, the
-// compressibility at c₀ = 40c and the resolution of the throat. Measured: about −3% (φ = 0.4)
-// and −2% (φ = 0.6) for the channel at its default 12 spacings per a.
+// compressibility at c₀ = 40c and the resolution of the throat. Measured at the defaults
+// (12 spacings per a, background pressure 0.05ρ₀c₀²): +6.7% (φ = 0.4) and +0.04% (φ = 0.6);
+// without the background pressure −2.8% and −1.7%, so the spread is the method's, not noise.
 
 /// Planar channel at φ = 0.4 (CI-sized: ~3.6k particles, ~7k steps).
 #[test]
@@ -113,31 +116,4 @@ fn channel_pumping_at_amplitude_0_6() {
 #[ignore]
 fn tube_pumping_at_amplitude_0_4() {
     check_case(Geometry::Tube, 0.4);
-}
-
-#[test]
-#[ignore]
-fn explore() {
-    let g = if std::env::var("TUBE").is_ok() { Geometry::Tube } else { Geometry::Channel };
-    let phi: f64 = std::env::var("PHI").map(|s| s.parse().unwrap()).unwrap_or(0.4);
-    let mut p = PumpingParameters::new(g, phi);
-    if let Ok(n) = std::env::var("N") { p.particles_across = n.parse().unwrap(); }
-    if let Ok(n) = std::env::var("M") { p.sound_speed_ratio = n.parse().unwrap(); }
-    if let Ok(n) = std::env::var("L") { p.wavelength_over_radius = n.parse().unwrap(); }
-    if let Ok(n) = std::env::var("RE") { p.reynolds = n.parse().unwrap(); }
-    if let Ok(n) = std::env::var("SET") { p.settling_periods = n.parse().unwrap(); }
-    if let Ok(n) = std::env::var("AVG") { p.averaging_periods = n.parse().unwrap(); }
-    if std::env::var("CONT").is_ok() { p.wall_density = WallDensity::Continuity; }
-    let r = pumping::run(&p).unwrap();
-    for (t, th) in r.flux_series.iter().step_by(10) { println!("{t:.4} {th:.5}"); }
-    println!("{:?}", PumpingRun2(&r));
-    let _ = PumpingError::Sph(peristalsis_sph::SphError::NonFinite{step:0,particle:0,quantity:"x"});
-}
-struct PumpingRun2<'a>(&'a pumping::PumpingRun);
-impl std::fmt::Debug for PumpingRun2<'_> {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let r = self.0;
-        write!(f, "theta {:.5} theory {:.5} err {:.4} std {:.5} halves {:?} N {} fluid {} steps {} dt {:.3e} wall {:.1}s fill {:.4} drho {:.4} esc {}",
-          r.theta, r.theta_theory, (r.theta-r.theta_theory)/r.theta_theory, r.theta_std, r.theta_halves, r.particles, r.fluid_particles, r.steps, r.time_step, r.wall_seconds, r.fill_volume_ratio, r.density_error_max, r.escaped_particles)
-    }
 }

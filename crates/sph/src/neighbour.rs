@@ -109,7 +109,13 @@ impl<const D: usize> CellList<D> {
             let k = ((x[a] - self.origin[a]) * self.inv_width[a]).floor();
             let n = self.counts[a] as i64;
             let k = k as i64;
-            c[a] = if self.periodic[a] { k.rem_euclid(n) as usize } else { k.clamp(0, n - 1) as usize };
+            c[a] = if (0..n).contains(&k) {
+                k as usize
+            } else if self.periodic[a] {
+                k.rem_euclid(n) as usize
+            } else {
+                k.clamp(0, n - 1) as usize
+            };
         }
         c
     }
@@ -137,6 +143,14 @@ impl<const D: usize> CellList<D> {
     /// including) the cell containing `x`.
     #[inline]
     pub fn for_each_adjacent_cell(&self, x: &Vector<D>, mut f: impl FnMut(&[u32])) {
+        self.for_each_adjacent_range(x, |r| f(&self.sorted[r]));
+    }
+
+    /// Like [`CellList::for_each_adjacent_cell`], but passes each cell as a range of
+    /// positions in [`CellList::sorted_indices`], so callers can read data they have laid
+    /// out in cell order (contiguous memory).
+    #[inline]
+    pub fn for_each_adjacent_range(&self, x: &Vector<D>, mut f: impl FnMut(std::ops::Range<usize>)) {
         let c = self.coords(x);
         // Distinct neighbour coordinates per axis (fewer than 3 when an axis has < 3 cells).
         let mut lists = [[0usize; 3]; D];
@@ -151,25 +165,44 @@ impl<const D: usize> CellList<D> {
             };
             for off in [-1i64, 0, 1] {
                 let k = c[a] as i64 + off;
+                let n = n as i64;
                 if self.periodic[a] {
-                    push(k.rem_euclid(n as i64) as usize);
-                } else if k >= 0 && k < n as i64 {
+                    // c ∈ [0, n): one wrap at most (no division in this hot path).
+                    push(if k < 0 {
+                        k + n
+                    } else if k >= n {
+                        k - n
+                    } else {
+                        k
+                    } as usize);
+                } else if k >= 0 && k < n {
                     push(k as usize);
                 }
             }
         }
-        let total: usize = lens.iter().product();
-        for flat_off in 0..total {
-            let mut rem = flat_off;
+        // Odometer over the per-axis lists (last axis fastest, as `flat`): no integer
+        // division in this loop, which runs for every particle of every neighbour search.
+        let mut digit = [0usize; D];
+        loop {
             let mut cell = 0;
             for a in 0..D {
-                let k = rem % lens[a];
-                rem /= lens[a];
-                cell = cell * self.counts[a] + lists[a][k];
+                cell = cell * self.counts[a] + lists[a][digit[a]];
             }
-            let s = &self.sorted[self.cell_start[cell]..self.cell_start[cell + 1]];
-            if !s.is_empty() {
-                f(s);
+            let (lo, hi) = (self.cell_start[cell], self.cell_start[cell + 1]);
+            if hi > lo {
+                f(lo..hi);
+            }
+            let mut a = D;
+            loop {
+                if a == 0 {
+                    return;
+                }
+                a -= 1;
+                digit[a] += 1;
+                if digit[a] < lens[a] {
+                    break;
+                }
+                digit[a] = 0;
             }
         }
     }
@@ -202,6 +235,10 @@ impl NeighbourList {
         }
         let cells = CellList::build(domain, positions, cutoff)?;
         let cutoff2 = cutoff * cutoff;
+        // Positions copied in cell order: each candidate cell is then one contiguous run of
+        // memory instead of scattered loads.
+        let sorted = cells.sorted_indices();
+        let sorted_positions: Vec<Vector<D>> = sorted.iter().map(|&j| positions[j as usize]).collect();
         const CHUNK: usize = 512;
         let chunks: Vec<(Vec<usize>, Vec<u32>)> = positions
             .par_chunks(CHUNK)
@@ -212,9 +249,9 @@ impl NeighbourList {
                 for (k, xi) in xs.iter().enumerate() {
                     let i = (chunk * CHUNK + k) as u32;
                     let before = rows.len();
-                    cells.for_each_adjacent_cell(xi, |slice| {
-                        for &j in slice {
-                            if j > i && domain.minimum_image(xi - positions[j as usize]).norm_squared() < cutoff2 {
+                    cells.for_each_adjacent_range(xi, |range| {
+                        for (&j, xj) in sorted[range.clone()].iter().zip(&sorted_positions[range]) {
+                            if j > i && domain.minimum_image(xi - xj).norm_squared() < cutoff2 {
                                 rows.push(j);
                             }
                         }

@@ -94,10 +94,18 @@ impl<const D: usize> Particles<D> {
         }
         for (i, (x, v)) in self.positions.iter().zip(&self.velocities).enumerate() {
             if let Some(c) = x.iter().find(|c| !c.is_finite()) {
-                return Err(SphError::InvalidParameter { field: "positions", value: *c, reason: format!("particle {i}: position must be finite (m)") });
+                return Err(SphError::InvalidParameter {
+                    field: "positions",
+                    value: *c,
+                    reason: format!("particle {i}: position must be finite (m)"),
+                });
             }
             if let Some(c) = v.iter().find(|c| !c.is_finite()) {
-                return Err(SphError::InvalidParameter { field: "velocities", value: *c, reason: format!("particle {i}: velocity must be finite (m/s)") });
+                return Err(SphError::InvalidParameter {
+                    field: "velocities",
+                    value: *c,
+                    reason: format!("particle {i}: velocity must be finite (m/s)"),
+                });
             }
         }
         for (i, (&m, &rho)) in self.masses.iter().zip(&self.densities).enumerate() {

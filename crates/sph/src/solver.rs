@@ -323,7 +323,13 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
     /// a NaN arising mid-step is reported by the post-step check with its own particle.
     pub fn compute_forces_extrapolated(&mut self, particles: &mut Particles<D>) -> Result<(), SphError> {
         let n = particles.len();
-        if particles.densities.len() != n || particles.velocities.len() != n || particles.masses.len() != n || particles.kinds.len() != n || particles.pressures.len() != n || particles.images.len() != n {
+        if particles.densities.len() != n
+            || particles.velocities.len() != n
+            || particles.masses.len() != n
+            || particles.kinds.len() != n
+            || particles.pressures.len() != n
+            || particles.images.len() != n
+        {
             return particles.validate();
         }
         self.ensure_neighbours(particles)?;

@@ -137,5 +137,9 @@ fn paper_time_step_is_stable() {
 fn blow_up_is_reported_as_an_instability() {
     let (results, min_density) = run_past_cfl(20.0);
     assert!(min_density.iter().all(|&d| d > 0.0), "Ok returned with negative densities: {min_density:?}");
-    assert!(matches!(results.last().unwrap(), Err(SphError::NonFinite { .. }) | Err(SphError::NonPositiveDensity { .. })), "{:?}", results.last());
+    assert!(
+        matches!(results.last().unwrap(), Err(SphError::NonFinite { .. }) | Err(SphError::NonPositiveDensity { .. })),
+        "{:?}",
+        results.last()
+    );
 }

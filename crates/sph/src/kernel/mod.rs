@@ -119,18 +119,23 @@ macro_rules! dispatch {
 }
 
 impl Kernel for AnyKernel {
+    #[inline]
     fn support_radius(&self) -> f64 {
         dispatch!(self, k => k.support_radius())
     }
+    #[inline]
     fn dimension(&self) -> usize {
         dispatch!(self, k => k.dimension())
     }
+    #[inline]
     fn value(&self, r: f64) -> f64 {
         dispatch!(self, k => k.value(r))
     }
+    #[inline]
     fn derivative(&self, r: f64) -> f64 {
         dispatch!(self, k => k.derivative(r))
     }
+    #[inline]
     fn derivative_over_r(&self, r: f64) -> f64 {
         dispatch!(self, k => k.derivative_over_r(r))
     }

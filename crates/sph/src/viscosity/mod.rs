@@ -81,12 +81,14 @@ impl Viscosity for AnyViscosity {
             AnyViscosity::Morris1997(v) => v.pair(pair),
         }
     }
+    #[inline]
     fn kinematic_viscosity(&self, rest_density: f64, sound_speed: f64, support_radius: f64) -> f64 {
         match self {
             AnyViscosity::Monaghan(v) => v.kinematic_viscosity(rest_density, sound_speed, support_radius),
             AnyViscosity::Morris1997(v) => v.kinematic_viscosity(rest_density, sound_speed, support_radius),
         }
     }
+    #[inline]
     fn name(&self) -> &'static str {
         match self {
             AnyViscosity::Monaghan(v) => v.name(),
