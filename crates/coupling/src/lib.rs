@@ -10,9 +10,11 @@ pub mod contact;
 mod error;
 pub mod pumping;
 pub mod scenes;
+pub mod simulation;
 pub mod world;
 
 pub use actuator::PeristalticActuator;
 pub use contact::CosineContact;
 pub use error::{CouplingError, StepError};
+pub use simulation::{Simulation, Snapshot};
 pub use world::{GuardParameters, StabilityLimits, StepStats, World, WorldParameters};

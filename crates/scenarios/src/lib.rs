@@ -1,0 +1,6 @@
+//! Scenarios of the peristalsis model: scenario files (TOML), presets, runs, sweeps and the
+//! outputs people look at.
+#![warn(missing_docs)]
+
+pub mod output;
+pub mod scenario;

@@ -1,0 +1,1 @@
+//! Integration tests of the scenarios crate (one test binary).
