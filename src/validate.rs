@@ -19,9 +19,23 @@ pub struct Args {
     /// List the cases and exit.
     #[arg(long)]
     list: bool,
+    /// `peristaltic-pumping` only: the geometry (default channel).
+    #[arg(long, value_parser = ["channel", "tube"])]
+    geometry: Option<String>,
+    /// `peristaltic-pumping` only: the wall amplitude ratio φ in [0, 0.9] (default: the
+    /// channel at 0.4 and 0.6, the tube at 0.4).
+    #[arg(long)]
+    amplitude: Option<f64>,
 }
 
-type CaseFn = fn(Option<usize>) -> Result<ValidationReport>;
+/// What a case may be asked for besides its name.
+pub struct CaseOptions {
+    resolution: Option<usize>,
+    geometry: Option<String>,
+    amplitude: Option<f64>,
+}
+
+type CaseFn = fn(&CaseOptions) -> Result<ValidationReport>;
 
 /// A validation case: name, what it checks, runner, whether `all` includes it.
 struct Case {
@@ -36,40 +50,75 @@ fn cases() -> Vec<Case> {
         Case {
             name: "poiseuille",
             about: "2D Poiseuille start-up vs Morris 1997 series (L2 ≤ 3% at 0.1/0.5 s, ≤ 2% steady); Monaghan effective viscosity",
-            run: |r| Ok(peristalsis_sph::validation::poiseuille(r)?),
+            run: |o| Ok(peristalsis_sph::validation::poiseuille(o.resolution)?),
             in_all: true,
         },
         Case {
             name: "couette",
             about: "2D Couette start-up vs Morris 1997 series (same tolerances)",
-            run: |r| Ok(peristalsis_sph::validation::couette(r)?),
+            run: |o| Ok(peristalsis_sph::validation::couette(o.resolution)?),
             in_all: true,
         },
         Case {
             name: "shear-wave",
             about: "3D decaying shear wave: Morris viscosity decay rate within 2%; 3D Monaghan effective viscosity",
-            run: |r| Ok(peristalsis_sph::validation::shear_wave(r)?),
+            run: |o| Ok(peristalsis_sph::validation::shear_wave(o.resolution)?),
             in_all: true,
         },
         Case {
             name: "hydrostatic",
             about: "2D hydrostatic column: interior pressure within 2% of ρgH",
-            run: |r| Ok(peristalsis_sph::validation::hydrostatic(r)?),
+            run: |o| Ok(peristalsis_sph::validation::hydrostatic(o.resolution)?),
+            in_all: true,
+        },
+        Case {
+            name: "peristaltic-pumping",
+            about: "prescribed-wall pumping vs Shapiro et al. 1969: channel Θ within 10% at φ = 0.4 and 0.6 (tube: --geometry tube, 15%)",
+            run: pumping,
             in_all: true,
         },
         Case {
             name: "ring-laplace",
             about: "spring ring under internal pressure settles at the Laplace-law strain within 1%",
-            run: |r| Ok(peristalsis_lsm::validation::ring_laplace(r)?),
+            run: |o| Ok(peristalsis_lsm::validation::ring_laplace(o.resolution)?),
             in_all: true,
         },
         Case {
             name: "ring-breathing",
             about: "free breathing mode of a spring ring: frequency within 1% of ω² = 4(k/m)sin²(π/n)",
-            run: |r| Ok(peristalsis_lsm::validation::ring_breathing(r)?),
+            run: |o| Ok(peristalsis_lsm::validation::ring_breathing(o.resolution)?),
             in_all: true,
         },
     ]
+}
+
+/// The pumping case: one geometry and amplitude, or by default both channel amplitudes
+/// (headline = the worse of the two, the other as a check).
+fn pumping(o: &CaseOptions) -> Result<ValidationReport> {
+    use peristalsis_coupling::pumping::{validate, Geometry};
+    let geometry = match o.geometry.as_deref() {
+        Some("tube") => Geometry::Tube,
+        _ => Geometry::Channel,
+    };
+    if let Some(phi) = o.amplitude {
+        return Ok(validate(geometry, phi, o.resolution)?);
+    }
+    if geometry == Geometry::Tube {
+        return Ok(validate(geometry, 0.4, o.resolution)?);
+    }
+    let a = validate(geometry, 0.4, o.resolution)?;
+    let b = validate(geometry, 0.6, o.resolution)?;
+    let (mut head, other) = if a.error >= b.error { (a, b) } else { (b, a) };
+    let tag = |r: &ValidationReport| r.details.iter().find(|(k, _)| k == "amplitude").map_or(f64::NAN, |d| d.1);
+    let other_phi = tag(&other);
+    head.checks.push(peristalsis_core::Check { name: format!("channel_phi{other_phi}"), error: other.error, tolerance: other.tolerance });
+    for (k, v) in &other.details {
+        head.details.push((format!("{k}_phi{other_phi}"), *v));
+    }
+    head.particles = head.particles.max(other.particles);
+    head.steps += other.steps;
+    head.wall_seconds += other.wall_seconds;
+    Ok(head)
 }
 
 fn to_json(r: &ValidationReport) -> Value {
@@ -122,13 +171,18 @@ pub fn run(args: &Args) -> Result<bool> {
             }
         }
     };
-    let resolution = args.resolution.map(|r| r as usize);
+    let options = CaseOptions { resolution: args.resolution.map(|r| r as usize), geometry: args.geometry.clone(), amplitude: args.amplitude };
+    if let Some(phi) = args.amplitude {
+        if !(0.0..=0.9).contains(&phi) {
+            bail!("--amplitude {phi} is outside [0, 0.9]");
+        }
+    }
     let mut ok = true;
     if !args.json {
         println!("{:<20} {:>11} {:>10} {:>7} {:>10} {:>8} {:>9}", "case", "error", "tolerance", "passed", "particles", "steps", "wall [s]");
     }
     for case in selected {
-        let report = (case.run)(resolution).map_err(|e| e.context(format!("validation case `{}`", case.name)))?;
+        let report = (case.run)(&options).map_err(|e| e.context(format!("validation case `{}`", case.name)))?;
         ok &= report.passed();
         if args.json {
             println!("{}", to_json(&report));
