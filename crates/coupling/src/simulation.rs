@@ -52,6 +52,8 @@ pub trait Simulation: Send {
     fn luminal_com(&self) -> f64;
     /// Tube (channel) length along the axis, m.
     fn tube_length(&self) -> f64;
+    /// Axial distance between membrane rings, m.
+    fn axial_pitch(&self) -> f64;
     /// The radius the wall settled at, m.
     fn settled_radius(&self) -> f64;
     /// Explicit stability limits.
@@ -112,6 +114,9 @@ impl<const D: usize, K: Kernel, V: Viscosity> Simulation for World<D, K, V> {
     }
     fn tube_length(&self) -> f64 {
         self.membrane.layout.rings as f64 * self.membrane.layout.axial_pitch
+    }
+    fn axial_pitch(&self) -> f64 {
+        self.membrane.layout.axial_pitch
     }
     fn settled_radius(&self) -> f64 {
         World::settled_radius(self)

@@ -2,5 +2,8 @@
 //! outputs people look at.
 #![warn(missing_docs)]
 
+pub mod control;
+pub mod environment;
 pub mod output;
+pub mod run;
 pub mod scenario;

@@ -1,0 +1,221 @@
+//! Wave control: fixed, ramped, or decided by a policy network (model-spec 4).
+//!
+//! The policy sees the receiving segment's radial strains (the ENS network's stretch
+//! sensors) or, for the omniscient baseline, the luminal content's position relative to the
+//! wave. Every decision interval (0.1 s) it picks one of three actions: 0 = v_WAVE + Δv,
+//! 1 = keep, 2 = v_WAVE − Δv; the speed is clamped to [v_min, v_max].
+//!
+//! Inflammation acts on the perception only (model-spec 4): where the inflamed region is
+//! and after the onset, a sensor reports ε' = ε/(1 − φ/100) instead of ε.
+
+use peristalsis_coupling::Simulation;
+use peristalsis_enteric_nn::{omniscient_input, Inflammation, Network, NnError};
+use peristalsis_rl::{select_action, ActionSelection};
+use rand::rngs::StdRng;
+use rand::SeedableRng;
+use serde::{Deserialize, Serialize};
+
+/// Action numbers of the three-way output.
+pub const INCREASE: usize = 0;
+/// Keep the wave speed.
+pub const KEEP: usize = 1;
+/// Decrease the wave speed.
+pub const DECREASE: usize = 2;
+
+/// What the network perceives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Perception {
+    /// The receiving segment's strains (the ENS-shaped network).
+    Stretch,
+    /// The luminal content's axial position relative to the wave, over ΔL (the omniscient
+    /// baseline of the group's earlier work).
+    Omniscient,
+}
+
+/// An inflamed part of the tube and when it starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InflamedRegion {
+    /// The perception transform.
+    pub inflammation: Inflammation,
+    /// Axial interval [start, end) of the inflamed wall, m (wrapped on the tube).
+    pub region: (f64, f64),
+    /// Time from which the region is inflamed, s.
+    pub onset: f64,
+}
+
+impl InflamedRegion {
+    fn contains(&self, x: f64, length: f64) -> bool {
+        let (a, b) = self.region;
+        let x = x.rem_euclid(length);
+        let (a, b) = (a.rem_euclid(length), b.rem_euclid(length));
+        if a <= b {
+            x >= a && x < b
+        } else {
+            x >= a || x < b
+        }
+    }
+}
+
+/// Builds the observation of a policy: perceived strains or the omniscient input.
+#[derive(Debug, Clone)]
+pub struct Sensors {
+    /// What is perceived.
+    pub perception: Perception,
+    /// Inflammation, if any.
+    pub inflamed: Option<InflamedRegion>,
+    strains: Vec<f64>,
+    positions: Vec<f64>,
+}
+
+impl Sensors {
+    /// Sensors of the given kind.
+    pub fn new(perception: Perception, inflamed: Option<InflamedRegion>) -> Self {
+        Self { perception, inflamed, strains: Vec::new(), positions: Vec::new() }
+    }
+
+    /// The observation now.
+    pub fn observe(&mut self, sim: &dyn Simulation) -> Result<Vec<f64>, NnError> {
+        match self.perception {
+            Perception::Stretch => {
+                sim.receiving_strains(&mut self.strains);
+                if let Some(inf) = &self.inflamed {
+                    if sim.time() >= inf.onset {
+                        sim.receiving_positions(&mut self.positions);
+                        let length = sim.tube_length();
+                        for (e, &x) in self.strains.iter_mut().zip(&self.positions) {
+                            if inf.contains(x, length) {
+                                *e = inf.inflammation.perceive(*e);
+                            }
+                        }
+                    }
+                }
+                Ok(self.strains.clone())
+            }
+            Perception::Omniscient => {
+                let a = sim.actuator();
+                let length = sim.tube_length();
+                let section = a.section_rings as f64 * sim.axial_pitch();
+                omniscient_input(sim.luminal_com().rem_euclid(length), a.position, length, section)
+            }
+        }
+    }
+}
+
+/// The speed rule of the three actions.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SpeedRule {
+    /// Δv, m/s. Default 1e-3 (0.1 cm/s).
+    pub delta_v: f64,
+    /// Lowest speed, m/s. Default 0.
+    pub speed_min: f64,
+    /// Highest speed, m/s. Default 0.1.
+    pub speed_max: f64,
+}
+
+impl Default for SpeedRule {
+    fn default() -> Self {
+        Self { delta_v: 1e-3, speed_min: 0.0, speed_max: 0.1 }
+    }
+}
+
+impl SpeedRule {
+    /// The speed after `action` from `speed`.
+    pub fn apply(&self, action: usize, speed: f64) -> f64 {
+        let v = match action {
+            INCREASE => speed + self.delta_v,
+            DECREASE => speed - self.delta_v,
+            _ => speed,
+        };
+        v.clamp(self.speed_min, self.speed_max)
+    }
+}
+
+/// A policy network steering the wave.
+#[derive(Debug, Clone)]
+pub struct PolicyController {
+    /// The network.
+    pub network: Network,
+    /// Its sensors.
+    pub sensors: Sensors,
+    /// The speed rule.
+    pub rule: SpeedRule,
+    /// Argmax or sampled decisions.
+    pub selection: ActionSelection,
+    rng: StdRng,
+}
+
+impl PolicyController {
+    /// A controller; `seed` drives sampled decisions.
+    pub fn new(network: Network, sensors: Sensors, rule: SpeedRule, selection: ActionSelection, seed: u64) -> Self {
+        Self { network, sensors, rule, selection, rng: StdRng::seed_from_u64(seed) }
+    }
+
+    /// Observes, decides and returns (action, new speed).
+    pub fn decide(&mut self, sim: &dyn Simulation) -> Result<(usize, f64), NnError> {
+        let obs = self.sensors.observe(sim)?;
+        let p = self.network.probabilities(&obs)?;
+        let action = select_action(&p, self.selection, &mut self.rng);
+        Ok((action, self.rule.apply(action, sim.actuator().wave_speed)))
+    }
+}
+
+/// How the wave speed is set during a run.
+#[derive(Debug, Clone)]
+pub enum WaveControl {
+    /// A constant speed, m/s.
+    Fixed(f64),
+    /// Linear from `from` to `to` over `duration` s, then constant.
+    Ramp {
+        /// Start speed, m/s.
+        from: f64,
+        /// End speed, m/s.
+        to: f64,
+        /// Ramp duration, s.
+        duration: f64,
+    },
+    /// A policy network, deciding every `interval` s.
+    Policy {
+        /// The controller.
+        controller: Box<PolicyController>,
+        /// Decision interval, s.
+        interval: f64,
+    },
+}
+
+impl WaveControl {
+    /// Speed at t = 0.
+    pub fn initial_speed(&self) -> f64 {
+        match self {
+            WaveControl::Fixed(v) => *v,
+            WaveControl::Ramp { from, .. } => *from,
+            WaveControl::Policy { .. } => 0.0,
+        }
+    }
+
+    /// Called before every step; sets the actuator's speed. Returns the policy's action when
+    /// a decision was taken at this step.
+    pub fn before_step(&mut self, sim: &mut dyn Simulation, step: u64) -> Result<Option<usize>, NnError> {
+        match self {
+            WaveControl::Fixed(v) => {
+                sim.actuator_mut().wave_speed = *v;
+                Ok(None)
+            }
+            WaveControl::Ramp { from, to, duration } => {
+                let f = if *duration > 0.0 { (sim.time() / *duration).min(1.0) } else { 1.0 };
+                sim.actuator_mut().wave_speed = *from + (*to - *from) * f;
+                Ok(None)
+            }
+            WaveControl::Policy { controller, interval } => {
+                let every = ((*interval / sim.time_step()).round() as u64).max(1);
+                if step % every == 0 {
+                    let (action, v) = controller.decide(sim)?;
+                    sim.actuator_mut().wave_speed = v;
+                    Ok(Some(action))
+                } else {
+                    Ok(None)
+                }
+            }
+        }
+    }
+}

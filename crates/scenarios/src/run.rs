@@ -1,0 +1,303 @@
+//! Running a scenario: the stepping loop, the wave controller, progress, and every output.
+//!
+//! Outputs in the run directory (each written atomically: temp file, then rename):
+//! * `timeseries.csv`: one row every `every` steps with the columns of [`COLUMNS`];
+//! * `summary.json`: the scenario as run, plateau values, wall time, particle-steps/s, and
+//!   the error that stopped the run if the guard tripped;
+//! * `v_com.{png,svg}`, `strain.{png,svg}`, `v_wave.{png,svg}` (when plots are on);
+//! * `decisions.csv` when a policy steers the wave (time, action, new speed);
+//! * `snapshots/step_NNNNNNNN.vtp` and `snapshots/particles.pvd` when snapshots are on.
+
+use crate::control::WaveControl;
+use crate::output::plot::{line_chart, Chart, Series, SeriesStyle};
+use crate::output::{vtk, write_atomic, OutputError, TimeSeriesWriter};
+use peristalsis_coupling::{Simulation, StepStats};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The columns of `timeseries.csv`.
+pub const COLUMNS: [&str; 16] = [
+    "t",
+    "v_wave",
+    "x_wave",
+    "v_com",
+    "v_com_wall",
+    "v_com_rel",
+    "com",
+    "strain",
+    "strain_settled",
+    "tension_mean",
+    "tension_max",
+    "density_error_max",
+    "density_error_mean",
+    "leaks",
+    "closed_rings",
+    "kinetic_energy",
+];
+
+/// What to run.
+pub struct RunSpec {
+    /// The world (built, not yet settled).
+    pub simulation: Box<dyn Simulation>,
+    /// How the wave speed is set.
+    pub control: WaveControl,
+    /// Simulated seconds after settling.
+    pub duration: f64,
+    /// Settling before the clock starts, s.
+    pub settle: f64,
+    /// Steps between time-series rows (≥ 1).
+    pub every: u64,
+    /// Steps between particle snapshots (0 = none).
+    pub snapshots: u64,
+    /// Write plots.
+    pub plots: bool,
+    /// The scenario as run, for `summary.json` (any serialisable value).
+    pub scenario: serde_json::Value,
+    /// Show a progress bar.
+    pub progress: bool,
+}
+
+/// Plateau values: means over the second half of the run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Plateau {
+    /// Luminal COM displacement over the second half divided by its duration, m/s.
+    pub v_com: f64,
+    /// The same relative to the wall's COM, m/s.
+    pub v_com_relative: f64,
+    /// Mean receiving-segment strain against R.
+    pub strain: f64,
+    /// Mean receiving-segment strain against the settled radius.
+    pub strain_settled: f64,
+    /// Mean wave speed, m/s.
+    pub v_wave: f64,
+    /// Mean spring tension, N.
+    pub tension_mean: f64,
+    /// Largest density error seen in the second half.
+    pub density_error_max: f64,
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunSummary {
+    /// The scenario as run.
+    pub scenario: serde_json::Value,
+    /// Simulated seconds completed after settling.
+    pub simulated_seconds: f64,
+    /// Steps completed after settling.
+    pub steps: u64,
+    /// Liquid + membrane particles.
+    pub particles: usize,
+    /// Time step, s.
+    pub time_step: f64,
+    /// Plateau values.
+    pub plateau: Plateau,
+    /// Mean wave speed over the whole run, m/s.
+    pub mean_wave_speed: f64,
+    /// Whole-run v_COM (COM displacement / duration), m/s.
+    pub v_com_run: f64,
+    /// Most luminal particles outside the wall at any row.
+    pub leaks_max: usize,
+    /// Whether the receiving segment reached rings the wave closed on an earlier pass.
+    pub receiving_reached_closed: bool,
+    /// Wall seconds (settling included).
+    pub wall_seconds: f64,
+    /// Particle-steps per wall second.
+    pub particle_steps_per_second: f64,
+    /// The guard's or controller's error if the run stopped early.
+    pub error: Option<String>,
+}
+
+/// Why a run could not write its outputs.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// An output failed.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// The run directory could not be created.
+    #[error("creating {path}: {source}")]
+    Directory {
+        /// The directory.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// summary.json could not be serialised.
+    #[error("serialising the summary: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
+fn row(s: &StepStats) -> [f64; 16] {
+    [
+        s.time,
+        s.wave_speed,
+        s.wave_position,
+        s.luminal_velocity,
+        s.wall_velocity,
+        s.relative_velocity,
+        s.luminal_com,
+        s.strain,
+        s.strain_settled,
+        s.tension_mean,
+        s.tension_max,
+        s.density_error_max,
+        s.density_error_mean,
+        s.leaks as f64,
+        s.closed_rings as f64,
+        s.kinetic_energy,
+    ]
+}
+
+/// Runs `spec`, writing every output into `out`. A guard trip ends the run early and is
+/// reported in the summary (`error`), with all outputs up to it complete; only I/O errors
+/// are returned as `Err`.
+pub fn run(mut spec: RunSpec, out: &Path) -> Result<RunSummary, RunError> {
+    std::fs::create_dir_all(out).map_err(|source| RunError::Directory { path: out.to_path_buf(), source })?;
+    let started = Instant::now();
+    let sim = spec.simulation.as_mut();
+    let dt = sim.time_step();
+    let total = (spec.duration / dt).round() as u64;
+    let bar = if spec.progress { indicatif::ProgressBar::new(total) } else { indicatif::ProgressBar::hidden() };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} [{bar:40}] {percent:>3}%  t = {msg}  elapsed {elapsed}  ETA {eta}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    let mut error = None;
+    if spec.settle > 0.0 {
+        bar.set_message(format!("settling ({:.2} s)", spec.settle));
+        if let Err(e) = sim.settle(spec.settle) {
+            error = Some(format!("during settling: {e}"));
+        }
+    }
+    let mut series = TimeSeriesWriter::create(&out.join("timeseries.csv"), &COLUMNS)?;
+    let mut decisions = match spec.control {
+        WaveControl::Policy { .. } => Some(TimeSeriesWriter::create(&out.join("decisions.csv"), &["t", "action", "v_wave"])?),
+        _ => None,
+    };
+    let mut rows: Vec<StepStats> = Vec::new();
+    let mut snapshot_files = Vec::new();
+    let snap_dir = out.join("snapshots");
+    let com0 = sim.luminal_com();
+    let mut last = sim.observe();
+    let mut wave_sum = 0.0;
+    let mut steps = 0u64;
+    let every = spec.every.max(1);
+    if error.is_none() {
+        series.push_row(&row(&last))?;
+        rows.push(last);
+    }
+    while error.is_none() && steps < total {
+        match spec.control.before_step(sim, steps) {
+            Ok(Some(action)) => {
+                if let Some(d) = decisions.as_mut() {
+                    d.push_row(&[sim.time(), action as f64, sim.actuator().wave_speed])?;
+                }
+            }
+            Ok(None) => {}
+            Err(e) => {
+                error = Some(format!("wave controller: {e}"));
+                break;
+            }
+        }
+        wave_sum += sim.actuator().wave_speed;
+        match sim.step() {
+            Ok(s) => last = s,
+            Err(e) => {
+                error = Some(e.to_string());
+                break;
+            }
+        }
+        steps += 1;
+        if steps % every == 0 || steps == total {
+            series.push_row(&row(&last))?;
+            rows.push(last);
+        }
+        if spec.snapshots > 0 && steps % spec.snapshots == 0 {
+            std::fs::create_dir_all(&snap_dir).map_err(|source| RunError::Directory { path: snap_dir.clone(), source })?;
+            let name = format!("step_{steps:08}.vtp");
+            vtk::write_vtp(&snap_dir.join(&name), &sim.snapshot())?;
+            snapshot_files.push((sim.time(), name));
+        }
+        if steps % 50 == 0 {
+            bar.set_position(steps);
+            bar.set_message(format!("{:.2} / {:.2} s  v_wave {:.2} cm/s", sim.time(), spec.duration, 100.0 * sim.actuator().wave_speed));
+        }
+    }
+    bar.finish_and_clear();
+    series.finish()?;
+    if let Some(d) = decisions {
+        d.finish()?;
+    }
+    if !snapshot_files.is_empty() {
+        vtk::write_pvd(&snap_dir.join("particles.pvd"), &snapshot_files)?;
+    }
+    let plateau = plateau(&rows);
+    let simulated = steps as f64 * dt;
+    let wall = started.elapsed().as_secs_f64();
+    let settle_steps = (spec.settle / dt).round() as u64;
+    let summary = RunSummary {
+        scenario: spec.scenario.clone(),
+        simulated_seconds: simulated,
+        steps,
+        particles: sim.particle_count(),
+        time_step: dt,
+        plateau,
+        mean_wave_speed: if steps > 0 { wave_sum / steps as f64 } else { 0.0 },
+        v_com_run: if simulated > 0.0 { (sim.luminal_com() - com0) / simulated } else { 0.0 },
+        leaks_max: rows.iter().map(|r| r.leaks).max().unwrap_or(0),
+        receiving_reached_closed: rows.iter().any(|r| r.receiving_reached_closed),
+        wall_seconds: wall,
+        particle_steps_per_second: sim.particle_count() as f64 * (steps + settle_steps) as f64 / wall.max(1e-9),
+        error,
+    };
+    write_atomic(&out.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
+    if spec.plots {
+        write_plots(&rows, out)?;
+    }
+    Ok(summary)
+}
+
+/// Plateau values over the second half of the rows.
+pub fn plateau(rows: &[StepStats]) -> Plateau {
+    if rows.len() < 2 {
+        return Plateau::default();
+    }
+    let half = &rows[rows.len() / 2..];
+    let (first, last) = (half[0], half[half.len() - 1]);
+    let span = last.time - first.time;
+    let n = half.len() as f64;
+    let mean = |f: fn(&StepStats) -> f64| half.iter().map(f).sum::<f64>() / n;
+    // The wall COM moves with the mean wall velocity; integrate it over the rows.
+    let wall_shift: f64 = half.windows(2).map(|w| 0.5 * (w[0].wall_velocity + w[1].wall_velocity) * (w[1].time - w[0].time)).sum();
+    let v_com = if span > 0.0 { (last.luminal_com - first.luminal_com) / span } else { 0.0 };
+    Plateau {
+        v_com,
+        v_com_relative: if span > 0.0 { v_com - wall_shift / span } else { 0.0 },
+        strain: mean(|s| s.strain),
+        strain_settled: mean(|s| s.strain_settled),
+        v_wave: mean(|s| s.wave_speed),
+        tension_mean: mean(|s| s.tension_mean),
+        density_error_max: half.iter().map(|s| s.density_error_max).fold(0.0, f64::max),
+    }
+}
+
+fn write_plots(rows: &[StepStats], out: &Path) -> Result<(), RunError> {
+    let pts = |f: fn(&StepStats) -> f64| rows.iter().map(|s| (s.time, f(s))).collect::<Vec<_>>();
+    let chart = |title: &str, y: &str, series: Vec<Series>| Chart { title: title.into(), x_label: "t [s]".into(), y_label: y.into(), series, ..Chart::default() };
+    let line = |name: &str, points| Series { name: name.into(), points, style: SeriesStyle::Line };
+    line_chart(
+        &out.join("v_com"),
+        &chart(
+            "luminal centre-of-mass velocity",
+            "v_COM [cm/s]",
+            vec![line("liquid", pts(|s| 100.0 * s.luminal_velocity)), line("relative to wall", pts(|s| 100.0 * s.relative_velocity))],
+        ),
+    )?;
+    line_chart(
+        &out.join("strain"),
+        &chart("receiving-segment strain", "ε [%]", vec![line("vs R", pts(|s| 100.0 * s.strain)), line("vs settled radius", pts(|s| 100.0 * s.strain_settled))]),
+    )?;
+    line_chart(&out.join("v_wave"), &chart("wave speed", "v_WAVE [cm/s]", vec![line("v_WAVE", pts(|s| 100.0 * s.wave_speed))]))?;
+    Ok(())
+}
