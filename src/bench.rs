@@ -80,12 +80,12 @@ fn paper(args: &Args, threads: usize) -> Result<()> {
         world.step()?;
     }
     let coupled = start.elapsed().as_secs_f64();
-    let mut bare = tube(&SceneParameters::default(), Liquid::Bath)?;
-    let dt = bare.params.time_step;
-    bare.sph.step(&mut bare.fluid, dt)?;
+    // The bare SPH step of the same liquid: the same solver continuing from the same moving
+    // state without the wall, so neighbour rebuilds (set by the liquid's motion) are alike.
+    let dt = world.params.time_step;
     let start = Instant::now();
     for _ in 0..args.steps {
-        bare.sph.step(&mut bare.fluid, dt)?;
+        world.sph.step(&mut world.fluid, dt)?;
     }
     let sph = start.elapsed().as_secs_f64();
     let n = world.particle_count();

@@ -162,9 +162,11 @@ impl SceneParameters {
     fn scaled(&self) -> (WorldParameters, PeristalticActuator) {
         let s = 1.0 / self.scale();
         let mut world = self.world.clone();
-        let scale_contact = |c: CosineContact| CosineContact { strength: c.strength * s * s * s, cutoff: c.cutoff * s };
-        world.contact = scale_contact(world.contact);
-        world.membrane_repulsion = world.membrane_repulsion.map(scale_contact);
+        fn scale_contact(c: CosineContact, s: f64) -> CosineContact {
+            CosineContact { strength: c.strength * s * s * s, cutoff: c.cutoff * s }
+        }
+        world.contact = scale_contact(world.contact, s);
+        world.membrane_repulsion = world.membrane_repulsion.map(|c| scale_contact(c, s));
         world.depth = self.pitch();
         let mut actuator = self.actuator;
         actuator.force *= s * s;

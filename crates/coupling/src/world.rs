@@ -100,7 +100,7 @@ impl WorldParameters {
         if !(self.anchor_stiffness.is_finite() && self.anchor_stiffness >= 0.0) {
             return Err(CouplingError::Invalid { field: "anchor_stiffness", value: self.anchor_stiffness, limit: "must be ≥ 0 (N/m)" });
         }
-        if !(self.guard.max_density_error > 0.0) {
+        if self.guard.max_density_error.is_nan() || self.guard.max_density_error <= 0.0 {
             return Err(CouplingError::Invalid {
                 field: "guard.max_density_error",
                 value: self.guard.max_density_error,

@@ -5,5 +5,6 @@
 pub mod control;
 pub mod environment;
 pub mod output;
+pub mod presets;
 pub mod run;
 pub mod scenario;

@@ -170,9 +170,9 @@ pub fn run(mut spec: RunSpec, out: &Path) -> Result<RunSummary, RunError> {
             error = Some(format!("during settling: {e}"));
         }
     }
-    let mut series = TimeSeriesWriter::create(&out.join("timeseries.csv"), &COLUMNS)?;
+    let mut series = TimeSeriesWriter::create(out.join("timeseries.csv"), &COLUMNS)?;
     let mut decisions = match spec.control {
-        WaveControl::Policy { .. } => Some(TimeSeriesWriter::create(&out.join("decisions.csv"), &["t", "action", "v_wave"])?),
+        WaveControl::Policy { .. } => Some(TimeSeriesWriter::create(out.join("decisions.csv"), &["t", "action", "v_wave"])?),
         _ => None,
     };
     let mut rows: Vec<StepStats> = Vec::new();
@@ -216,7 +216,7 @@ pub fn run(mut spec: RunSpec, out: &Path) -> Result<RunSummary, RunError> {
         if spec.snapshots > 0 && steps % spec.snapshots == 0 {
             std::fs::create_dir_all(&snap_dir).map_err(|source| RunError::Directory { path: snap_dir.clone(), source })?;
             let name = format!("step_{steps:08}.vtp");
-            vtk::write_vtp(&snap_dir.join(&name), &sim.snapshot())?;
+            vtk::write_vtp(snap_dir.join(&name), &sim.snapshot())?;
             snapshot_files.push((sim.time(), name));
         }
         if steps % 50 == 0 {
@@ -230,7 +230,7 @@ pub fn run(mut spec: RunSpec, out: &Path) -> Result<RunSummary, RunError> {
         d.finish()?;
     }
     if !snapshot_files.is_empty() {
-        vtk::write_pvd(&snap_dir.join("particles.pvd"), &snapshot_files)?;
+        vtk::write_pvd(snap_dir.join("particles.pvd"), &snapshot_files)?;
     }
     let plateau = plateau(&rows);
     let simulated = steps as f64 * dt;
@@ -251,7 +251,7 @@ pub fn run(mut spec: RunSpec, out: &Path) -> Result<RunSummary, RunError> {
         particle_steps_per_second: sim.particle_count() as f64 * (steps + settle_steps) as f64 / wall.max(1e-9),
         error,
     };
-    write_atomic(&out.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
+    write_atomic(out.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
     if spec.plots {
         write_plots(&rows, out)?;
     }
@@ -287,7 +287,7 @@ fn write_plots(rows: &[StepStats], out: &Path) -> Result<(), RunError> {
     let chart = |title: &str, y: &str, series: Vec<Series>| Chart { title: title.into(), x_label: "t [s]".into(), y_label: y.into(), series, ..Chart::default() };
     let line = |name: &str, points| Series { name: name.into(), points, style: SeriesStyle::Line };
     line_chart(
-        &out.join("v_com"),
+        out.join("v_com"),
         &chart(
             "luminal centre-of-mass velocity",
             "v_COM [cm/s]",
@@ -295,9 +295,9 @@ fn write_plots(rows: &[StepStats], out: &Path) -> Result<(), RunError> {
         ),
     )?;
     line_chart(
-        &out.join("strain"),
+        out.join("strain"),
         &chart("receiving-segment strain", "ε [%]", vec![line("vs R", pts(|s| 100.0 * s.strain)), line("vs settled radius", pts(|s| 100.0 * s.strain_settled))]),
     )?;
-    line_chart(&out.join("v_wave"), &chart("wave speed", "v_WAVE [cm/s]", vec![line("v_WAVE", pts(|s| 100.0 * s.wave_speed))]))?;
+    line_chart(out.join("v_wave"), &chart("wave speed", "v_WAVE [cm/s]", vec![line("v_WAVE", pts(|s| 100.0 * s.wave_speed))]))?;
     Ok(())
 }

@@ -1,1 +1,4 @@
 //! Integration tests of the scenarios crate (one test binary).
+
+mod scenario;
+mod output;

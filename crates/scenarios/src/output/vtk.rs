@@ -45,10 +45,8 @@ fn vtp_string(s: &Snapshot) -> String {
     x.push_str("<FieldData>\n<DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">\n");
     fmt_f64(&mut x, s.time);
     x.push_str("\n</DataArray>\n</FieldData>\n");
-    let _ = writeln!(
-        x,
-        "<Piece NumberOfPoints=\"{n}\" NumberOfVerts=\"{n}\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">"
-    );
+    let _ =
+        writeln!(x, "<Piece NumberOfPoints=\"{n}\" NumberOfVerts=\"{n}\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">");
 
     x.push_str("<Points>\n");
     vec3_array(&mut x, "Points", &s.positions);
@@ -116,7 +114,8 @@ fn int_lines(x: &mut String, values: impl Iterator<Item = usize>) {
 /// Errors if a time is not finite or a file name is not valid UTF-8, or on I/O failure.
 pub fn write_pvd<P: AsRef<Path>>(path: impl AsRef<Path>, entries: &[(f64, P)]) -> Result<(), OutputError> {
     let path = path.as_ref();
-    let mut x = String::from("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n<Collection>\n");
+    let mut x =
+        String::from("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n<Collection>\n");
     for (i, (t, file)) in entries.iter().enumerate() {
         if !t.is_finite() {
             return Err(OutputError::invalid(path, format!("entry {i}: time {t} is not finite")));
