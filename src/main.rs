@@ -4,6 +4,8 @@
 //! measures the SPH step. See the README.
 
 mod bench;
+mod scenario_cmd;
+mod train_cmd;
 mod validate;
 
 use clap::{Parser, Subcommand};
@@ -26,6 +28,16 @@ enum Command {
     Validate(validate::Args),
     /// Measure the speed of a solver.
     Bench(bench::Args),
+    /// List the shipped scenario presets, or print one (`presets show NAME`).
+    Presets(scenario_cmd::PresetsArgs),
+    /// Run a scenario file or preset: time series, summary, plots, snapshots.
+    Run(scenario_cmd::RunArgs),
+    /// The fixed-wave sweep (paper Fig. 2): v_COM and ε against v_WAVE for three viscosities.
+    Sweep(scenario_cmd::SweepArgs),
+    /// Train the ENS-shaped policy by the cross-entropy method.
+    Train(train_cmd::TrainArgs),
+    /// Run a scenario steered by a trained policy.
+    Evaluate(train_cmd::EvaluateArgs),
 }
 
 fn main() -> ExitCode {
@@ -33,6 +45,11 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Validate(args) => validate::run(&args),
         Command::Bench(args) => bench::run(&args).map(|()| true),
+        Command::Presets(args) => scenario_cmd::presets_cmd(&args).map(|()| true),
+        Command::Run(args) => scenario_cmd::run_cmd(&args),
+        Command::Sweep(args) => scenario_cmd::sweep_cmd(&args),
+        Command::Train(args) => train_cmd::train_cmd(&args),
+        Command::Evaluate(args) => train_cmd::evaluate_cmd(&args),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

@@ -331,21 +331,43 @@ impl Wave {
     }
 }
 
-/// One wall material point: at axial position `x`, `offset` outside the wall surface along
-/// the transverse unit vector `direction`.
+/// One wall particle. Channel: a material point at axial position `x`, `offset` outside the
+/// wall surface along the transverse unit vector `direction`. Tube: a slot of a wall ring
+/// ([`Ring`]); [`layout_rings`] sets its `direction` and whether it is on the ring (`active`)
+/// or parked at radius `park`, out of reach of everything.
 #[derive(Debug, Clone, Copy)]
 struct WallPoint<const D: usize> {
     index: usize,
     x: f64,
     offset: f64,
     direction: Vector<D>,
-    /// Tube: particles on this point's ring (its volume is 2πr/count · Δx²); 0 for the channel.
+    /// Tube: particles now on this point's ring (its volume is 2πr/count · Δx²); 0 for the channel.
     ring_count: usize,
+    /// Whether the point is on the wall (always for the channel).
+    active: bool,
+    /// Tube: radius of the parking place of an inactive slot, m.
+    park: f64,
+}
+
+/// A tube wall ring: the slots `first..first + slots` of the wall list, of which the first
+/// `active` sit on the circle r = h(x, t) + offset, evenly spaced (arc ≈ Δx), the rest parked.
+#[derive(Debug, Clone, Copy)]
+struct Ring {
+    x: f64,
+    offset: f64,
+    /// Angular offset of the ring's particles in arcs (0 or ½, alternating between
+    /// neighbouring columns and layers).
+    stagger: f64,
+    first: usize,
+    slots: usize,
+    active: usize,
 }
 
 struct Scene<const D: usize> {
     particles: Particles<D>,
     wall: Vec<WallPoint<D>>,
+    /// Tube only (empty for the channel).
+    rings: Vec<Ring>,
     domain: Domain<D>,
     /// Transverse spacing Δx (= a/n), m.
     spacing: f64,
@@ -357,6 +379,13 @@ fn transverse<const D: usize>(v: &Vector<D>) -> f64 {
     (1..D).map(|a| v[a] * v[a]).sum::<f64>().sqrt()
 }
 
+fn unit_circle<const D: usize>(theta: f64) -> Vector<D> {
+    let mut e = Vector::<D>::zeros();
+    e[1] = theta.cos();
+    e[2] = theta.sin();
+    e
+}
+
 fn build_scene<const D: usize>(p: &PumpingParameters, wave: &Wave, density: f64) -> Result<Scene<D>, SphError> {
     let a = MEAN_RADIUS;
     let dx = a / p.particles_across as f64;
@@ -364,7 +393,11 @@ fn build_scene<const D: usize>(p: &PumpingParameters, wave: &Wave, density: f64)
     let columns = (lambda / dx).round() as usize;
     let dxa = lambda / columns as f64;
     let layers = SUPPORT_IN_SPACINGS.ceil() as usize;
-    let reach = a * (1.0 + p.amplitude) + (layers as f64 + 1.0) * dx;
+    let widest = a * (1.0 + p.amplitude);
+    // Tube: inactive wall slots park on circles beyond the outer wall layer by more than the
+    // support (layer k at `park0 + k·Δx`).
+    let park0 = widest + (layers as f64 + SUPPORT_IN_SPACINGS + 1.0) * dx;
+    let reach = if D == 2 { widest + (layers as f64 + 1.0) * dx } else { park0 + (layers as f64 + 1.0) * dx };
     let mut lower = Vector::<D>::zeros();
     let mut upper = Vector::<D>::zeros();
     let mut periodic = [false; D];
@@ -375,65 +408,116 @@ fn build_scene<const D: usize>(p: &PumpingParameters, wave: &Wave, density: f64)
         upper[ax] = reach;
     }
     let domain = Domain::<D>::new(lower, upper, periodic)?;
-    let fluid_mass = density * dxa * dx.powi(D as i32 - 1);
     let mut particles = Particles::<D>::new();
     let mut wall = Vec::new();
+    let mut rings = Vec::new();
     let across = (2.0 * reach / dx).ceil() as usize;
     for c in 0..columns {
         let x = (c as f64 + 0.5) * dxa;
         let h0 = wave.h(x, 0.0);
-        // Fluid: the transverse lattice (j + ½)Δx − reach inside the wall surface.
-        let sites = if D == 2 { across } else { across * across };
-        for s in 0..sites {
-            let mut pos = Vector::<D>::zeros();
-            pos[0] = x;
-            let mut rem = s;
-            for ax in 1..D {
-                pos[ax] = -reach + ((rem % across) as f64 + 0.5) * dx;
-                rem /= across;
+        if D == 2 {
+            // Fluid: the transverse lattice (j + ½)Δx − reach inside the wall surface.
+            let fluid_mass = density * dxa * dx;
+            for s in 0..across {
+                let mut pos = Vector::<D>::zeros();
+                pos[0] = x;
+                pos[1] = -reach + (s as f64 + 0.5) * dx;
+                if pos[1].abs() < h0 {
+                    particles.push(ParticleKind::Fluid, pos, Vector::<D>::zeros(), fluid_mass, density);
+                }
             }
-            if transverse(&pos) < h0 {
-                particles.push(ParticleKind::Fluid, pos, Vector::<D>::zeros(), fluid_mass, density);
-            }
-        }
-        // Wall: layers of material points outside the surface.
-        for k in 0..layers {
-            let offset = (k as f64 + 0.5) * dx;
-            let mut directions = Vec::new();
-            let mut ring_count = 0;
-            if D == 2 {
+            // Wall: layers of material points outside the surface.
+            for k in 0..layers {
+                let offset = (k as f64 + 0.5) * dx;
                 for sign in [1.0, -1.0] {
                     let mut e = Vector::<D>::zeros();
                     e[1] = sign;
-                    directions.push(e);
-                }
-            } else {
-                // As many as keep the arc spacing ≤ Δx at the ring's largest radius; the
-                // rings of neighbouring columns and layers are staggered by half an arc.
-                let r_max = a * (1.0 + p.amplitude) + offset;
-                ring_count = (2.0 * PI * r_max / dx).ceil() as usize;
-                let stagger = if (c + k) % 2 == 0 { 0.0 } else { 0.5 };
-                for j in 0..ring_count {
-                    let theta = 2.0 * PI * (j as f64 + stagger) / ring_count as f64;
-                    let mut e = Vector::<D>::zeros();
-                    e[1] = theta.cos();
-                    e[2] = theta.sin();
-                    directions.push(e);
+                    let point = WallPoint { index: particles.len(), x, offset, direction: e, ring_count: 0, active: true, park: 0.0 };
+                    let (pos, vel) = wall_state(&point, wave, 0.0);
+                    let mass = density * wall_volume(&point, wave, 0.0, dx, dxa);
+                    particles.push(ParticleKind::Boundary, pos, vel, mass, density);
+                    wall.push(point);
                 }
             }
-            for e in directions {
-                let point = WallPoint { index: particles.len(), x, offset, direction: e, ring_count };
-                let (pos, vel) = wall_state(&point, wave, 0.0);
-                let mass = density * wall_volume(&point, wave, 0.0, dx, dxa);
-                particles.push(ParticleKind::Boundary, pos, vel, mass, density);
-                wall.push(point);
+        } else {
+            // Fluid: a polar lattice that fills the column's disc exactly: m = round(h/Δx)
+            // rings of radial width δ = h/m at r = (j + ½)δ, each of round(2πr/δ) particles
+            // of volume (2πr/count)·δ·Δx_axial, so the outermost ring is half a spacing
+            // inside the surface, as the first wall layer is half a spacing outside.
+            let m = ((h0 / dx).round() as usize).max(1);
+            let dr = h0 / m as f64;
+            for j in 0..m {
+                let r = (j as f64 + 0.5) * dr;
+                let count = ((2.0 * PI * r / dr).round() as usize).max(1);
+                let mass = density * 2.0 * PI * r / count as f64 * dr * dxa;
+                let stagger = if (c + j) % 2 == 0 { 0.0 } else { 0.5 };
+                for i in 0..count {
+                    let mut pos = unit_circle::<D>(2.0 * PI * (i as f64 + stagger) / count as f64) * r;
+                    pos[0] = x;
+                    particles.push(ParticleKind::Fluid, pos, Vector::<D>::zeros(), mass, density);
+                }
+            }
+            // Wall: rings of slots, as many as the widest ring needs (arc ≤ Δx); the layout
+            // puts round(2πr/Δx) of them on the ring and parks the rest.
+            for k in 0..layers {
+                let offset = (k as f64 + 0.5) * dx;
+                let slots = (2.0 * PI * (widest + offset) / dx).ceil() as usize;
+                let park = park0 + k as f64 * dx;
+                let first = wall.len();
+                for _ in 0..slots {
+                    let point =
+                        WallPoint { index: particles.len(), x, offset, direction: unit_circle::<D>(0.0), ring_count: 0, active: false, park };
+                    particles.push(ParticleKind::Boundary, Vector::<D>::zeros(), Vector::<D>::zeros(), density * dx * dx * dxa, density);
+                    wall.push(point);
+                }
+                rings.push(Ring { x, offset, stagger: if (c + k) % 2 == 0 { 0.0 } else { 0.5 }, first, slots, active: usize::MAX });
             }
         }
     }
-    Ok(Scene { particles, wall, domain, spacing: dx, axial_spacing: dxa })
+    if D == 3 {
+        layout_rings(&mut rings, &mut wall, wave, 0.0, dx);
+        for w in &wall {
+            let (pos, vel) = wall_state(w, wave, 0.0);
+            particles.positions[w.index] = pos;
+            particles.velocities[w.index] = vel;
+            particles.masses[w.index] = density * wall_volume(w, wave, 0.0, dx, dxa);
+        }
+    }
+    Ok(Scene { particles, wall, rings, domain, spacing: dx, axial_spacing: dxa })
+}
+
+/// Lays the tube's wall rings out for time `t`: round(2πr/Δx) evenly spaced particles on each
+/// ring r = h(x, t) + offset, the other slots parked. Only rings whose count changed are
+/// touched; returns whether any did (their particles then jump by up to an arc).
+fn layout_rings<const D: usize>(rings: &mut [Ring], wall: &mut [WallPoint<D>], wave: &Wave, t: f64, dx: f64) -> bool {
+    let mut changed = false;
+    for ring in rings.iter_mut() {
+        let r = wave.h(ring.x, t) + ring.offset;
+        let n = ((2.0 * PI * r / dx).round() as usize).clamp(3, ring.slots);
+        if n == ring.active {
+            continue;
+        }
+        changed = true;
+        ring.active = n;
+        for (j, w) in wall[ring.first..ring.first + ring.slots].iter_mut().enumerate() {
+            w.active = j < n;
+            w.ring_count = n;
+            w.direction = if w.active {
+                unit_circle::<D>(2.0 * PI * (j as f64 + ring.stagger) / n as f64)
+            } else {
+                unit_circle::<D>(2.0 * PI * j as f64 / ring.slots as f64)
+            };
+        }
+    }
+    changed
 }
 
 fn wall_state<const D: usize>(w: &WallPoint<D>, wave: &Wave, t: f64) -> (Vector<D>, Vector<D>) {
+    if !w.active {
+        let mut pos = w.direction * w.park;
+        pos[0] = w.x;
+        return (pos, Vector::<D>::zeros());
+    }
     let mut pos = w.direction * (wave.h(w.x, t) + w.offset);
     pos[0] = w.x;
     (pos, w.direction * wave.dh_dt(w.x, t))
@@ -445,6 +529,14 @@ fn wall_volume<const D: usize>(w: &WallPoint<D>, wave: &Wave, t: f64, dx: f64, d
     } else {
         2.0 * PI * (wave.h(w.x, t) + w.offset) / w.ring_count as f64 * dx * dxa
     }
+}
+
+/// Where [`extrapolate_wall`] finds the fluid around a wall particle: the solver's neighbour
+/// list (valid while no wall particle has jumped since it was built), or a cell list of the
+/// fluid particles (`fluid[i]` the particle index of the cell list's entry i).
+enum FluidSearch<'a, const D: usize> {
+    Solver,
+    Cells(&'a CellList<D>, &'a [usize]),
 }
 
 /// Sets the wall particles' densities from the fluid pressure around them (Adami et al.

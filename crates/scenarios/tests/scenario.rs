@@ -291,6 +291,3 @@ fn build_settled_starts_the_clock_with_the_wave_at_the_origin() {
     assert_eq!(sim.time(), 0.0);
     assert_eq!((sim.actuator().position, sim.actuator().wave_speed), (0.0, 0.05));
 }
-#[test]
-fn zz_show() { println!("{}", presets::get("inflamed-50").unwrap().to_toml_string().unwrap()); println!("{}", Scenario::from_toml_str(&BASE.replace("viscosity = 7.85e-3","viscosity = -1.0")).unwrap_err()); println!("{}", Scenario::from_toml_str(&BASE.replace("speed = 0.05","speed = 0.05\nspeeed = 1")).unwrap_err());
-let s = Scenario::from_toml_str(&BASE.replace("duration = 1.0", "duration = 1.0\ntime_step = 0.5")).unwrap(); println!("{}", s.build().err().unwrap()); }
