@@ -1,3 +1,4 @@
 //! Integration tests of the `peristalsis` command-line program (one test binary).
 
 mod cli;
+mod scenarios;

@@ -53,6 +53,7 @@
 
 use peristalsis_core::{Domain, ValidationReport, Vector};
 use peristalsis_sph::kernel::{Kernel, WendlandC2};
+use peristalsis_sph::neighbour::CellList;
 use peristalsis_sph::viscosity::Morris1997;
 use peristalsis_sph::{ParticleKind, Particles, Solver, SphError, Tait, TimeStepLimits};
 use rayon::prelude::*;
@@ -293,6 +294,9 @@ pub struct PumpingRun {
     /// Fluid particles more than half a spacing outside the wall surface at the end (a leak
     /// check; should be 0).
     pub escaped_particles: usize,
+    /// The largest [`PumpingRun::escaped_particles`] count over the samples of the flux series
+    /// and the end.
+    pub escaped_peak: usize,
     /// The instantaneous Θ sampled over the whole run: (time in wave periods, Θ).
     pub flux_series: Vec<(f64, f64)>,
 }
@@ -549,41 +553,59 @@ fn extrapolate_wall<const D: usize>(
     t: f64,
     dx: f64,
     dxa: f64,
+    search: FluidSearch<D>,
 ) {
     let list = solver.neighbour_list();
     let support = solver.kernel.support_radius();
     let eos = solver.eos;
     let domain = solver.domain;
     let (positions, densities, kinds) = (&particles.positions, &particles.densities, &particles.kinds);
-    let values: Vec<(f64, f64)> = wall
+    let values: Vec<Option<(f64, f64)>> = wall
         .par_iter()
         .map(|w| {
+            if !w.active {
+                return None;
+            }
             let b = w.index;
             let xb = positions[b];
             let acc = w.direction * wave.d2h_dt2(w.x, t);
             let (mut num, mut den) = (0.0, 0.0);
-            if list.len() == positions.len() {
-                list.for_each_neighbour(b, |f| {
-                    if kinds[f] == ParticleKind::Fluid {
-                        let r = domain.minimum_image(xb - positions[f]);
-                        let d = r.norm();
-                        if d < support {
-                            let wk = solver.kernel.value(d);
-                            num += (eos.pressure(densities[f]) - densities[f] * acc.dot(&r)) * wk;
-                            den += wk;
-                        }
+            let mut add = |f: usize| {
+                let r = domain.minimum_image(xb - positions[f]);
+                let d = r.norm();
+                if d < support {
+                    let wk = solver.kernel.value(d);
+                    num += (eos.pressure(densities[f]) - densities[f] * acc.dot(&r)) * wk;
+                    den += wk;
+                }
+            };
+            match search {
+                FluidSearch::Solver => {
+                    if list.len() == positions.len() {
+                        list.for_each_neighbour(b, |f| {
+                            if kinds[f] == ParticleKind::Fluid {
+                                add(f);
+                            }
+                        });
                     }
-                });
+                }
+                FluidSearch::Cells(cells, fluid) => cells.for_each_adjacent_cell(&xb, |cell| {
+                    for &i in cell {
+                        add(fluid[i as usize]);
+                    }
+                }),
             }
             let pressure = if den > 0.0 { num / den } else { 0.0 };
             // The Tait inverse needs p > −B; clamp far from it (a cavitating wall is a bug).
             let density = eos.density(pressure.max(-0.5 * eos.stiffness()));
-            (density, density * wall_volume(w, wave, t, dx, dxa))
+            Some((density, density * wall_volume(w, wave, t, dx, dxa)))
         })
         .collect();
-    for (w, (rho, m)) in wall.iter().zip(values) {
-        particles.densities[w.index] = rho;
-        particles.masses[w.index] = m;
+    for (w, value) in wall.iter().zip(values) {
+        if let Some((rho, m)) = value {
+            particles.densities[w.index] = rho;
+            particles.masses[w.index] = m;
+        }
     }
 }
 
@@ -597,6 +619,15 @@ fn instantaneous_theta<const D: usize>(particles: &Particles<D>, p: &PumpingPara
     let a = MEAN_RADIUS;
     let scale = if D == 2 { 2.0 * a * p.wave_speed() } else { PI * a * a * p.wave_speed() };
     flux / scale
+}
+
+/// Fluid particles more than half a spacing outside the wall surface at time `t`.
+fn escaped_count<const D: usize>(particles: &Particles<D>, wave: &Wave, t: f64, spacing: f64) -> usize {
+    (0..particles.len())
+        .filter(|&i| {
+            particles.kinds[i] == ParticleKind::Fluid && transverse(&particles.positions[i]) > wave.h(particles.positions[i][0], t) + 0.5 * spacing
+        })
+        .count()
 }
 
 fn non_finite<const D: usize>(particles: &Particles<D>, step: usize) -> Option<SphError> {
@@ -623,7 +654,7 @@ fn run_dimension<const D: usize>(p: &PumpingParameters) -> Result<PumpingRun, Pu
     let eos = Tait::new(REST_DENSITY, c0)?;
     let stiffness_pressure = REST_DENSITY * c0 * c0;
     let density0 = eos.density(p.background_pressure * stiffness_pressure);
-    let Scene { mut particles, wall, domain, spacing, axial_spacing } = build_scene::<D>(p, &wave, density0)?;
+    let Scene { mut particles, mut wall, mut rings, domain, spacing, axial_spacing } = build_scene::<D>(p, &wave, density0)?;
     let support = SUPPORT_IN_SPACINGS * spacing;
     let kernel = WendlandC2::new(support, D)?;
     let viscosity = Morris1997::new(REST_DENSITY * KINEMATIC_VISCOSITY)?;
@@ -650,11 +681,23 @@ fn run_dimension<const D: usize>(p: &PumpingParameters) -> Result<PumpingRun, Pu
         .sum();
     let conduit_volume = if D == 2 { 2.0 * a * p.wavelength() } else { PI * a * a * (1.0 + 0.5 * p.amplitude.powi(2)) * p.wavelength() };
 
+    // Tube: the wall rings are laid out afresh every `relayout_every` steps, over which the
+    // wall moves at most half the Verlet skin (its radial speed is ≤ φa·2πc/λ), so a ring's
+    // arc spacing stays within a fraction of a percent of 2πr/round(2πr/Δx).
+    let wall_speed = (wave.phi * wave.a * wave.k * wave.c).max(1e-300);
+    let relayout_every = ((0.5 * SKIN * support / (wall_speed * dt)).floor() as usize).clamp(1, steps);
+    let fluid_indices: Vec<usize> = (0..particles.len()).filter(|&i| particles.kinds[i] == ParticleKind::Fluid).collect();
+
     let extrapolate = p.wall_density == WallDensity::Extrapolated;
     let mut series = Vec::new();
     let mut window = Vec::with_capacity(steps - settle_steps);
+    let mut escaped_peak = 0usize;
     for step in 0..steps {
         let t = step as f64 * dt;
+        // Rings whose count changes jump: the solver's neighbour list is stale for them until
+        // the force evaluation rebuilds it (its skin check sees the jump), so the wall
+        // pressure is then extrapolated from a fresh cell list of the fluid.
+        let relaid = !rings.is_empty() && step > 0 && step % relayout_every == 0 && layout_rings(&mut rings, &mut wall, &wave, t, spacing);
         for w in &wall {
             particles.velocities[w.index] = wall_state(w, &wave, t + 0.5 * dt).1;
         }
@@ -663,7 +706,14 @@ fn run_dimension<const D: usize>(p: &PumpingParameters) -> Result<PumpingRun, Pu
             particles.positions[w.index] = wall_state(w, &wave, t + dt).0;
         }
         if extrapolate {
-            extrapolate_wall(&solver, &mut particles, &wall, &wave, t + dt, spacing, axial_spacing);
+            if relaid {
+                let fluid_positions: Vec<Vector<D>> = fluid_indices.iter().map(|&i| particles.positions[i]).collect();
+                let cells = CellList::build(&domain, &fluid_positions, support)?;
+                let search = FluidSearch::Cells(&cells, &fluid_indices);
+                extrapolate_wall(&solver, &mut particles, &wall, &wave, t + dt, spacing, axial_spacing, search);
+            } else {
+                extrapolate_wall(&solver, &mut particles, &wall, &wave, t + dt, spacing, axial_spacing, FluidSearch::Solver);
+            }
         }
         solver.compute_forces_extrapolated(&mut particles)?;
         solver.final_integrate(&mut particles, dt);
@@ -678,6 +728,7 @@ fn run_dimension<const D: usize>(p: &PumpingParameters) -> Result<PumpingRun, Pu
         }
         if (step + 1) % sample_every == 0 {
             series.push(((t + dt) / period, theta));
+            escaped_peak = escaped_peak.max(escaped_count(&particles, &wave, t + dt, spacing));
         }
     }
     if let Some(e) = non_finite(&particles, steps) {
@@ -689,15 +740,11 @@ fn run_dimension<const D: usize>(p: &PumpingParameters) -> Result<PumpingRun, Pu
     let half = window.len() / 2;
     let theta_halves = (mean(&window[..half]), mean(&window[half..]));
     let t_end = steps as f64 * dt;
-    let (mut density_error_max, mut escaped) = (0.0f64, 0usize);
-    for i in 0..particles.len() {
-        if particles.kinds[i] == ParticleKind::Fluid {
-            density_error_max = density_error_max.max((particles.densities[i] / density0 - 1.0).abs());
-            if transverse(&particles.positions[i]) > wave.h(particles.positions[i][0], t_end) + 0.5 * spacing {
-                escaped += 1;
-            }
-        }
-    }
+    let density_error_max = (0..particles.len())
+        .filter(|&i| particles.kinds[i] == ParticleKind::Fluid)
+        .map(|i| (particles.densities[i] / density0 - 1.0).abs())
+        .fold(0.0f64, f64::max);
+    let escaped = escaped_count(&particles, &wave, t_end, spacing);
     Ok(PumpingRun {
         theta,
         theta_theory: theta_theory(p.geometry, p.amplitude),
@@ -711,6 +758,7 @@ fn run_dimension<const D: usize>(p: &PumpingParameters) -> Result<PumpingRun, Pu
         fill_volume_ratio: fluid_volume / conduit_volume,
         density_error_max,
         escaped_particles: escaped,
+        escaped_peak: escaped_peak.max(escaped),
         flux_series: series,
     })
 }

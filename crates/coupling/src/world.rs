@@ -495,7 +495,10 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
                 self.visited[r] = true;
             }
         }
-        self.actuator.advance(&self.membrane, dt);
+        if self.actuator.enabled {
+            // The wave does not travel while the actuator is off (settling).
+            self.actuator.advance(&self.membrane, dt);
+        }
         self.step = step;
         self.time += dt;
         self.guard()
