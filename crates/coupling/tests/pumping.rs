@@ -117,3 +117,37 @@ fn channel_pumping_at_amplitude_0_6() {
 fn tube_pumping_at_amplitude_0_4() {
     check_case(Geometry::Tube, 0.4);
 }
+
+#[test]
+#[ignore]
+fn tube_diagnostic() {
+    let env = |k: &str, d: f64| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
+    let mut p = PumpingParameters::new(Geometry::Tube, env("PUMP_PHI", 0.4));
+    p.particles_across = env("PUMP_N", 8.0) as usize;
+    p.settling_periods = env("PUMP_SETTLE", 0.2);
+    p.averaging_periods = env("PUMP_AVG", 0.3);
+    p.sound_speed_ratio = env("PUMP_C0", 40.0);
+    p.background_pressure = env("PUMP_PB", 0.05);
+    let r = pumping::run(&p).unwrap();
+    println!(
+        "theta {:.4} theory {:.4} err {:+.4} halves {:.4} {:.4} std {:.4} particles {} fluid {} steps {} dt {:.3e} fill {:.4} drho {:.4} escaped {} peak {} wall {:.1}s",
+        r.theta,
+        r.theta_theory,
+        r.theta / r.theta_theory - 1.0,
+        r.theta_halves.0,
+        r.theta_halves.1,
+        r.theta_std,
+        r.particles,
+        r.fluid_particles,
+        r.steps,
+        r.time_step,
+        r.fill_volume_ratio,
+        r.density_error_max,
+        r.escaped_particles,
+        r.escaped_peak,
+        r.wall_seconds
+    );
+    for (t, th) in r.flux_series.iter().step_by(10) {
+        println!("  t {t:.4} theta {th:.4}");
+    }
+}
