@@ -4,7 +4,9 @@
 //! measures the SPH step. See the README.
 
 mod bench;
+mod reproduce;
 mod scenario_cmd;
+mod study_cmd;
 mod train_cmd;
 mod validate;
 
@@ -24,6 +26,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Reproduce the paper end to end (sweep, training, healthy and inflamed runs, report).
+    Reproduce(reproduce::Args),
     /// Run validation cases against analytic solutions.
     Validate(validate::Args),
     /// Measure the speed of a solver.
@@ -38,11 +42,14 @@ enum Command {
     Train(train_cmd::TrainArgs),
     /// Run a scenario steered by a trained policy.
     Evaluate(train_cmd::EvaluateArgs),
+    /// Studies of the methods: `study stability` maps where the explicit time stepping fails.
+    Study(study_cmd::StudyArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Reproduce(args) => reproduce::run(&args),
         Command::Validate(args) => validate::run(&args),
         Command::Bench(args) => bench::run(&args).map(|()| true),
         Command::Presets(args) => scenario_cmd::presets_cmd(&args).map(|()| true),
@@ -50,6 +57,7 @@ fn main() -> ExitCode {
         Command::Sweep(args) => scenario_cmd::sweep_cmd(&args),
         Command::Train(args) => train_cmd::train_cmd(&args),
         Command::Evaluate(args) => train_cmd::evaluate_cmd(&args),
+        Command::Study(args) => study_cmd::study_cmd(&args),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

@@ -155,10 +155,40 @@ pub fn train_cmd(args: &TrainArgs) -> Result<bool> {
     if cfg.iterations == 0 || cfg.episodes < 2 {
         bail!("need --iterations ≥ 1 and --episodes ≥ 2 (found {} and {})", cfg.iterations, cfg.episodes);
     }
-    let (scenario, factory) = training_setup(&cfg)?;
-    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
-    let checkpoint = args.out.join("checkpoint.json");
-    let mut trainer = if args.resume {
+    let outcome = train(&cfg, &args.out, args.resume, true)?;
+    println!(
+        "trained {} iterations ({}): last mean reward {:.3} cm/s -> {}",
+        outcome.iterations,
+        outcome.stop,
+        100.0 * outcome.last_mean_reward,
+        outcome.policy.display()
+    );
+    Ok(true)
+}
+
+/// What a training run produced.
+#[derive(Debug, Clone)]
+pub struct TrainOutcome {
+    /// Iterations completed.
+    pub iterations: usize,
+    /// Why it stopped.
+    pub stop: String,
+    /// Mean episode reward (v_COM, m/s) of the last iteration.
+    pub last_mean_reward: f64,
+    /// Best mean episode reward of any iteration, m/s.
+    pub best_mean_reward: f64,
+    /// The policy file.
+    pub policy: PathBuf,
+}
+
+/// Trains (or resumes) a policy into `out`: checkpoint after every iteration, learning
+/// curve CSV and plot, `policy.json`.
+pub fn train(cfg: &TrainConfig, out: &Path, resume: bool, progress: bool) -> Result<TrainOutcome> {
+    let args_out = out;
+    let (scenario, factory) = training_setup(cfg)?;
+    std::fs::create_dir_all(args_out).with_context(|| format!("creating {}", args_out.display()))?;
+    let checkpoint = args_out.join("checkpoint.json");
+    let mut trainer = if resume {
         let mut t: CemTrainer<EntericPolicy> = CemTrainer::resume(&checkpoint).with_context(|| format!("resuming from {}", checkpoint.display()))?;
         t.set_max_iterations(cfg.iterations)?;
         t
@@ -185,7 +215,7 @@ pub fn train_cmd(args: &TrainArgs) -> Result<bool> {
         };
         CemTrainer::new(config, policy)?
     };
-    let bar = indicatif::ProgressBar::new(cfg.iterations as u64);
+    let bar = if progress { indicatif::ProgressBar::new(cfg.iterations as u64) } else { indicatif::ProgressBar::hidden() };
     bar.set_style(
         indicatif::ProgressStyle::with_template("train [{bar:40}] iteration {pos}/{len}  {msg}  elapsed {elapsed}  ETA {eta}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
@@ -194,16 +224,16 @@ pub fn train_cmd(args: &TrainArgs) -> Result<bool> {
     while trainer.completed_iterations() < cfg.iterations && trainer.stop_reason().is_none() {
         let rec = trainer.run_iteration(&factory)?.clone();
         trainer.save_checkpoint(&checkpoint)?;
-        trainer.write_curve_csv(args.out.join("learning_curve.csv"))?;
+        trainer.write_curve_csv(args_out.join("learning_curve.csv"))?;
         bar.set_position(trainer.completed_iterations() as u64);
         bar.set_message(format!("reward {:.3} cm/s (max {:.3}), μ = {}", 100.0 * rec.reward_mean, 100.0 * rec.reward_max, rec.context));
     }
     bar.finish_and_clear();
-    trainer.policy().network.save(args.out.join("policy.json"))?;
+    trainer.policy().network.save(args_out.join("policy.json"))?;
     let curve = trainer.curve();
     let pts = |f: fn(&peristalsis_rl::IterationRecord) -> f64| curve.iter().map(|r| (r.iteration as f64, 100.0 * f(r))).collect::<Vec<_>>();
     line_chart(
-        args.out.join("learning_curve"),
+        args_out.join("learning_curve"),
         &Chart {
             title: "cross-entropy training".into(),
             x_label: "iteration".into(),
@@ -216,15 +246,13 @@ pub fn train_cmd(args: &TrainArgs) -> Result<bool> {
             ..Chart::default()
         },
     )?;
-    let last = curve.last();
-    println!(
-        "trained {} iterations ({}): last mean reward {:.3} cm/s -> {}",
-        trainer.completed_iterations(),
-        trainer.stop_reason().map_or("iteration limit".to_string(), |r| r.to_string()),
-        last.map_or(f64::NAN, |r| 100.0 * r.reward_mean),
-        args.out.join("policy.json").display()
-    );
-    Ok(true)
+    Ok(TrainOutcome {
+        iterations: trainer.completed_iterations(),
+        stop: trainer.stop_reason().map_or("iteration limit".to_string(), |r| r.to_string()),
+        last_mean_reward: curve.last().map_or(f64::NAN, |r| r.reward_mean),
+        best_mean_reward: curve.iter().map(|r| r.reward_mean).fold(f64::NEG_INFINITY, f64::max),
+        policy: args_out.join("policy.json"),
+    })
 }
 
 /// Arguments of `peristalsis evaluate`.

@@ -299,6 +299,23 @@ pub struct PumpingRun {
     pub escaped_peak: usize,
     /// The instantaneous Θ sampled over the whole run: (time in wave periods, Θ).
     pub flux_series: Vec<(f64, f64)>,
+    /// Diagnostics at the times of [`PumpingRun::flux_series`].
+    pub samples: Vec<PumpingSample>,
+}
+
+/// The state of a pumping run at one sample time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PumpingSample {
+    /// Time in wave periods.
+    pub periods: f64,
+    /// Instantaneous Θ.
+    pub theta: f64,
+    /// Fluid particles more than half a spacing outside the wall surface.
+    pub escaped: usize,
+    /// Smallest fluid density over the initial (background) density.
+    pub density_min: f64,
+    /// Largest fluid density over the initial (background) density.
+    pub density_max: f64,
 }
 
 /// The long-wave, Re → 0, zero-pressure-rise dimensionless flux Θ₀ of Shapiro et al. (1969):
@@ -551,8 +568,7 @@ fn extrapolate_wall<const D: usize>(
     wall: &[WallPoint<D>],
     wave: &Wave,
     t: f64,
-    dx: f64,
-    dxa: f64,
+    (dx, dxa): (f64, f64),
     search: FluidSearch<D>,
 ) {
     let list = solver.neighbour_list();
@@ -692,6 +708,7 @@ fn run_dimension<const D: usize>(p: &PumpingParameters) -> Result<PumpingRun, Pu
     let mut series = Vec::new();
     let mut window = Vec::with_capacity(steps - settle_steps);
     let mut escaped_peak = 0usize;
+    let mut samples = Vec::new();
     for step in 0..steps {
         let t = step as f64 * dt;
         // Rings whose count changes jump: the solver's neighbour list is stale for them until
@@ -710,9 +727,9 @@ fn run_dimension<const D: usize>(p: &PumpingParameters) -> Result<PumpingRun, Pu
                 let fluid_positions: Vec<Vector<D>> = fluid_indices.iter().map(|&i| particles.positions[i]).collect();
                 let cells = CellList::build(&domain, &fluid_positions, support)?;
                 let search = FluidSearch::Cells(&cells, &fluid_indices);
-                extrapolate_wall(&solver, &mut particles, &wall, &wave, t + dt, spacing, axial_spacing, search);
+                extrapolate_wall(&solver, &mut particles, &wall, &wave, t + dt, (spacing, axial_spacing), search);
             } else {
-                extrapolate_wall(&solver, &mut particles, &wall, &wave, t + dt, spacing, axial_spacing, FluidSearch::Solver);
+                extrapolate_wall(&solver, &mut particles, &wall, &wave, t + dt, (spacing, axial_spacing), FluidSearch::Solver);
             }
         }
         solver.compute_forces_extrapolated(&mut particles)?;
@@ -728,7 +745,13 @@ fn run_dimension<const D: usize>(p: &PumpingParameters) -> Result<PumpingRun, Pu
         }
         if (step + 1) % sample_every == 0 {
             series.push(((t + dt) / period, theta));
-            escaped_peak = escaped_peak.max(escaped_count(&particles, &wave, t + dt, spacing));
+            let escaped_now = escaped_count(&particles, &wave, t + dt, spacing);
+            escaped_peak = escaped_peak.max(escaped_now);
+            let (lo, hi) = (0..particles.len())
+                .filter(|&i| particles.kinds[i] == ParticleKind::Fluid)
+                .map(|i| particles.densities[i] / density0)
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| (lo.min(r), hi.max(r)));
+            samples.push(PumpingSample { periods: (t + dt) / period, theta, escaped: escaped_now, density_min: lo, density_max: hi });
         }
     }
     if let Some(e) = non_finite(&particles, steps) {
@@ -760,6 +783,7 @@ fn run_dimension<const D: usize>(p: &PumpingParameters) -> Result<PumpingRun, Pu
         escaped_particles: escaped,
         escaped_peak: escaped_peak.max(escaped),
         flux_series: series,
+        samples,
     })
 }
 

@@ -122,8 +122,9 @@ fn tube_pumping_at_amplitude_0_4() {
 #[ignore]
 fn tube_diagnostic() {
     let env = |k: &str, d: f64| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
-    let mut p = PumpingParameters::new(Geometry::Tube, env("PUMP_PHI", 0.4));
-    p.particles_across = env("PUMP_N", 8.0) as usize;
+    let geom = if std::env::var("PUMP_GEOM").as_deref() == Ok("channel") { Geometry::Channel } else { Geometry::Tube };
+    let mut p = PumpingParameters::new(geom, env("PUMP_PHI", 0.4));
+    p.particles_across = env("PUMP_N", p.particles_across as f64) as usize;
     p.settling_periods = env("PUMP_SETTLE", 0.2);
     p.averaging_periods = env("PUMP_AVG", 0.3);
     p.sound_speed_ratio = env("PUMP_C0", 40.0);
@@ -147,7 +148,7 @@ fn tube_diagnostic() {
         r.escaped_peak,
         r.wall_seconds
     );
-    for (t, th) in r.flux_series.iter().step_by(10) {
-        println!("  t {t:.4} theta {th:.4}");
+    for s in r.samples.iter().step_by(10) {
+        println!("  t {:.4} theta {:.4} escaped {} rho {:.4} {:.4}", s.periods, s.theta, s.escaped, s.density_min, s.density_max);
     }
 }

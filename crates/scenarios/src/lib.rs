@@ -9,3 +9,4 @@ pub mod output;
 pub mod presets;
 pub mod run;
 pub mod scenario;
+pub mod study_stability;

@@ -1,0 +1,67 @@
+//! `peristalsis study`: studies of the methods themselves (where they fail, what they cost).
+
+use anyhow::{Context, Result};
+use peristalsis_scenarios::study_stability::{boundaries, run_study, write_outputs, StabilityConfig};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `peristalsis study`.
+#[derive(clap::Args)]
+pub struct StudyArgs {
+    /// Which study.
+    #[command(subcommand)]
+    study: Study,
+}
+
+#[derive(clap::Subcommand)]
+enum Study {
+    /// The stability map: short runs over (dt, c₀) and (dt, k) for both viscosity models,
+    /// classified stable / inaccurate / unstable, against the predicted limits (model-spec 6).
+    Stability {
+        /// A handful of points (≤ 1 min on 2 cores; for CI).
+        #[arg(long)]
+        quick: bool,
+        /// Output directory: stability.csv, stability.json, stability.md, stability_c0/k.{png,svg}.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+/// Runs a study.
+pub fn study_cmd(args: &StudyArgs) -> Result<bool> {
+    match &args.study {
+        Study::Stability { quick, out } => {
+            let config = if *quick { StabilityConfig::quick() } else { StabilityConfig::full() };
+            let start = Instant::now();
+            let results = run_study(&config, true).context("running the stability map")?;
+            let wall = start.elapsed().as_secs_f64();
+            write_outputs(&config, &results, wall, out).context("writing the stability map")?;
+            println!(
+                "{:<4} {:<16} {:>8} {:<8} {:>10} {:<10} {:>8} {:>10}  cause",
+                "map", "model", "c0|k", "binding", "limit [s]", "classes", "runs to", "fails from"
+            );
+            for b in boundaries(&results) {
+                let fmt = |x: f64| if x.is_nan() { "-".to_string() } else { format!("{x:.2}x") };
+                println!(
+                    "{:<4} {:<16} {:>8} {:<8} {:>10.3e} {:<10} {:>8} {:>10}  {}",
+                    b.map.name(),
+                    b.model,
+                    b.y,
+                    b.binding,
+                    b.binding_limit,
+                    b.pattern,
+                    fmt(b.largest_running),
+                    fmt(b.smallest_unstable),
+                    b.causes.join(", ")
+                );
+            }
+            let non_finite = results.iter().filter(|r| !r.outputs_finite).count();
+            println!("{} points in {wall:.1} s wall -> {}", results.len(), out.display());
+            if non_finite > 0 {
+                eprintln!("{non_finite} point(s) returned non-finite StepStats before the guard tripped");
+                return Ok(false);
+            }
+            Ok(true)
+        }
+    }
+}
