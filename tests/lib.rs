@@ -1,4 +1,5 @@
 //! Integration tests of the `peristalsis` command-line program (one test binary).
 
 mod cli;
+mod reproduce;
 mod scenarios;
