@@ -236,26 +236,22 @@ fn write_sweep(result: &SweepResult, viscosities: &[f64], out: &Path) -> Result<
     }
     csv.finish()?;
     write_atomic(out.join("sweep.json"), serde_json::to_string_pretty(result)?.as_bytes())?;
-    // Laid out like the paper's Fig. 2b–d: one panel per viscosity, v_COM and ε against v_WAVE.
-    let charts: Vec<Chart> = viscosities
-        .iter()
-        .map(|&mu| {
-            let pts = |f: fn(&SweepPoint) -> f64| {
-                result.points.iter().filter(|p| p.viscosity == mu).map(|p| (100.0 * p.wave_speed, f(p))).collect::<Vec<_>>()
-            };
-            Chart {
-                title: format!("μ = {mu:.2e} Pa·s"),
-                x_label: "v_WAVE [cm/s]".into(),
-                y_label: "v_COM [cm/s], ε [%]".into(),
-                series: vec![
-                    Series { name: "v_COM".into(), points: pts(|p| 100.0 * p.v_com), style: SeriesStyle::Line },
-                    Series { name: "ε".into(), points: pts(|p| 100.0 * p.strain), style: SeriesStyle::Line },
-                ],
-                ..Chart::default()
-            }
-        })
-        .collect();
-    multi_panel(out.join("sweep"), &charts, charts.len().max(1))?;
+    // Laid out like the paper's Fig. 2b–d: one column per viscosity, v_COM (top row) and ε
+    // (bottom row) against v_WAVE (separate panels: their scales differ by 10–100x).
+    let panel = |mu: f64, f: fn(&SweepPoint) -> f64, name: &str, unit: &str| {
+        let points = result.points.iter().filter(|p| p.viscosity == mu).map(|p| (100.0 * p.wave_speed, f(p))).collect::<Vec<_>>();
+        Chart {
+            title: format!("μ = {mu:.2e} Pa·s"),
+            x_label: "v_WAVE [cm/s]".into(),
+            y_label: format!("{name} [{unit}]"),
+            series: vec![Series { name: name.into(), points, style: SeriesStyle::Line }],
+            ..Chart::default()
+        }
+    };
+    let mut charts: Vec<Chart> = viscosities.iter().map(|&mu| panel(mu, |p| 100.0 * p.v_com, "v_COM", "cm/s")).collect();
+    charts.extend(viscosities.iter().map(|&mu| panel(mu, |p| 100.0 * p.strain, "ε", "%")));
+    let columns = viscosities.len().max(1);
+    multi_panel(out.join("sweep"), &charts, columns)?;
     Ok(())
 }
 
