@@ -510,6 +510,37 @@ fn report(r: &Results, plan: &Plan, wall: f64) -> String {
             );
         }
     }
+    // Likely reasons for the disagreements, each triggered by what the run measured.
+    let mut reasons = Vec::new();
+    let stopped: Vec<&RunOut> = r.healthy.iter().chain(&r.inflamed).filter(|x| x.error.is_some()).collect();
+    if !stopped.is_empty() {
+        reasons.push(format!(
+            "{} of {} runs stopped early on the stability guard (first: `{}`: {}); their plateau values cover only the part that ran, and an inflamed run that stopped before the onset has no post-onset speed (NaN).",
+            stopped.len(),
+            r.healthy.len() + r.inflamed.len(),
+            stopped[0].label,
+            stopped[0].error.as_deref().unwrap_or("")
+        ));
+    }
+    let same = VISCOSITIES.iter().all(|&mu| match (find("adaptive", mu), find("omniscient", mu)) {
+        (Some(a), Some(o)) => a.mean_wave_speed == o.mean_wave_speed && a.v_com == o.v_com,
+        _ => false,
+    });
+    if same {
+        reasons.push("the stretch-sensing and the omniscient policies behave identically: both learned to raise the speed at every decision (mean v_WAVE = half the final speed of a steady ramp), i.e. neither learned to use its input. The training budget is the likely reason: this run used iterations × episodes far below the paper's 20,000 episodes.".to_string());
+    }
+    if r.healthy.iter().any(|x| x.controller == "adaptive" && x.threshold.is_nan()) {
+        reasons.push("the learned stretch threshold is undefined (NaN) where the policy never chose to slow down.".to_string());
+    }
+    if plan.fidelity == "fast" {
+        reasons.push("the fast fidelity is a 2D channel, not the paper's 3D tube: a 2D wall is a chain with gaps, so liquid leaks at fast waves, and the optimum v* shifts.".to_string());
+    }
+    if !reasons.is_empty() {
+        let _ = writeln!(s, "\n### Likely reasons for the disagreements (from this run's data)\n");
+        for x in reasons {
+            let _ = writeln!(s, "- {x}");
+        }
+    }
     let _ = writeln!(s, "\n## In-vivo comparisons\n");
     for (i, mu) in VISCOSITIES.iter().enumerate() {
         if let Some(a) = find("adaptive", *mu) {

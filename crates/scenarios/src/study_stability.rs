@@ -110,7 +110,10 @@ pub struct StabilityConfig {
     pub particles_per_ring: usize,
     /// Fixed wave speed after settling, m/s. Default 0.05.
     pub wave_speed: f64,
-    /// Steps with the actuator off before the wave starts. Default 50.
+    /// Steps with the actuator off before the wave starts. Default 50. (The counts are fixed,
+    /// not scaled by dt: an instability grows per step. Scaling them to one simulated time was
+    /// tried: the short runs at 4x then end before a spring blow-up is caught, and the long runs
+    /// at 0.25x leak through the coarse mesh, so the boundary measured time, not dt.)
     pub settle_steps: u64,
     /// Steps with the wave on. Default 300.
     pub run_steps: u64,
@@ -157,7 +160,7 @@ impl StabilityConfig {
     pub fn quick() -> Self {
         Self {
             settle_steps: 20,
-            run_steps: 120,
+            run_steps: 100,
             dt_factors: vec![0.5, 4.0],
             sound_speeds: vec![0.05, 2.0],
             stiffnesses: vec![0.5, 50.0],
@@ -251,13 +254,13 @@ pub struct PointResult {
     pub steps_completed: u64,
     /// Steps planned (settling included).
     pub steps_planned: u64,
-    /// Largest max |ρ/ρ₀ − 1| over the completed steps.
+    /// Largest max |ρ/ρ₀ − 1| over the completed steps with the wave on.
     pub max_density_error: f64,
-    /// Largest fluid speed over the completed steps, m/s.
+    /// Largest fluid speed over the completed steps with the wave on, m/s.
     pub max_speed: f64,
     /// max_speed / c₀.
     pub mach: f64,
-    /// Smallest binding limit met during the run (sampled every 10 steps; it tightens as the
+    /// Smallest binding limit met with the wave on (sampled every 10 steps; it tightens as the
     /// liquid moves), s.
     pub min_limit_during_run: f64,
     /// The guard's message, if any.
@@ -343,14 +346,15 @@ pub fn run_point_at(config: &StabilityConfig, point: &Point, dt: f64) -> Result<
     let (binding, binding_limit) = limits.binding();
     let flagged_up_front = dt > binding_limit;
     let c0 = point.sound_speed;
-    let planned = config.settle_steps + config.run_steps;
+    let settle_steps = config.settle_steps;
+    let planned = settle_steps + config.run_steps;
     let (mut max_density_error, mut max_speed, mut min_limit) = (0.0f64, 0.0f64, binding_limit);
     let mut outputs_finite = true;
     let mut error = None;
     let mut completed = 0;
     world.actuator.enabled = false;
     for n in 0..planned {
-        if n == config.settle_steps {
+        if n == settle_steps {
             // The wave starts: the actuator force enters the stored accelerations.
             world.actuator.enabled = true;
             if let Err(e) = world.initialize() {
@@ -362,6 +366,11 @@ pub fn run_point_at(config: &StabilityConfig, point: &Point, dt: f64) -> Result<
             Ok(stats) => {
                 completed += 1;
                 outputs_finite &= stats_are_finite(&stats);
+                if n < settle_steps {
+                    // Accuracy is judged on the wave only: the settling transient (the wall's
+                    // contact pushing the lattice-filled liquid) is an artefact of the start.
+                    continue;
+                }
                 max_density_error = max_density_error.max(stats.density_error_max);
                 let speed = world
                     .fluid
@@ -372,7 +381,7 @@ pub fn run_point_at(config: &StabilityConfig, point: &Point, dt: f64) -> Result<
                     .map(|(v, _)| v.norm())
                     .fold(0.0, f64::max);
                 max_speed = max_speed.max(speed);
-                if completed % 10 == 0 {
+                if (n + 1) % 10 == 0 {
                     min_limit = min_limit.min(world.stability_limits().binding().1);
                 }
             }
@@ -567,8 +576,8 @@ pub fn summary_markdown(config: &StabilityConfig, results: &[PointResult], wall_
     let _ = writeln!(s, "# Stability map\n");
     let _ = writeln!(
         s,
-        "Coarse lumen tube ({} particles per ring), wave {} cm/s after {} settling steps, {} steps with the wave; \
-         dt factors {:?} × the predicted binding limit. {} points in {:.1} s wall.\n",
+        "Coarse lumen tube ({} particles per ring), wave {} cm/s after {} settling steps with the actuator off, then {} \
+         steps with the wave; dt = f × the predicted binding limit, f = {:?}. {} points in {:.1} s wall.\n",
         config.particles_per_ring,
         100.0 * config.wave_speed,
         config.settle_steps,

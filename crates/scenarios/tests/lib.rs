@@ -2,3 +2,4 @@
 
 mod scenario;
 mod output;
+mod stability;
