@@ -53,6 +53,20 @@ pub enum StepError {
         /// Which quantity.
         quantity: &'static str,
     },
+    /// A particle moves faster than the guard allows: the explicit scheme is running away.
+    #[error("step {step}: {body} particle {particle} moves at {speed:.3e} m/s, above the guard limit {limit} m/s (runaway: reduce the time step)")]
+    Runaway {
+        /// Step.
+        step: u64,
+        /// `"fluid"` or `"membrane"`.
+        body: &'static str,
+        /// Particle index within its body.
+        particle: usize,
+        /// Its speed, m/s.
+        speed: f64,
+        /// The configured limit, m/s.
+        limit: f64,
+    },
     /// The density error exceeded the guard threshold.
     #[error("step {step}: fluid particle {particle} has a density error {error:.3} above the guard limit {limit}")]
     DensityError {

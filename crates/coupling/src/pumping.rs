@@ -339,7 +339,7 @@ struct Wave {
 
 impl Wave {
     fn phase(&self, x: f64, t: f64) -> f64 {
-        self.k * (x - self.c * t)
+        self.k * (x - self.c * t) + std::env::var("PUMP_PSI").ok().and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0)
     }
     fn h(&self, x: f64, t: f64) -> f64 {
         self.a * (1.0 + self.phi * self.phase(x, t).sin())

@@ -41,11 +41,21 @@ pub struct GuardParameters {
     /// measured 5–7% in the first second at each paper sound speed), so the guard stops a
     /// wall that no longer holds its contents, not the first leak; range [0, 1].
     pub max_leak_fraction: f64,
+    /// Largest tolerated speed of any liquid or membrane particle, m/s. Default 10: a
+    /// runaway detector (the paper's scene moves the wall at up to ~0.4 m/s and the wave at
+    /// ≤ 0.1 m/s, model-spec 1.4), which catches an exploding explicit spring network before
+    /// its speeds overflow to infinity; range (0, ∞).
+    #[serde(default = "default_max_speed")]
+    pub max_speed: f64,
+}
+
+fn default_max_speed() -> f64 {
+    10.0
 }
 
 impl Default for GuardParameters {
     fn default() -> Self {
-        Self { max_density_error: 5.0, max_leak_fraction: 0.15 }
+        Self { max_density_error: 5.0, max_leak_fraction: 0.15, max_speed: default_max_speed() }
     }
 }
 
@@ -106,6 +116,9 @@ impl WorldParameters {
                 value: self.guard.max_density_error,
                 limit: "must be positive",
             });
+        }
+        if self.guard.max_speed.is_nan() || self.guard.max_speed <= 0.0 {
+            return Err(CouplingError::Invalid { field: "guard.max_speed", value: self.guard.max_speed, limit: "must be positive (m/s)" });
         }
         if !(0.0..=1.0).contains(&self.guard.max_leak_fraction) {
             return Err(CouplingError::Invalid {
@@ -510,6 +523,12 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
             if !(x.iter().all(|c| c.is_finite()) && v.iter().all(|c| c.is_finite())) {
                 let quantity = if x.iter().all(|c| c.is_finite()) { "velocity" } else { "position" };
                 return Err(StepError::NonFinite { step, body: "membrane", particle: p, quantity });
+            }
+        }
+        let limit = self.params.guard.max_speed;
+        for (body, velocities) in [("membrane", &self.membrane.velocities), ("fluid", &self.fluid.velocities)] {
+            if let Some((particle, v)) = velocities.iter().enumerate().find(|(_, v)| v.norm() > limit) {
+                return Err(StepError::Runaway { step, body, particle, speed: v.norm(), limit });
             }
         }
         for i in 0..self.fluid.len() {

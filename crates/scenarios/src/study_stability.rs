@@ -296,12 +296,14 @@ pub enum StabilityError {
     Json(#[from] serde_json::Error),
 }
 
-/// A short name of what stopped a run: `non-finite-fluid`, `non-finite-membrane`, `density`,
-/// `leak` or `sph`.
+/// A short name of what stopped a run: `non-finite-fluid`, `non-finite-membrane`,
+/// `runaway-fluid`, `runaway-membrane`, `density`, `leak` or `sph`.
 pub fn step_error_cause(e: &StepError) -> &'static str {
     match e {
         StepError::NonFinite { body: "fluid", .. } => "non-finite-fluid",
         StepError::NonFinite { .. } => "non-finite-membrane",
+        StepError::Runaway { body: "fluid", .. } => "runaway-fluid",
+        StepError::Runaway { .. } => "runaway-membrane",
         StepError::DensityError { .. } => "density",
         StepError::Leak { .. } => "leak",
         StepError::Sph { .. } => "sph",
@@ -633,7 +635,8 @@ pub fn map_charts(config: &StabilityConfig, results: &[PointResult], map: MapKin
             if rows.is_empty() {
                 return None;
             }
-            let pts = |c: Class| rows.iter().filter(|r| r.class == c).map(|r| (r.time_step.log10(), r.point.y().log10())).collect::<Vec<_>>();
+            let pts =
+                |c: Class| rows.iter().filter(|r| r.class == c).map(|r| (r.time_step.log10(), r.point.y().log10())).collect::<Vec<_>>();
             // One limit value per row of the map (the first point of each y).
             let mut ys: Vec<(f64, StabilityLimits)> = Vec::new();
             for r in &rows {
@@ -674,7 +677,12 @@ pub fn map_charts(config: &StabilityConfig, results: &[PointResult], map: MapKin
 
 /// Writes `stability.csv`, `stability.json`, `stability.md` and the charts
 /// `stability_c0.{png,svg}` and `stability_k.{png,svg}` into `out` (created). Returns the paths.
-pub fn write_outputs(config: &StabilityConfig, results: &[PointResult], wall_seconds: f64, out: &Path) -> Result<Vec<PathBuf>, StabilityError> {
+pub fn write_outputs(
+    config: &StabilityConfig,
+    results: &[PointResult],
+    wall_seconds: f64,
+    out: &Path,
+) -> Result<Vec<PathBuf>, StabilityError> {
     std::fs::create_dir_all(out).map_err(|e| OutputError::Io { path: out.to_path_buf(), op: "create directory", source: e })?;
     let mut paths = Vec::new();
     let csv = out.join("stability.csv");

@@ -3,16 +3,21 @@
 
 use peristalsis_coupling::scenes::{tube, Liquid};
 use peristalsis_coupling::StepError;
-use peristalsis_scenarios::study_stability::{
-    predicted_limits, stats_are_finite, step_error_cause, ModelSpec, StabilityConfig,
-};
+use peristalsis_scenarios::study_stability::{predicted_limits, stats_are_finite, step_error_cause, ModelSpec, StabilityConfig};
 use proptest::prelude::*;
 
 /// Runs the coarse tube (the study's scene: 12 particles per ring, lumen only, wave 5 cm/s) at
 /// `factor` × its predicted binding limit: `settle` steps with the actuator off, then the wave,
 /// `steps` in all. Returns the binding limit's name, the number of `Ok` steps, whether every
 /// `Ok(StepStats)` had only finite fields, and the error that stopped it.
-fn run_to_failure(model: &ModelSpec, c0: f64, k: f64, factor: f64, settle: u64, steps: u64) -> (&'static str, u64, bool, Option<StepError>) {
+fn run_to_failure(
+    model: &ModelSpec,
+    c0: f64,
+    k: f64,
+    factor: f64,
+    settle: u64,
+    steps: u64,
+) -> (&'static str, u64, bool, Option<StepError>) {
     let cfg = StabilityConfig::full();
     let (binding, limit) = predicted_limits(&cfg.scene(model, c0, k, 1e-4)).unwrap().binding();
     let mut world = tube(&cfg.scene(model, c0, k, factor * limit), Liquid::LumenOnly).unwrap();
@@ -70,7 +75,7 @@ fn past_the_cfl_limit_the_guard_trips_on_the_fluid() {
     let (binding, ok, finite, error) = run_to_failure(&ModelSpec::lammps(), 2.0, 0.5, 4.0, 50, 350);
     assert_eq!(binding, "CFL");
     let error = error.expect("4x the CFL limit must trip the guard within 350 steps");
-    assert!(matches!(step_error_cause(&error), "density" | "leak" | "non-finite-fluid"), "wrong cause after {ok} steps: {error}");
+    assert!(matches!(step_error_cause(&error), "density" | "leak" | "non-finite-fluid" | "runaway-fluid"), "wrong cause after {ok} steps: {error}");
     assert!(finite, "a non-finite StepStats came out before the guard tripped ({error})");
 }
 
@@ -82,7 +87,7 @@ fn past_the_spring_limit_the_guard_names_the_membrane() {
     let (binding, ok, _, error) = run_to_failure(&ModelSpec::lammps(), 0.5, 50.0, 2.0, 50, 350);
     assert_eq!(binding, "spring");
     let error = error.expect("2x the spring limit must trip the guard within 350 steps");
-    assert_eq!(step_error_cause(&error), "non-finite-membrane", "after {ok} steps: {error}");
+    assert!(matches!(step_error_cause(&error), "runaway-membrane" | "non-finite-membrane"), "after {ok} steps: {error}");
 }
 
 /// The guard's promise for the spring blow-up: no non-finite `StepStats` before it trips.
@@ -90,9 +95,8 @@ fn past_the_spring_limit_the_guard_names_the_membrane() {
 /// so an exploding wall (speeds 1e27 m/s within 20 steps at 4x) runs on until v² overflows and
 /// `kinetic_energy = inf` is returned in an `Ok(StepStats)` one step before
 /// `StepError::NonFinite { body: "membrane" }` (the stability map lists 23 such points, all
-/// spring-bound or c₀ = 0.005 runs). Needs a runaway check in `World::guard`.
+/// spring-bound or c₀ = 0.005 runs). Regression test for the runaway check `GuardParameters::max_speed` added to `World::guard`.
 #[test]
-#[ignore = "guard gap: a membrane runaway reaches StepStats as kinetic_energy = inf before the guard trips"]
 fn past_the_spring_limit_no_non_finite_stats_reach_an_output() {
     let (_, ok, finite, error) = run_to_failure(&ModelSpec::lammps(), 0.5, 50.0, 2.0, 50, 350);
     assert!(error.is_some());
