@@ -156,8 +156,11 @@ fn mark_done(dir: &Path, seconds: f64) -> Result<()> {
     Ok(())
 }
 
+/// `results.json` for people and tools (NaN written as null), `results.toml` for `--resume`
+/// (TOML keeps NaN, which JSON cannot represent).
 fn save(results: &Results, out: &Path) -> Result<()> {
     write_atomic(out.join("results.json"), serde_json::to_string_pretty(results)?.as_bytes())?;
+    write_atomic(out.join("results.toml"), toml::to_string(results).context("serialising results.toml")?.as_bytes())?;
     Ok(())
 }
 
@@ -176,7 +179,10 @@ pub fn run(args: &Args) -> Result<bool> {
     }
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let mut results: Results = if args.resume {
-        std::fs::read_to_string(out.join("results.json")).ok().and_then(|t| serde_json::from_str(&t).ok()).unwrap_or_default()
+        match std::fs::read_to_string(out.join("results.toml")) {
+            Ok(t) => toml::from_str(&t).with_context(|| format!("reading {} for --resume", out.join("results.toml").display()))?,
+            Err(_) => Results::default(),
+        }
     } else {
         Results::default()
     };
@@ -214,7 +220,14 @@ pub fn run(args: &Args) -> Result<bool> {
             .chain(std::iter::once(("omniscient-seed1".to_string(), 1, Perception::Omniscient)))
             .collect();
         for (k, (name, seed, perception)) in jobs.iter().enumerate() {
-            eprintln!("[2/5] training {} ({}/{}): {} iterations x {} episodes", name, k + 1, jobs.len(), plan.train_iterations, plan.train_episodes);
+            eprintln!(
+                "[2/5] training {} ({}/{}): {} iterations x {} episodes",
+                name,
+                k + 1,
+                jobs.len(),
+                plan.train_iterations,
+                plan.train_episodes
+            );
             let cfg = TrainConfig {
                 scenario: format!("training{}", plan.suffix()),
                 iterations: plan.train_iterations,
@@ -229,12 +242,8 @@ pub fn run(args: &Args) -> Result<bool> {
         }
         // The rule: among the stretch-sensing runs, keep the one whose best iteration had
         // the highest mean episode reward (the paper trained four times and picked one).
-        let chosen = runs
-            .iter()
-            .filter(|r| r.0.starts_with("ens"))
-            .max_by(|a, b| a.3.total_cmp(&b.3))
-            .map(|r| r.0.clone())
-            .unwrap_or_default();
+        let chosen =
+            runs.iter().filter(|r| r.0.starts_with("ens")).max_by(|a, b| a.3.total_cmp(&b.3)).map(|r| r.0.clone()).unwrap_or_default();
         results.training = Some(TrainingOut {
             runs,
             chosen,
@@ -301,7 +310,8 @@ pub fn run(args: &Args) -> Result<bool> {
     let t = Instant::now();
     let sw = peristalsis_sph::validation::shear_wave(Some(20))?;
     results.effective_viscosity_ratio_3d = sw.details.iter().find(|d| d.0 == "monaghan_label_over_effective_3d").map(|d| d.1);
-    results.sound_speeds = VISCOSITIES.iter().map(|&mu| (mu, episode_scenario(&plan, mu, 1.0).map_or(f64::NAN, |s| s.sound_speed()))).collect();
+    results.sound_speeds =
+        VISCOSITIES.iter().map(|&mu| (mu, episode_scenario(&plan, mu, 1.0).map_or(f64::NAN, |s| s.sound_speed()))).collect();
     record(&mut results, "report", t.elapsed().as_secs_f64());
     save(&results, out)?;
     let report = report(&results, &plan, started.elapsed().as_secs_f64());
@@ -328,7 +338,16 @@ fn episode_scenario(plan: &Plan, viscosity: f64, duration: f64) -> Result<Scenar
 }
 
 #[allow(clippy::too_many_arguments)]
-fn run_one(s: &Scenario, dir: &Path, policy: Option<&Path>, label: &str, controller: &str, mu: f64, degree: f64, onset: f64) -> Result<RunOut> {
+fn run_one(
+    s: &Scenario,
+    dir: &Path,
+    policy: Option<&Path>,
+    label: &str,
+    controller: &str,
+    mu: f64,
+    degree: f64,
+    onset: f64,
+) -> Result<RunOut> {
     let mut s = s.clone();
     s.name = label.into();
     let opts = ExecuteOptions { policy: policy.map(Path::to_path_buf), progress: true, ..ExecuteOptions::default() };
@@ -388,7 +407,13 @@ fn figure4(runs: &[RunOut], dir: &Path) -> Result<()> {
                 .filter(|r| r.viscosity == mu)
                 .map(|r| Series { name: r.controller.clone(), points: series_of(&r.dir, column, scale), style: SeriesStyle::Line })
                 .collect();
-            charts.push(Chart { title: format!("μ = {mu:.2e} Pa·s"), x_label: "t [s]".into(), y_label: label.into(), series, ..Chart::default() });
+            charts.push(Chart {
+                title: format!("μ = {mu:.2e} Pa·s"),
+                x_label: "t [s]".into(),
+                y_label: label.into(),
+                series,
+                ..Chart::default()
+            });
         }
     }
     multi_panel(dir.join("figure4"), &charts, 3)?;
@@ -401,7 +426,9 @@ fn figure5(runs: &[RunOut], dir: &Path, onset: f64) -> Result<()> {
         let series = runs
             .iter()
             .filter(|r| r.viscosity == mu)
-            .map(|r| Series { name: format!("φ = {:.0}%", r.degree), points: series_of(&r.dir, "v_wave", 100.0), style: SeriesStyle::Line })
+            .map(|r| Series {
+                name: format!("φ = {:.0}%", r.degree), points: series_of(&r.dir, "v_wave", 100.0), style: SeriesStyle::Line
+            })
             .collect();
         charts.push(Chart {
             title: format!("μ = {mu:.2e} Pa·s, inflamed from t = {onset} s"),
@@ -444,7 +471,12 @@ fn report(r: &Results, plan: &Plan, wall: f64) -> String {
     let _ = writeln!(s, "## Reproduction targets (model-spec 7)\n\n| target | paper | ours | verdict |\n|---|---|---|---|");
     if let Some(sw) = &r.sweep {
         let low = sw.optimum.first().copied().unwrap_or((0.0, f64::NAN, f64::NAN));
-        let _ = writeln!(s, "| optimal fixed wave, low viscosity | v* = 5 cm/s | v* = {} | {} |", cm(low.1), yes((low.1 - 0.05).abs() <= 0.0101));
+        let _ = writeln!(
+            s,
+            "| optimal fixed wave, low viscosity | v* = 5 cm/s | v* = {} | {} |",
+            cm(low.1),
+            yes((low.1 - 0.05).abs() <= 0.0101)
+        );
         let _ = writeln!(s, "| v_COM at v*, low viscosity | ≈ 1.2 cm/s | {} | {} |", cm(low.2), yes((low.2 - 0.012).abs() <= 0.3 * 0.012));
         for (i, name) in ["low", "intermediate", "high"].iter().enumerate() {
             let mu = VISCOSITIES[i];
@@ -462,16 +494,39 @@ fn report(r: &Results, plan: &Plan, wall: f64) -> String {
             );
         }
         let high_min = sw.points.iter().filter(|p| p.0 == VISCOSITIES[2]).map(|p| p.2).fold(f64::INFINITY, f64::min);
-        let _ = writeln!(s, "| high viscosity, fast wave | v_COM can go negative | min v_COM = {} | {} |", cm(high_min), yes(high_min < 0.0));
+        let _ =
+            writeln!(s, "| high viscosity, fast wave | v_COM can go negative | min v_COM = {} | {} |", cm(high_min), yes(high_min < 0.0));
     }
     let find = |c: &str, mu: f64| r.healthy.iter().find(|x| x.controller == c && x.viscosity == mu);
     if let (Some(a), Some(f)) = (find("adaptive", VISCOSITIES[0]), find("fixed-vstar", VISCOSITIES[0])) {
-        let _ = writeln!(s, "| adaptive vs v*, low viscosity | adaptive transports more | adaptive {} vs fixed {} | {} |", cm(a.v_com), cm(f.v_com), yes(a.v_com > f.v_com));
-        let _ = writeln!(s, "| speed cut at stretch (low viscosity) | ≈ 6% | {:.1}% (switch point) | {} |", 100.0 * a.threshold, yes((a.threshold - 0.06).abs() <= 0.02));
+        let _ = writeln!(
+            s,
+            "| adaptive vs v*, low viscosity | adaptive transports more | adaptive {} vs fixed {} | {} |",
+            cm(a.v_com),
+            cm(f.v_com),
+            yes(a.v_com > f.v_com)
+        );
+        let _ = writeln!(
+            s,
+            "| speed cut at stretch (low viscosity) | ≈ 6% | {:.1}% (switch point) | {} |",
+            100.0 * a.threshold,
+            yes((a.threshold - 0.06).abs() <= 0.02)
+        );
     }
     if let (Some(a), Some(f)) = (find("adaptive", VISCOSITIES[2]), find("fixed-vstar", VISCOSITIES[2])) {
-        let _ = writeln!(s, "| adaptive vs v*, high viscosity | adaptive transports less | adaptive {} vs fixed {} | {} |", cm(a.v_com), cm(f.v_com), yes(a.v_com < f.v_com));
-        let _ = writeln!(s, "| ε < 6% most of the time, high viscosity | yes | {:.0}% of the time | {} |", 100.0 * a.fraction_strain_below_6pct, yes(a.fraction_strain_below_6pct > 0.5));
+        let _ = writeln!(
+            s,
+            "| adaptive vs v*, high viscosity | adaptive transports less | adaptive {} vs fixed {} | {} |",
+            cm(a.v_com),
+            cm(f.v_com),
+            yes(a.v_com < f.v_com)
+        );
+        let _ = writeln!(
+            s,
+            "| ε < 6% most of the time, high viscosity | yes | {:.0}% of the time | {} |",
+            100.0 * a.fraction_strain_below_6pct,
+            yes(a.fraction_strain_below_6pct > 0.5)
+        );
     }
     let means: Vec<f64> = VISCOSITIES.iter().map(|&mu| find("adaptive", mu).map_or(f64::NAN, |a| a.mean_wave_speed)).collect();
     let _ = writeln!(
@@ -481,7 +536,14 @@ fn report(r: &Results, plan: &Plan, wall: f64) -> String {
         cm(means[2]),
         yes((means[1] - 0.02).abs() <= 0.01 && (means[2] - 0.02).abs() <= 0.01)
     );
-    let _ = writeln!(s, "| wave speed falls as viscosity rises | yes | {} → {} → {} | {} |", cm(means[0]), cm(means[1]), cm(means[2]), yes(means[0] >= means[1] && means[1] >= means[2]));
+    let _ = writeln!(
+        s,
+        "| wave speed falls as viscosity rises | yes | {} → {} → {} | {} |",
+        cm(means[0]),
+        cm(means[1]),
+        cm(means[2]),
+        yes(means[0] >= means[1] && means[1] >= means[2])
+    );
     for (i, name) in ["low", "intermediate", "high"].iter().enumerate() {
         if let (Some(o), Some(a)) = (find("omniscient", VISCOSITIES[i]), find("adaptive", VISCOSITIES[i])) {
             let v_star = r.sweep.as_ref().and_then(|sw| sw.optimum.get(i)).map_or(f64::NAN, |o| o.1);
@@ -544,7 +606,12 @@ fn report(r: &Results, plan: &Plan, wall: f64) -> String {
     let _ = writeln!(s, "\n## In-vivo comparisons\n");
     for (i, mu) in VISCOSITIES.iter().enumerate() {
         if let Some(a) = find("adaptive", *mu) {
-            let _ = writeln!(s, "- μ = {mu:.2e} Pa·s: mean v_WAVE of the policy {} (in vivo 0.2–12 cm/s, typically ~2 cm/s): {}.", cm(means[i]), yes((0.002..=0.12).contains(&means[i])));
+            let _ = writeln!(
+                s,
+                "- μ = {mu:.2e} Pa·s: mean v_WAVE of the policy {} (in vivo 0.2–12 cm/s, typically ~2 cm/s): {}.",
+                cm(means[i]),
+                yes((0.002..=0.12).contains(&means[i]))
+            );
             let _ = writeln!(s, "  learned stretch threshold {:.1}% (in vivo ~7%).", 100.0 * a.threshold);
         }
     }
@@ -564,7 +631,16 @@ fn report(r: &Results, plan: &Plan, wall: f64) -> String {
     }
     let _ = writeln!(s, "\n## Runs\n\n| run | v_COM | v_COM rel. wall | ε | mean v_WAVE | stopped early |\n|---|---|---|---|---|---|");
     for x in r.healthy.iter().chain(&r.inflamed) {
-        let _ = writeln!(s, "| {} | {} | {} | {:.2}% | {} | {} |", x.label, cm(x.v_com), cm(x.v_com_relative), 100.0 * x.strain, cm(x.mean_wave_speed), x.error.as_deref().unwrap_or("no"));
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {:.2}% | {} | {} |",
+            x.label,
+            cm(x.v_com),
+            cm(x.v_com_relative),
+            100.0 * x.strain,
+            cm(x.mean_wave_speed),
+            x.error.as_deref().unwrap_or("no")
+        );
     }
     let _ = writeln!(s, "\n## Figures\n\n- Fig. 2: `sweep/sweep.png`\n- Fig. 4: `healthy/figure4.png`\n- Fig. 5: `inflamed/figure5.png`\n\n## Cost\n\n| stage | wall seconds |\n|---|---|");
     for (stage, secs) in &r.stage_seconds {

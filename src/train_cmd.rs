@@ -8,7 +8,7 @@ use peristalsis_scenarios::control::{Perception, Sensors, SpeedRule};
 use peristalsis_scenarios::environment::{EpisodeSettings, PeristalsisFactory, WorldBuilder};
 use peristalsis_scenarios::execute::{execute, ExecuteOptions};
 use peristalsis_scenarios::output::plot::{line_chart, Chart, Series, SeriesStyle};
-use peristalsis_scenarios::scenario::{SceneKind, Scenario, WaveSpec};
+use peristalsis_scenarios::scenario::{Scenario, SceneKind, WaveSpec};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -121,7 +121,13 @@ pub fn training_setup(cfg: &TrainConfig) -> Result<(Scenario, PeristalsisFactory
         s.liquid.viscosity = viscosity;
         s.build().map_err(|e| Box::new(e) as Box<dyn std::error::Error + Send + Sync>)
     });
-    let settings = EpisodeSettings { duration: scenario.duration, settle: scenario.settle, decision_interval: interval, rule, sensors: Sensors::new(cfg.perception, None) };
+    let settings = EpisodeSettings {
+        duration: scenario.duration,
+        settle: scenario.settle,
+        decision_interval: interval,
+        rule,
+        sensors: Sensors::new(cfg.perception, None),
+    };
     Ok((scenario, PeristalsisFactory { builder, settings, viscosity_range: (7.8e-3, 7.8e-1) }))
 }
 
@@ -189,7 +195,8 @@ pub fn train(cfg: &TrainConfig, out: &Path, resume: bool, progress: bool) -> Res
     std::fs::create_dir_all(args_out).with_context(|| format!("creating {}", args_out.display()))?;
     let checkpoint = args_out.join("checkpoint.json");
     let mut trainer = if resume {
-        let mut t: CemTrainer<EntericPolicy> = CemTrainer::resume(&checkpoint).with_context(|| format!("resuming from {}", checkpoint.display()))?;
+        let mut t: CemTrainer<EntericPolicy> =
+            CemTrainer::resume(&checkpoint).with_context(|| format!("resuming from {}", checkpoint.display()))?;
         t.set_max_iterations(cfg.iterations)?;
         t
     } else {

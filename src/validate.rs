@@ -171,7 +171,8 @@ pub fn run(args: &Args) -> Result<bool> {
             }
         }
     };
-    let options = CaseOptions { resolution: args.resolution.map(|r| r as usize), geometry: args.geometry.clone(), amplitude: args.amplitude };
+    let options =
+        CaseOptions { resolution: args.resolution.map(|r| r as usize), geometry: args.geometry.clone(), amplitude: args.amplitude };
     if let Some(phi) = args.amplitude {
         if !(0.0..=0.9).contains(&phi) {
             bail!("--amplitude {phi} is outside [0, 0.9]");

@@ -6,7 +6,8 @@ use std::process::Command;
 fn quick_reproduction_writes_every_output() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("repro");
-    let run = Command::new(env!("CARGO_BIN_EXE_peristalsis")).args(["reproduce", "--quick", "--out", out.to_str().unwrap()]).output().unwrap();
+    let run =
+        Command::new(env!("CARGO_BIN_EXE_peristalsis")).args(["reproduce", "--quick", "--out", out.to_str().unwrap()]).output().unwrap();
     assert!(run.status.success(), "stderr: {}", String::from_utf8_lossy(&run.stderr));
     for f in [
         "report.md",
@@ -31,7 +32,10 @@ fn quick_reproduction_writes_every_output() {
     // The table is filled from the run: no placeholder cells.
     assert!(!report.contains("TODO") && !report.contains("| ? |"));
     // Resuming a finished run redoes nothing and still writes the report.
-    let again = Command::new(env!("CARGO_BIN_EXE_peristalsis")).args(["reproduce", "--quick", "--resume", "--out", out.to_str().unwrap()]).output().unwrap();
+    let again = Command::new(env!("CARGO_BIN_EXE_peristalsis"))
+        .args(["reproduce", "--quick", "--resume", "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
     assert!(again.status.success(), "stderr: {}", String::from_utf8_lossy(&again.stderr));
     assert!(!String::from_utf8_lossy(&again.stderr).contains("[1/5]"), "the sweep stage ran again on --resume");
 }

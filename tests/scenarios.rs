@@ -8,7 +8,13 @@ fn peristalsis(args: &[&str]) -> Output {
 }
 
 fn ok(out: &Output) {
-    assert!(out.status.success(), "exit {:?}\nstdout: {}\nstderr: {}", out.status.code(), String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "exit {:?}\nstdout: {}\nstderr: {}",
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 fn header(path: &Path) -> String {
@@ -35,7 +41,9 @@ fn a_short_run_writes_every_output() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
     ok(&peristalsis(&["run", "healthy-mid-fast", "--duration", "0.2", "--snapshots", "50", "--out", out.to_str().unwrap()]));
-    for f in ["timeseries.csv", "summary.json", "scenario.toml", "v_com.png", "v_com.svg", "strain.png", "v_wave.svg", "snapshots/particles.pvd"] {
+    for f in
+        ["timeseries.csv", "summary.json", "scenario.toml", "v_com.png", "v_com.svg", "strain.png", "v_wave.svg", "snapshots/particles.pvd"]
+    {
         assert!(out.join(f).exists(), "{f} missing");
     }
     assert_eq!(
@@ -95,7 +103,17 @@ fn train_resume_and_evaluate() {
     assert_eq!(std::fs::read(a.join("policy.json")).unwrap(), std::fs::read(b.join("policy.json")).unwrap(), "resumed run differs");
 
     let eval = dir.path().join("eval");
-    ok(&peristalsis(&["evaluate", "--policy", a.join("policy.json").to_str().unwrap(), "--scene", "channel-2d", "--duration", "0.3", "--out", eval.to_str().unwrap()]));
+    ok(&peristalsis(&[
+        "evaluate",
+        "--policy",
+        a.join("policy.json").to_str().unwrap(),
+        "--scene",
+        "channel-2d",
+        "--duration",
+        "0.3",
+        "--out",
+        eval.to_str().unwrap(),
+    ]));
     assert!(eval.join("decisions.csv").exists());
     assert_eq!(header(&eval.join("decisions.csv")), "t,action,v_wave");
 

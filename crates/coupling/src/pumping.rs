@@ -29,25 +29,41 @@
 //! **Method.** The liquid is weakly compressible SPH ([`peristalsis_sph::Solver`], Wendland C2
 //! kernel of support 3 spacings, Morris 1997 viscosity), periodic along x over exactly one
 //! wavelength, so the mean pressure gradient is zero. The wall is `layers` (⌈support/spacing⌉)
-//! layers of [`ParticleKind::Boundary`] particles on material points that do not move axially:
-//! layer k sits at h(x, t) + (k + ½)·spacing from the axis and moves with ∂h/∂t radially. The
-//! no-slip condition comes from the mirrored fluid velocity of
-//! [`peristalsis_sph::WallVelocity::Adami2012`]. Wall positions are exact at every step: the
-//! wall velocity is set to its value at t + dt/2 before the drift and the positions are
-//! overwritten with the exact h(x, t + dt) before the force evaluation.
+//! layers of [`ParticleKind::Boundary`] particles outside the surface, moving with ∂h/∂t
+//! radially (no axial motion). Channel: material points, layer k at h(x, t) + (k + ½)·spacing
+//! from the axis. Tube: rings at r = h(x, t) + (k + ½)·spacing, one per layer and axial
+//! column, **laid out afresh** every few steps (whenever the wall has moved half the Verlet
+//! skin) with round(2πr/spacing) evenly spaced particles, so the arc spacing stays ≈ one
+//! spacing while the radius changes by up to (1 + φ)/(1 − φ); each ring has a fixed pool of
+//! slots sized for its widest state and parks the unused ones on circles beyond the support,
+//! where nothing sees them. A ring whose count changes jumps by up to an arc: the solver's
+//! neighbour list then rebuilds through its skin check, and the wall pressure of that step is
+//! extrapolated from a fresh cell list of the fluid. The tube's fluid starts on a polar
+//! lattice that fills each column's disc exactly (round(h/Δx) rings), the rings of fluid and
+//! wall at pseudo-random angular offsets. The no-slip condition comes from the mirrored fluid
+//! velocity of [`peristalsis_sph::WallVelocity::Adami2012`]. Wall positions are exact at
+//! every step: the wall velocity is set to its value at t + dt/2 before the drift and the
+//! positions are overwritten with the exact h(x, t + dt) before the force evaluation.
 //!
 //! The wall's pressure ([`WallDensity`]): by default it is extrapolated from the fluid as in
 //! Adami, Hu & Adams (J. Comput. Phys. 231 (2012) 7057, eq. 27),
 //! p_w = [Σ_f p_f W_wf − a_w·Σ_f ρ_f r_wf W_wf] / Σ_f W_wf with a_w = ∂²h/∂t² the wall
 //! acceleration, and the wall particle's density is set from the equation of state and its
-//! mass to ρ_w V_w with V_w its current volume. That is what the tube needs: its wall rings
-//! keep their particle count while their radius changes by up to (1 + φ)/(1 − φ), so a wall
-//! density integrated by continuity (the solver's default, [`WallDensity::Continuity`]) would
-//! follow the ring's compression instead of the fluid's pressure.
+//! mass to ρ_w V_w with V_w its current volume (2πr/count · spacing · axial spacing for a
+//! tube ring). A wall density integrated by continuity (the solver's default,
+//! [`WallDensity::Continuity`]) would follow the motion of the wall particles instead of the
+//! fluid's pressure; it is only offered for the channel.
 //!
-//! **Known limitation (tube).** At 6 spacings per a the tube leaks: ~7% of the fluid
-//! particles end up half a spacing or more inside the first wall layer, all found where the
-//! wall is expanding, and Θ drifts down during the window (reported as `escaped_particles`).
+//! **Known limitation (tube): it leaks after ~0.2 periods.** Up to about 0.2 wave periods no
+//! fluid particle is outside the wall and the fluid density stays within ±3.5%; then fluid
+//! particles start to pass the first wall layer (≈ 7% of the fluid by 0.5 periods, found
+//! where the wall expands), the smallest fluid density falls to ≈ 0.87–0.90 of the background
+//! and Θ drifts down. The onset time was the same at 6 and 8 spacings per a, at background
+//! pressure 0.05 and 0.1·ρ₀c₀², with the wave shifted by half a wavelength, and with the
+//! rings at regular or pseudo-random offsets, so it is not a resolution, tensile-instability,
+//! seam or lattice-symmetry effect (see `PumpingRun::samples` for the time series; the
+//! channel, measured the same way, does not leak, though its Θ also drifts by ~4% over the
+//! window). The tube's Θ is therefore not a valid validation result yet.
 //!
 //! Units are SI: a = 1 mm, ν = 1e-6 m²/s, ρ₀ = 1000 kg/m³; c = Re·ν/a.
 
@@ -225,7 +241,7 @@ impl PumpingParameters {
             return Err(PumpingError::InvalidParameter {
                 field: "wall_density",
                 value: f64::NAN,
-                reason: "continuity wall densities follow the compression of the tube's wall rings; use Extrapolated".into(),
+                reason: "the tube's wall rings are laid out afresh (their particles jump and park), so continuity wall densities are meaningless; use Extrapolated".into(),
             });
         }
         Ok(())
@@ -339,7 +355,7 @@ struct Wave {
 
 impl Wave {
     fn phase(&self, x: f64, t: f64) -> f64 {
-        self.k * (x - self.c * t) + std::env::var("PUMP_PSI").ok().and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0)
+        self.k * (x - self.c * t)
     }
     fn h(&self, x: f64, t: f64) -> f64 {
         self.a * (1.0 + self.phi * self.phase(x, t).sin())
@@ -471,7 +487,7 @@ fn build_scene<const D: usize>(p: &PumpingParameters, wave: &Wave, density: f64)
                 let r = (j as f64 + 0.5) * dr;
                 let count = ((2.0 * PI * r / dr).round() as usize).max(1);
                 let mass = density * 2.0 * PI * r / count as f64 * dr * dxa;
-                let stagger = if (c + j) % 2 == 0 { 0.0 } else { 0.5 };
+                let stagger = unit_hash(2 * (c * 64 + j) as u64);
                 for i in 0..count {
                     let mut pos = unit_circle::<D>(2.0 * PI * (i as f64 + stagger) / count as f64) * r;
                     pos[0] = x;
@@ -486,12 +502,19 @@ fn build_scene<const D: usize>(p: &PumpingParameters, wave: &Wave, density: f64)
                 let park = park0 + k as f64 * dx;
                 let first = wall.len();
                 for _ in 0..slots {
-                    let point =
-                        WallPoint { index: particles.len(), x, offset, direction: unit_circle::<D>(0.0), ring_count: 0, active: false, park };
+                    let point = WallPoint {
+                        index: particles.len(),
+                        x,
+                        offset,
+                        direction: unit_circle::<D>(0.0),
+                        ring_count: 0,
+                        active: false,
+                        park,
+                    };
                     particles.push(ParticleKind::Boundary, Vector::<D>::zeros(), Vector::<D>::zeros(), density * dx * dx * dxa, density);
                     wall.push(point);
                 }
-                rings.push(Ring { x, offset, stagger: if (c + k) % 2 == 0 { 0.0 } else { 0.5 }, first, slots, active: usize::MAX });
+                rings.push(Ring { x, offset, stagger: unit_hash(2 * (c * 64 + k) as u64 + 1), first, slots, active: usize::MAX });
             }
         }
     }
@@ -505,6 +528,15 @@ fn build_scene<const D: usize>(p: &PumpingParameters, wave: &Wave, density: f64)
         }
     }
     Ok(Scene { particles, wall, rings, domain, spacing: dx, axial_spacing: dxa })
+}
+
+/// A deterministic pseudo-random number in [0, 1) (SplitMix64 of `seed`): the angular offsets
+/// of the tube's fluid and wall rings, so that no two neighbouring rings line up.
+fn unit_hash(seed: u64) -> f64 {
+    let mut z = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    (z ^ (z >> 31)) as f64 / (u64::MAX as f64 + 1.0)
 }
 
 /// Lays the tube's wall rings out for time `t`: round(2πr/Δx) evenly spaced particles on each
@@ -641,7 +673,8 @@ fn instantaneous_theta<const D: usize>(particles: &Particles<D>, p: &PumpingPara
 fn escaped_count<const D: usize>(particles: &Particles<D>, wave: &Wave, t: f64, spacing: f64) -> usize {
     (0..particles.len())
         .filter(|&i| {
-            particles.kinds[i] == ParticleKind::Fluid && transverse(&particles.positions[i]) > wave.h(particles.positions[i][0], t) + 0.5 * spacing
+            particles.kinds[i] == ParticleKind::Fluid
+                && transverse(&particles.positions[i]) > wave.h(particles.positions[i][0], t) + 0.5 * spacing
         })
         .count()
 }
@@ -835,7 +868,9 @@ pub fn validate(geometry: Geometry, amplitude: f64, resolution: Option<usize>) -
             ("time_step".into(), run.time_step),
             ("fill_volume_ratio".into(), run.fill_volume_ratio),
             ("density_error_max".into(), run.density_error_max),
+            ("fluid_particles".into(), run.fluid_particles as f64),
             ("escaped_particles".into(), run.escaped_particles as f64),
+            ("escaped_peak".into(), run.escaped_peak as f64),
             ("theta_drift".into(), drift),
         ],
         checks: Vec::new(),

@@ -89,7 +89,12 @@ fn check_case(geometry: Geometry, amplitude: f64) {
     assert_eq!(detail("geometry"), geometry.dimension() as f64);
     assert_eq!(detail("amplitude"), amplitude);
     assert!(detail("reynolds") <= 0.5 && detail("wavelength_over_radius") >= 10.0);
-    assert_eq!(detail("escaped_particles"), 0.0, "fluid leaked through the wall");
+    // Channel: no leak at all. Tube: at most 0.5% of the fluid outside the wall, at the end
+    // and at any sample time.
+    let allowed = if geometry == Geometry::Tube { (0.005 * detail("fluid_particles")).floor() } else { 0.0 };
+    for name in ["escaped_particles", "escaped_peak"] {
+        assert!(detail(name) <= allowed, "fluid leaked through the wall: {name} = {} > {allowed}", detail(name));
+    }
     assert!(report.passed(), "error {} above tolerance {}", report.error, report.tolerance);
 }
 
@@ -111,44 +116,12 @@ fn channel_pumping_at_amplitude_0_6() {
     check_case(Geometry::Channel, 0.6);
 }
 
-/// Axisymmetric tube at φ = 0.4 (3D, minutes in release: run with `--ignored`).
+/// Axisymmetric tube at φ = 0.4 (3D, ~37k particles, ~6k steps, 5–7 minutes in release on 2
+/// cores: run with `--ignored`). Known to fail (see the module docs of `pumping`): from
+/// ~0.2 periods on fluid passes the wall (measured at the defaults: 999 of 17 386 fluid
+/// particles outside it at the end, Θ = 0.531 against Θ₀ = 0.511 with halves 0.551 / 0.511).
 #[test]
 #[ignore]
 fn tube_pumping_at_amplitude_0_4() {
     check_case(Geometry::Tube, 0.4);
-}
-
-#[test]
-#[ignore]
-fn tube_diagnostic() {
-    let env = |k: &str, d: f64| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
-    let geom = if std::env::var("PUMP_GEOM").as_deref() == Ok("channel") { Geometry::Channel } else { Geometry::Tube };
-    let mut p = PumpingParameters::new(geom, env("PUMP_PHI", 0.4));
-    p.particles_across = env("PUMP_N", p.particles_across as f64) as usize;
-    p.settling_periods = env("PUMP_SETTLE", 0.2);
-    p.averaging_periods = env("PUMP_AVG", 0.3);
-    p.sound_speed_ratio = env("PUMP_C0", 40.0);
-    p.background_pressure = env("PUMP_PB", 0.05);
-    let r = pumping::run(&p).unwrap();
-    println!(
-        "theta {:.4} theory {:.4} err {:+.4} halves {:.4} {:.4} std {:.4} particles {} fluid {} steps {} dt {:.3e} fill {:.4} drho {:.4} escaped {} peak {} wall {:.1}s",
-        r.theta,
-        r.theta_theory,
-        r.theta / r.theta_theory - 1.0,
-        r.theta_halves.0,
-        r.theta_halves.1,
-        r.theta_std,
-        r.particles,
-        r.fluid_particles,
-        r.steps,
-        r.time_step,
-        r.fill_volume_ratio,
-        r.density_error_max,
-        r.escaped_particles,
-        r.escaped_peak,
-        r.wall_seconds
-    );
-    for s in r.samples.iter().step_by(10) {
-        println!("  t {:.4} theta {:.4} escaped {} rho {:.4} {:.4}", s.periods, s.theta, s.escaped, s.density_min, s.density_max);
-    }
 }

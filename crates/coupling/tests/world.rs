@@ -113,7 +113,14 @@ fn an_overridden_unstable_step_ends_in_a_step_error_not_nan() {
     }
     let e = failed.expect("20x the CFL limit must fail");
     assert!(
-        matches!(e, StepError::Sph { .. } | StepError::DensityError { .. } | StepError::NonFinite { .. } | StepError::Leak { .. }),
+        matches!(
+            e,
+            StepError::Sph { .. }
+                | StepError::DensityError { .. }
+                | StepError::NonFinite { .. }
+                | StepError::Leak { .. }
+                | StepError::Runaway { .. }
+        ),
         "{e}"
     );
 }

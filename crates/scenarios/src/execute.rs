@@ -52,7 +52,11 @@ pub enum ExecuteError {
 /// The sensors a network expects: pooled stretch sensors for the ENS network, the
 /// omniscient input for an unpooled one-input network.
 pub fn sensors_for(network: &Network, scenario: &Scenario, tube_length: f64) -> Sensors {
-    let perception = if network.config().pooling == Pooling::None && network.config().inputs == 1 { Perception::Omniscient } else { Perception::Stretch };
+    let perception = if network.config().pooling == Pooling::None && network.config().inputs == 1 {
+        Perception::Omniscient
+    } else {
+        Perception::Stretch
+    };
     let inflamed = scenario.inflammation.as_ref().map(|inf| InflamedRegion {
         inflammation: inf.perception(),
         region: inf.region.map_or((0.0, tube_length), |[a, b]| (a, b)),
@@ -65,14 +69,20 @@ pub fn sensors_for(network: &Network, scenario: &Scenario, tube_length: f64) -> 
 pub fn wave_control(scenario: &Scenario, policy: Option<&Path>, tube_length: f64) -> Result<WaveControl, ExecuteError> {
     Ok(match &scenario.wave {
         WaveSpec::Fixed { speed } => WaveControl::Fixed(*speed),
-        WaveSpec::Ramp { ramp_from, ramp_to, ramp_duration } => WaveControl::Ramp { from: *ramp_from, to: *ramp_to, duration: *ramp_duration },
+        WaveSpec::Ramp { ramp_from, ramp_to, ramp_duration } => {
+            WaveControl::Ramp { from: *ramp_from, to: *ramp_to, duration: *ramp_duration }
+        }
         WaveSpec::Policy { policy: file, decision_interval, delta_v, speed_min, speed_max, greedy } => {
-            let path = policy.map(Path::to_path_buf).or_else(|| file.clone()).ok_or_else(|| ExecuteError::NoPolicy(scenario.name.clone()))?;
+            let path =
+                policy.map(Path::to_path_buf).or_else(|| file.clone()).ok_or_else(|| ExecuteError::NoPolicy(scenario.name.clone()))?;
             let network = Network::load(&path).map_err(|source| ExecuteError::Policy { path: path.clone(), source })?;
             let sensors = sensors_for(&network, scenario, tube_length);
             let rule = SpeedRule { delta_v: *delta_v, speed_min: *speed_min, speed_max: *speed_max };
             let selection = if *greedy { ActionSelection::Greedy } else { ActionSelection::Sample };
-            WaveControl::Policy { controller: Box::new(PolicyController::new(network, sensors, rule, selection, scenario.seed)), interval: *decision_interval }
+            WaveControl::Policy {
+                controller: Box::new(PolicyController::new(network, sensors, rule, selection, scenario.seed)),
+                interval: *decision_interval,
+            }
         }
     })
 }
@@ -232,7 +242,16 @@ fn write_sweep(result: &SweepResult, viscosities: &[f64], out: &Path) -> Result<
         &["viscosity", "v_wave", "v_com", "v_com_relative", "strain", "strain_settled", "completed", "wall_seconds"],
     )?;
     for p in &result.points {
-        csv.push_row(&[p.viscosity, p.wave_speed, p.v_com, p.v_com_relative, p.strain, p.strain_settled, f64::from(u8::from(p.completed)), p.wall_seconds])?;
+        csv.push_row(&[
+            p.viscosity,
+            p.wave_speed,
+            p.v_com,
+            p.v_com_relative,
+            p.strain,
+            p.strain_settled,
+            f64::from(u8::from(p.completed)),
+            p.wall_seconds,
+        ])?;
     }
     csv.finish()?;
     write_atomic(out.join("sweep.json"), serde_json::to_string_pretty(result)?.as_bytes())?;

@@ -284,7 +284,13 @@ pub fn plateau(rows: &[StepStats]) -> Plateau {
 
 fn write_plots(rows: &[StepStats], out: &Path) -> Result<(), RunError> {
     let pts = |f: fn(&StepStats) -> f64| rows.iter().map(|s| (s.time, f(s))).collect::<Vec<_>>();
-    let chart = |title: &str, y: &str, series: Vec<Series>| Chart { title: title.into(), x_label: "t [s]".into(), y_label: y.into(), series, ..Chart::default() };
+    let chart = |title: &str, y: &str, series: Vec<Series>| Chart {
+        title: title.into(),
+        x_label: "t [s]".into(),
+        y_label: y.into(),
+        series,
+        ..Chart::default()
+    };
     let line = |name: &str, points| Series { name: name.into(), points, style: SeriesStyle::Line };
     line_chart(
         out.join("v_com"),
@@ -296,7 +302,11 @@ fn write_plots(rows: &[StepStats], out: &Path) -> Result<(), RunError> {
     )?;
     line_chart(
         out.join("strain"),
-        &chart("receiving-segment strain", "ε [%]", vec![line("vs R", pts(|s| 100.0 * s.strain)), line("vs settled radius", pts(|s| 100.0 * s.strain_settled))]),
+        &chart(
+            "receiving-segment strain",
+            "ε [%]",
+            vec![line("vs R", pts(|s| 100.0 * s.strain)), line("vs settled radius", pts(|s| 100.0 * s.strain_settled))],
+        ),
     )?;
     line_chart(out.join("v_wave"), &chart("wave speed", "v_WAVE [cm/s]", vec![line("v_WAVE", pts(|s| 100.0 * s.wave_speed))]))?;
     Ok(())

@@ -1,5 +1,5 @@
 //! Integration tests of the scenarios crate (one test binary).
 
-mod scenario;
 mod output;
+mod scenario;
 mod stability;

@@ -75,7 +75,10 @@ fn past_the_cfl_limit_the_guard_trips_on_the_fluid() {
     let (binding, ok, finite, error) = run_to_failure(&ModelSpec::lammps(), 2.0, 0.5, 4.0, 50, 350);
     assert_eq!(binding, "CFL");
     let error = error.expect("4x the CFL limit must trip the guard within 350 steps");
-    assert!(matches!(step_error_cause(&error), "density" | "leak" | "non-finite-fluid" | "runaway-fluid"), "wrong cause after {ok} steps: {error}");
+    assert!(
+        matches!(step_error_cause(&error), "density" | "leak" | "non-finite-fluid" | "runaway-fluid"),
+        "wrong cause after {ok} steps: {error}"
+    );
     assert!(finite, "a non-finite StepStats came out before the guard tripped ({error})");
 }
 
