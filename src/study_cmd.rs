@@ -1,6 +1,7 @@
 //! `peristalsis study`: studies of the methods themselves (where they fail, what they cost).
 
 use anyhow::{Context, Result};
+use peristalsis_scenarios::study_speed_accuracy::{self as speed_accuracy, SpeedAccuracyConfig};
 use peristalsis_scenarios::study_stability::{boundaries, run_study, write_outputs, StabilityConfig};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -22,6 +23,19 @@ enum Study {
         #[arg(long)]
         quick: bool,
         /// Output directory: stability.csv, stability.json, stability.md, stability_c0/k.{png,svg}.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Speed against accuracy: the fixed-wave observables (plateau v_COM, ε, v*) of every
+    /// fidelity (2D channel, coarse/lumen/paper/finer 3D, time steps, viscosity models) against
+    /// the paper fidelity and the finest run, and the analytic cases (Poiseuille, pumping)
+    /// against their cost; chooses the default fast fidelity from the data.
+    SpeedAccuracy {
+        /// The tiny version (2D channel and coarse tube, ≤ 1 min on 2 cores; for CI).
+        #[arg(long)]
+        quick: bool,
+        /// Output directory: speed_accuracy.{csv,md,json,png,svg}, points.csv, analytic.{csv,png,svg};
+        /// the sweep points (reused on a rerun) under one sub-directory per fidelity.
         #[arg(long)]
         out: PathBuf,
     },
@@ -62,6 +76,17 @@ pub fn study_cmd(args: &StudyArgs) -> Result<bool> {
                 return Ok(false);
             }
             Ok(true)
+        }
+        Study::SpeedAccuracy { quick, out } => {
+            let config = if *quick { SpeedAccuracyConfig::quick() } else { SpeedAccuracyConfig::full() };
+            let start = Instant::now();
+            let results = speed_accuracy::run_study(&config, out, true).context("running the speed-accuracy study")?;
+            let wall = start.elapsed().as_secs_f64();
+            speed_accuracy::write_outputs(&config, &results, wall, out).context("writing the speed-accuracy study")?;
+            let text = std::fs::read_to_string(out.join("speed_accuracy.md")).context("reading speed_accuracy.md back")?;
+            println!("{text}");
+            println!("{wall:.1} s wall -> {}", out.display());
+            Ok(results.fidelities.iter().all(|r| r.error.is_none()))
         }
     }
 }

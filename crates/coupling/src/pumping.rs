@@ -88,6 +88,8 @@ pub const SUPPORT_IN_SPACINGS: f64 = 3.0;
 const SKIN: f64 = 0.1;
 /// Fraction of the binding explicit time-step limit used (as the plate flows).
 const TIME_STEP_SAFETY: f64 = 0.9;
+/// The largest fraction of the fluid that may be outside the wall in a passing validation run.
+pub const MAX_ESCAPED_FRACTION: f64 = 0.005;
 /// Samples of the instantaneous flux kept in [`PumpingRun::flux_series`] (about).
 const SERIES_SAMPLES: usize = 400;
 
@@ -833,7 +835,9 @@ pub fn run(params: &PumpingParameters) -> Result<PumpingRun, PumpingError> {
 /// `resolution` spacings per a (default 12 for the channel, 8 for the tube) and the other
 /// parameters at their defaults (λ = 10a, Re = 0.5, c₀ = 40c).
 ///
-/// `error` = |Θ − Θ₀|/Θ₀ (the absolute difference when Θ₀ = 0), tolerance 10% (channel) or
+/// `error` = |Θ − Θ₀|/Θ₀ (the absolute difference when Θ₀ = 0), with the check
+/// `escaped_fraction` (the largest fraction of the fluid outside the wall over the run, at
+/// most [`MAX_ESCAPED_FRACTION`]); tolerance 10% (channel) or
 /// 15% (tube): the budget of the O((2πa/λ)²) long-wave and O(Re) inertia corrections, which
 /// the Stokes theory omits, plus the resolution of the throat (a(1 − φ) is only
 /// (1 − φ)·resolution spacings wide). The details also report the drift of Θ between the two
@@ -873,6 +877,12 @@ pub fn validate(geometry: Geometry, amplitude: f64, resolution: Option<usize>) -
             ("escaped_peak".into(), run.escaped_peak as f64),
             ("theta_drift".into(), drift),
         ],
-        checks: Vec::new(),
+        // A leak invalidates Θ whatever its value: at most 0.5% of the fluid may be outside
+        // the wall, at the end or at any sample time.
+        checks: vec![peristalsis_core::Check {
+            name: "escaped_fraction".into(),
+            error: run.escaped_peak as f64 / run.fluid_particles.max(1) as f64,
+            tolerance: MAX_ESCAPED_FRACTION,
+        }],
     })
 }

@@ -91,7 +91,7 @@ fn check_case(geometry: Geometry, amplitude: f64) {
     assert!(detail("reynolds") <= 0.5 && detail("wavelength_over_radius") >= 10.0);
     // Channel: no leak at all. Tube: at most 0.5% of the fluid outside the wall, at the end
     // and at any sample time.
-    let allowed = if geometry == Geometry::Tube { (0.005 * detail("fluid_particles")).floor() } else { 0.0 };
+    let allowed = if geometry == Geometry::Tube { (pumping::MAX_ESCAPED_FRACTION * detail("fluid_particles")).floor() } else { 0.0 };
     for name in ["escaped_particles", "escaped_peak"] {
         assert!(detail(name) <= allowed, "fluid leaked through the wall: {name} = {} > {allowed}", detail(name));
     }

@@ -9,4 +9,5 @@ pub mod output;
 pub mod presets;
 pub mod run;
 pub mod scenario;
+pub mod study_speed_accuracy;
 pub mod study_stability;

@@ -2,4 +2,5 @@
 
 mod output;
 mod scenario;
+mod speed_accuracy;
 mod stability;

@@ -17,6 +17,8 @@ use rayon::prelude::*;
 #[derive(Debug, Clone)]
 pub struct CellList<const D: usize> {
     origin: [f64; D],
+    /// The box's upper bound (periodic axes), exactly as the domain has it.
+    upper: [f64; D],
     inv_width: [f64; D],
     counts: [usize; D],
     periodic: [bool; D],
@@ -38,6 +40,7 @@ impl<const D: usize> CellList<D> {
             return Err(SphError::InvalidParameter { field: "cutoff", value: cutoff, reason: "must be positive and finite (m)".into() });
         }
         let mut origin = [0.0; D];
+        let mut upper = [0.0; D];
         let mut inv_width = [0.0; D];
         let mut counts = [1usize; D];
         for a in 0..D {
@@ -48,6 +51,7 @@ impl<const D: usize> CellList<D> {
                 }
                 let n = (l / cutoff).floor().max(1.0) as usize;
                 origin[a] = domain.lower[a];
+                upper[a] = domain.upper[a];
                 counts[a] = n;
                 inv_width[a] = n as f64 / l;
             } else {
@@ -79,6 +83,7 @@ impl<const D: usize> CellList<D> {
         }
         let mut list = Self {
             origin,
+            upper,
             inv_width,
             counts,
             periodic: domain.periodic,
@@ -112,7 +117,13 @@ impl<const D: usize> CellList<D> {
             c[a] = if (0..n).contains(&k) {
                 k as usize
             } else if self.periodic[a] {
-                k.rem_euclid(n) as usize
+                if x[a] >= self.origin[a] && x[a] < self.upper[a] {
+                    // Inside the box but rounded onto the far edge: the last (first) cell,
+                    // so the periodic shifts of `for_each_adjacent_shifted` stay exact.
+                    k.clamp(0, n - 1) as usize
+                } else {
+                    k.rem_euclid(n) as usize
+                }
             } else {
                 k.clamp(0, n - 1) as usize
             };
@@ -208,6 +219,79 @@ impl<const D: usize> CellList<D> {
     }
 }
 
+impl<const D: usize> CellList<D> {
+    /// Like [`CellList::for_each_adjacent_range`], but also passes the periodic shift of each
+    /// cell: for a position `x` inside the box, `xⱼ + shift` is the image of a particle j of
+    /// that cell nearest to `x`, so `x − xⱼ − shift` is the minimum-image separation without
+    /// a per-pair minimum-image computation. `exact` is false when some periodic axis has
+    /// fewer than 3 cells (neighbour cells then coincide and the caller must apply the
+    /// minimum image itself).
+    #[inline]
+    pub fn for_each_adjacent_shifted(&self, x: &Vector<D>, mut f: impl FnMut(std::ops::Range<usize>, Vector<D>, bool)) {
+        let c = self.coords(x);
+        let mut cells = [[0usize; 3]; D];
+        let mut shifts = [[0.0f64; 3]; D];
+        let mut lens = [0usize; D];
+        let mut exact = true;
+        for a in 0..D {
+            let n = self.counts[a] as i64;
+            // The same length the minimum image uses, so shifted separations equal it.
+            let length = self.upper[a] - self.origin[a];
+            if self.periodic[a] && n < 3 {
+                exact = false;
+            }
+            for off in [-1i64, 0, 1] {
+                let k = c[a] as i64 + off;
+                let (cell, w) = if self.periodic[a] {
+                    if k < 0 {
+                        (k + n, -1.0)
+                    } else if k >= n {
+                        (k - n, 1.0)
+                    } else {
+                        (k, 0.0)
+                    }
+                } else if k >= 0 && k < n {
+                    (k, 0.0)
+                } else {
+                    continue;
+                };
+                let cell = cell as usize;
+                if cells[a][..lens[a]].contains(&cell) {
+                    continue;
+                }
+                cells[a][lens[a]] = cell;
+                shifts[a][lens[a]] = w * length;
+                lens[a] += 1;
+            }
+        }
+        let mut digit = [0usize; D];
+        loop {
+            let mut cell = 0;
+            let mut shift = Vector::<D>::zeros();
+            for a in 0..D {
+                cell = cell * self.counts[a] + cells[a][digit[a]];
+                shift[a] = shifts[a][digit[a]];
+            }
+            let (lo, hi) = (self.cell_start[cell], self.cell_start[cell + 1]);
+            if hi > lo {
+                f(lo..hi, shift, exact);
+            }
+            let mut a = D;
+            loop {
+                if a == 0 {
+                    return;
+                }
+                a -= 1;
+                digit[a] += 1;
+                if digit[a] < lens[a] {
+                    break;
+                }
+                digit[a] = 0;
+            }
+        }
+    }
+}
+
 /// A half neighbour list: every pair i < j with |rᵢⱼ| < cutoff (minimum image) once.
 ///
 /// Pair `p` has `first[p] = i < second[p] = j`. Pairs are numbered by their first particle
@@ -238,6 +322,9 @@ impl NeighbourList {
         // Positions copied in cell order: each candidate cell is then one contiguous run of
         // memory instead of scattered loads.
         let sorted = cells.sorted_indices();
+        // The shifted search needs every position inside the box along periodic axes (the
+        // integrators keep them wrapped; a user's raw input may not be).
+        let inside = positions.iter().all(|x| (0..D).all(|a| !domain.periodic[a] || (x[a] >= domain.lower[a] && x[a] < domain.upper[a])));
         let sorted_positions: Vec<Vector<D>> = sorted.iter().map(|&j| positions[j as usize]).collect();
         const CHUNK: usize = 512;
         let chunks: Vec<(Vec<usize>, Vec<u32>)> = positions
@@ -249,13 +336,29 @@ impl NeighbourList {
                 for (k, xi) in xs.iter().enumerate() {
                     let i = (chunk * CHUNK + k) as u32;
                     let before = rows.len();
-                    cells.for_each_adjacent_range(xi, |range| {
-                        for (&j, xj) in sorted[range.clone()].iter().zip(&sorted_positions[range]) {
-                            if j > i && domain.minimum_image(xi - xj).norm_squared() < cutoff2 {
-                                rows.push(j);
+                    if inside {
+                        // Wrapped positions: the cell's periodic shift replaces the per-pair
+                        // minimum image (the costliest part of this loop, measured).
+                        cells.for_each_adjacent_shifted(xi, |range, shift, exact| {
+                            let xs = xi - shift;
+                            for (&j, xj) in sorted[range.clone()].iter().zip(&sorted_positions[range]) {
+                                if j > i {
+                                    let d = if exact { xs - xj } else { domain.minimum_image(xi - xj) };
+                                    if d.norm_squared() < cutoff2 {
+                                        rows.push(j);
+                                    }
+                                }
                             }
-                        }
-                    });
+                        });
+                    } else {
+                        cells.for_each_adjacent_range(xi, |range| {
+                            for (&j, xj) in sorted[range.clone()].iter().zip(&sorted_positions[range]) {
+                                if j > i && domain.minimum_image(xi - xj).norm_squared() < cutoff2 {
+                                    rows.push(j);
+                                }
+                            }
+                        });
+                    }
                     lens.push(rows.len() - before);
                 }
                 (lens, rows)
