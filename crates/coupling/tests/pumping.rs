@@ -118,8 +118,9 @@ fn channel_pumping_at_amplitude_0_6() {
 
 /// Axisymmetric tube at φ = 0.4 (3D, ~37k particles, ~6k steps, 5–7 minutes in release on 2
 /// cores: run with `--ignored`). Known to fail (see the module docs of `pumping`): from
-/// ~0.2 periods on fluid passes the wall (measured at the defaults: 999 of 17 386 fluid
-/// particles outside it at the end, Θ = 0.531 against Θ₀ = 0.511 with halves 0.551 / 0.511).
+/// ~0.2 periods on fluid passes the wall (measured at the defaults: 947 of 17 386 fluid
+/// particles outside it at the end, Θ = 0.532 against Θ₀ = 0.511, drifting down over the
+/// window; 459 s on 2 shared cores).
 #[test]
 #[ignore]
 fn tube_pumping_at_amplitude_0_4() {
