@@ -441,26 +441,31 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         // membrane order, serially — a fixed order, so the result is thread-count independent.
         let fluid = &self.fluid;
         let factor = if D == 2 { self.params.depth } else { 1.0 };
+        // Chunks of membrane particles (one allocation per chunk, not per particle).
+        const CHUNK: usize = 64;
         let pairs: Vec<Vec<(u32, Vector<D>)>> = acc
-            .par_iter_mut()
+            .par_chunks_mut(CHUNK)
             .enumerate()
-            .map(|(p, a)| {
-                let xp = m.positions[p];
+            .map(|(c, chunk)| {
                 let mut mine = Vec::new();
-                fluid_cells.for_each_adjacent_cell(&xp, |slice| {
-                    for &i in slice {
-                        if fluid.kinds[i as usize] != ParticleKind::Fluid {
-                            continue;
+                for (k, a) in chunk.iter_mut().enumerate() {
+                    let p = c * CHUNK + k;
+                    let xp = m.positions[p];
+                    fluid_cells.for_each_adjacent_cell(&xp, |slice| {
+                        for &i in slice {
+                            if fluid.kinds[i as usize] != ParticleKind::Fluid {
+                                continue;
+                            }
+                            let d = domain.minimum_image(xp - fluid.positions[i as usize]);
+                            let r = d.norm();
+                            if r < contact.cutoff && r > 0.0 {
+                                let force = d * (contact.force(r) / r);
+                                *a += force / m.masses[p];
+                                mine.push((i, force));
+                            }
                         }
-                        let d = domain.minimum_image(xp - fluid.positions[i as usize]);
-                        let r = d.norm();
-                        if r < contact.cutoff && r > 0.0 {
-                            let force = d * (contact.force(r) / r);
-                            *a += force / m.masses[p];
-                            mine.push((i, force));
-                        }
-                    }
-                });
+                    });
+                }
                 mine
             })
             .collect();
