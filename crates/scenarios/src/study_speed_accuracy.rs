@@ -7,19 +7,22 @@
 //!   `channel-2d`, `coarse-3d` (12 per ring, lumen only), `lumen-3d` (25, lumen only),
 //!   `paper-3d` (25, bath), a finer lumen-only tube, the paper fidelity at a smaller time step,
 //!   the coarse tube at several time steps, and the physical (Morris) viscosity model. Each
-//!   fidelity is compared with the paper fidelity and with the finest run: plateau v_COM and ε
-//!   (relative errors, [`compare`]) and v* (argmax of v_COM over the speeds). Cost = wall
-//!   seconds and particle-steps (particles × steps after settling), read from each point's
-//!   `summary.json`.
+//!   fidelity is compared with the paper fidelity and with the finest run ([`compare`]): plateau
+//!   v_COM (relative error), ε (absolute, it changes sign) and v* (argmax of v_COM over the
+//!   speeds), over the points both runs completed. Cost = wall seconds, particles and
+//!   particle-steps, read from each point's `summary.json`; fidelities are ranked by the
+//!   planned particle-steps per run ([`FidelityResult::planned_particle_steps`]).
 //! * **Analytic cases.** Poiseuille flow between plates ([`run_plate_flow`], Morris viscosity,
 //!   steady state) and prescribed-wall peristaltic pumping in the channel ([`pumping::validate`])
 //!   at several resolutions: error against the analytic value, cost, and the observed order of
 //!   convergence in space ([`convergence_order`], the log-log slope of error against spacing).
 //!
 //! The default fast fidelity is chosen from the data ([`choose_fast`]): the cheapest fidelity
-//! whose plateau v_COM stays within [`SpeedAccuracyConfig::tolerance_v_com`] of the paper
-//! fidelity (mean relative error) and whose v* lies within [`SpeedAccuracyConfig::tolerance_v_star`]
-//! of it at every viscosity.
+//! cheaper than the paper fidelity whose plateau v_COM stays within
+//! [`SpeedAccuracyConfig::tolerance_v_com`] of it (mean relative error), whose v* lies within
+//! [`SpeedAccuracyConfig::tolerance_v_star`] of it at every viscosity, and whose every point ran
+//! (no guard trip); [`choose_per_viscosity`] applies the same test one viscosity at a time.
+//! Results of the full study: `docs/speed-accuracy.md`.
 //!
 //! Points already in the output directory are reused (per point, by [`sweep`]).
 
@@ -35,7 +38,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Columns of `speed_accuracy.csv` (one row per fidelity).
-pub const FIDELITY_COLUMNS: [&str; 19] = [
+pub const FIDELITY_COLUMNS: [&str; 20] = [
     "fidelity",
     "group",
     "kind",
@@ -46,12 +49,13 @@ pub const FIDELITY_COLUMNS: [&str; 19] = [
     "completed",
     "particles",
     "particle_steps",
+    "particle_steps_per_run",
     "wall_seconds",
     "err_v_com_vs_paper",
-    "err_strain_vs_paper",
+    "abs_err_strain_vs_paper",
     "dv_star_vs_paper",
     "err_v_com_vs_finest",
-    "err_strain_vs_finest",
+    "abs_err_strain_vs_finest",
     "dv_star_vs_finest",
     "within_tolerance",
     "error",
@@ -204,7 +208,13 @@ pub struct SpeedAccuracyConfig {
 pub const PAPER_VISCOSITIES: [f64; 3] = [7.85e-3, 7.85e-2, 7.85e-1];
 
 impl SpeedAccuracyConfig {
-    /// The (reduced) full study: 3, 5, 7 cm/s × the three viscosities, 2 s after 0.5 s settling.
+    /// The (reduced) full study: 3, 5, 7 cm/s × the three viscosities, 2 s after 0.5 s
+    /// settling, on the ladder `channel-2d`, `coarse-3d`, `lumen-3d`, `paper-3d`, `lumen-3d-32`
+    /// (auto time step: 2e-3 s, or 0.9 × the binding limit where smaller); the paper scene at
+    /// dt = 1e-3 and 5e-4 s (low viscosity only: 2x and 4x the paper's cost per point); the
+    /// coarse tube at dt = 1e-3, 5e-4, 2.5e-4 s; the physical viscosity on the coarse and the
+    /// lumen tube. The paper fidelity is `paper-3d`, the finest run `lumen-3d-32`. Measured:
+    /// 96 runs and 7 analytic cases in 546 s on 2 cores.
     pub fn full() -> Self {
         let low = Some(vec![PAPER_VISCOSITIES[0]]);
         Self {
@@ -218,11 +228,13 @@ impl SpeedAccuracyConfig {
                 Fidelity::ladder("lumen-3d", SceneKind::Lumen3d, None),
                 Fidelity::ladder("paper-3d", SceneKind::Paper3d, None),
                 Fidelity::ladder("lumen-3d-32", SceneKind::Lumen3d, Some(32)),
-                Fidelity::with_time_step(SceneKind::Paper3d, 1e-3, low),
+                Fidelity::with_time_step(SceneKind::Paper3d, 1e-3, low.clone()),
+                Fidelity::with_time_step(SceneKind::Paper3d, 5e-4, low),
                 Fidelity::with_time_step(SceneKind::Coarse3d, 1e-3, None),
                 Fidelity::with_time_step(SceneKind::Coarse3d, 5e-4, None),
                 Fidelity::with_time_step(SceneKind::Coarse3d, 2.5e-4, None),
                 Fidelity::physical(SceneKind::Coarse3d),
+                Fidelity::physical(SceneKind::Lumen3d),
             ],
             paper: "paper-3d".into(),
             finest: "lumen-3d-32".into(),
@@ -303,6 +315,11 @@ impl FidelityResult {
     pub fn particles(&self) -> usize {
         self.points.iter().map(|p| p.particles).max().unwrap_or(0)
     }
+    /// Cost of one full run: particles × duration / dt (the planned steps after settling; a
+    /// run the guard stopped early costs less, so the planned count compares fidelities).
+    pub fn planned_particle_steps(&self, duration: f64) -> f64 {
+        self.particles() as f64 * (duration / self.time_step()).round()
+    }
     /// Time step of the runs (the smallest over the points), s.
     pub fn time_step(&self) -> f64 {
         self.points.iter().map(|p| p.time_step).fold(f64::NAN, f64::min)
@@ -314,7 +331,7 @@ impl FidelityResult {
 pub struct Comparison {
     /// Mean relative error of plateau v_COM (see [`compare`]).
     pub v_com: f64,
-    /// Mean relative error of plateau ε.
+    /// Mean absolute error of plateau ε (strain units; see [`compare`]).
     pub strain: f64,
     /// Largest |v* − v*_ref| over the viscosities, m/s.
     pub v_star: f64,
@@ -324,14 +341,20 @@ pub struct Comparison {
 
 /// Compares `a` with `reference` on the (viscosity, speed) points both completed. Per
 /// viscosity, the relative error of v_COM is mean|Δv_COM| / mean|v_COM,ref| over the speeds
-/// (normalised by the reference's mean magnitude, not pointwise: v_COM crosses zero at high
-/// viscosity); the same for ε; both are then averaged over the viscosities. v*: the largest
-/// |Δv*| over the viscosities both have. NaN where nothing is comparable.
+/// (normalised by the reference's mean magnitude, not pointwise: v_COM nears zero at high
+/// viscosity), then averaged over the viscosities. ε is compared absolutely (mean |Δε| over
+/// all compared points, strain units: ε changes sign across the sweep, so a relative error
+/// is meaningless). v*: the largest |Δv*| over the viscosities both have. NaN where nothing is
+/// comparable.
 pub fn compare(a: &FidelityResult, reference: &FidelityResult) -> Comparison {
+    compare_at(a, reference, None)
+}
+
+/// [`compare`] restricted to one viscosity (`Some(μ)`), or over all (`None`).
+pub fn compare_at(a: &FidelityResult, reference: &FidelityResult, only: Option<f64>) -> Comparison {
     let mut ev = Vec::new();
     let mut es = Vec::new();
-    let mut n = 0;
-    let mut viscosities: Vec<f64> = a.points.iter().map(|p| p.point.viscosity).collect();
+    let mut viscosities: Vec<f64> = a.points.iter().map(|p| p.point.viscosity).filter(|mu| only.is_none_or(|m| m == *mu)).collect();
     viscosities.dedup();
     for &mu in &viscosities {
         let pairs: Vec<(&SweepPoint, &SweepPoint)> = a
@@ -349,22 +372,19 @@ pub fn compare(a: &FidelityResult, reference: &FidelityResult) -> Comparison {
         if pairs.is_empty() {
             continue;
         }
-        n += pairs.len();
-        let rel = |f: fn(&SweepPoint) -> f64| {
-            let num: f64 = pairs.iter().map(|(p, r)| (f(p) - f(r)).abs()).sum();
-            let den: f64 = pairs.iter().map(|(_, r)| f(r).abs()).sum();
-            num / den
-        };
-        ev.push(rel(|p| p.v_com));
-        es.push(rel(|p| p.strain));
+        let num: f64 = pairs.iter().map(|(p, r)| (p.v_com - r.v_com).abs()).sum();
+        let den: f64 = pairs.iter().map(|(_, r)| r.v_com.abs()).sum();
+        ev.push(num / den);
+        es.extend(pairs.iter().map(|(p, r)| (p.strain - r.strain).abs()));
     }
     let mean = |v: &[f64]| if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 };
     let v_star = a
         .v_star
         .iter()
+        .filter(|(mu, _)| only.is_none_or(|m| m == *mu))
         .filter_map(|(mu, v)| reference.v_star.iter().find(|(m, _)| m == mu).map(|(_, r)| (v - r).abs()))
         .fold(f64::NAN, f64::max);
-    Comparison { v_com: mean(&ev), strain: mean(&es), v_star, points: n }
+    Comparison { v_com: mean(&ev), strain: mean(&es), v_star, points: es.len() }
 }
 
 /// One analytic case at one resolution.
@@ -585,11 +605,17 @@ pub fn choose_fast(config: &SpeedAccuracyConfig, results: &SpeedAccuracyResults)
         return Choice { fidelity: None, reason: format!("the paper fidelity `{}` did not run", config.paper) };
     };
     let full = config.viscosities.len() * config.speeds.len();
-    let mut candidates: Vec<&FidelityResult> =
-        results.fidelities.iter().filter(|r| r.fidelity.group == Group::Ladder && r.points.len() == full).collect();
-    candidates.sort_by(|a, b| {
-        (a.particle_steps() / a.points.len().max(1) as f64).total_cmp(&(b.particle_steps() / b.points.len().max(1) as f64))
-    });
+    let per_run = |r: &FidelityResult| r.planned_particle_steps(config.duration);
+    let paper_cost = per_run(paper);
+    // Candidates: the ladder rungs cheaper than the paper fidelity (the paper fidelity itself
+    // is the fallback, not a "fast" choice; in the quick study it stands in for itself).
+    let mut candidates: Vec<&FidelityResult> = results
+        .fidelities
+        .iter()
+        .filter(|r| r.fidelity.group == Group::Ladder && r.points.len() == full)
+        .filter(|r| config.paper == config.finest || (r.fidelity.label != config.paper && per_run(r) < paper_cost))
+        .collect();
+    candidates.sort_by(|a, b| per_run(a).total_cmp(&per_run(b)));
     let mut rejected = Vec::new();
     for r in candidates {
         let c = compare(r, paper);
@@ -618,7 +644,41 @@ pub fn choose_fast(config: &SpeedAccuracyConfig, results: &SpeedAccuracyResults)
             r.points.len()
         ));
     }
-    Choice { fidelity: None, reason: format!("no fidelity within tolerance: {}", rejected.join("; ")) }
+    Choice {
+        fidelity: None,
+        reason: format!("no cheaper fidelity within tolerance of `{}`, which stays the default: {}", config.paper, rejected.join("; ")),
+    }
+}
+
+/// Per viscosity: the cheapest ladder fidelity cheaper than the paper fidelity whose v_COM
+/// error at that viscosity is within tolerance, |Δv*| within tolerance, and every point at that
+/// viscosity ran; `None` where no cheaper one qualifies.
+pub fn choose_per_viscosity(config: &SpeedAccuracyConfig, results: &SpeedAccuracyResults) -> Vec<(f64, Option<String>)> {
+    let Some(paper) = find(results, &config.paper) else {
+        return config.viscosities.iter().map(|&mu| (mu, None)).collect();
+    };
+    let per_run = |r: &FidelityResult| r.planned_particle_steps(config.duration);
+    let mut ladder: Vec<&FidelityResult> = results
+        .fidelities
+        .iter()
+        .filter(|r| r.fidelity.group == Group::Ladder && r.fidelity.label != config.paper && per_run(r) < per_run(paper))
+        .collect();
+    ladder.sort_by(|a, b| per_run(a).total_cmp(&per_run(b)));
+    config
+        .viscosities
+        .iter()
+        .map(|&mu| {
+            let ok = ladder.iter().find(|r| {
+                let c = compare_at(r, paper, Some(mu));
+                let at: Vec<_> = r.points.iter().filter(|p| p.point.viscosity == mu).collect();
+                at.len() == config.speeds.len()
+                    && at.iter().all(|p| p.point.completed)
+                    && c.v_com <= config.tolerance_v_com
+                    && c.v_star <= config.tolerance_v_star + 1e-12
+            });
+            (mu, ok.map(|r| r.fidelity.label.clone()))
+        })
+        .collect()
 }
 
 fn csv_field(s: &str) -> String {
@@ -642,7 +702,7 @@ pub fn fidelity_csv(config: &SpeedAccuracyConfig, results: &SpeedAccuracyResults
         let ok = paper.is_some_and(|p| r.fidelity.group == Group::Ladder && within_tolerance(config, r, p));
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{:e},{},{},{},{:e},{:.3},{:e},{:e},{:e},{:e},{:e},{:e},{},{}",
+            "{},{},{},{},{},{:e},{},{},{},{:e},{:e},{:.3},{:e},{:e},{:e},{:e},{:e},{:e},{},{}",
             r.fidelity.label,
             r.fidelity.group.name(),
             r.fidelity.kind.name(),
@@ -653,6 +713,7 @@ pub fn fidelity_csv(config: &SpeedAccuracyConfig, results: &SpeedAccuracyResults
             r.completed(),
             r.particles(),
             r.particle_steps(),
+            r.planned_particle_steps(config.duration),
             r.wall_seconds(),
             cp.v_com,
             cp.strain,
@@ -758,26 +819,32 @@ fn log_chart(title: &str, x_label: &str, y_label: &str, studies: Vec<(String, Ve
     let mut series: Vec<Series> =
         studies.iter().map(|(name, pts)| Series { name: name.clone(), points: lg(pts), style: SeriesStyle::Points }).collect();
     series.push(Series::line("Pareto front", lg(&front)));
-    Chart { title: title.into(), x_label: x_label.into(), y_label: y_label.into(), series, ..Chart::default() }
+    // Padded ranges (the points would sit on the frame otherwise); extra room on top for the legend.
+    let logs: Vec<(f64, f64)> = lg(&all).into_iter().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
+    let range = |f: fn(&(f64, f64)) -> f64| logs.iter().map(f).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+    let (x_range, y_range) = if logs.is_empty() {
+        (None, None)
+    } else {
+        let ((x0, x1), (y0, y1)) = (range(|p| p.0), range(|p| p.1));
+        let (px, py) = (0.1 * (x1 - x0).max(1.0), 0.1 * (y1 - y0).max(1.0));
+        (Some((x0 - px, x1 + px)), Some((y0 - py, y1 + 3.0 * py)))
+    };
+    Chart { title: title.into(), x_label: x_label.into(), y_label: y_label.into(), series, reference_lines: Vec::new(), x_range, y_range }
 }
 
-/// The reproduction chart: error against the finest run vs particle-steps, one series per group.
+/// The reproduction chart: the mean relative v_COM error against the paper fidelity vs the
+/// planned particle-steps per run, one series per fidelity (the paper fidelity itself, error 0,
+/// is left out), and the Pareto front.
 pub fn reproduction_chart(config: &SpeedAccuracyConfig, results: &SpeedAccuracyResults) -> Chart {
-    let finest = find(results, &config.finest);
-    let studies = [Group::Ladder, Group::TimeStep, Group::Model]
-        .into_iter()
-        .map(|g| {
-            let pts = results
-                .fidelities
-                .iter()
-                .filter(|r| r.fidelity.group == g && r.fidelity.label != config.finest)
-                .filter_map(|r| finest.map(|f| (r.particle_steps() / r.points.len().max(1) as f64, compare(r, f).v_com)))
-                .collect();
-            (format!("{} (v_COM)", g.name()), pts)
-        })
+    let paper = find(results, &config.paper);
+    let studies = results
+        .fidelities
+        .iter()
+        .filter(|r| r.fidelity.label != config.paper)
+        .filter_map(|r| paper.map(|p| (r.fidelity.label.clone(), vec![(r.planned_particle_steps(config.duration), compare(r, p).v_com)])))
         .collect();
     log_chart(
-        &format!("reproduction: error vs `{}` against cost", config.finest),
+        &format!("reproduction: v_COM error vs `{}` against cost", config.paper),
         "log10 particle-steps per run",
         "log10 mean relative error of plateau v_COM",
         studies,
@@ -806,6 +873,14 @@ fn fmt_pct(x: f64) -> String {
     }
 }
 
+fn fmt_pp(x: f64) -> String {
+    if x.is_finite() {
+        format!("{:.1} pp", 100.0 * x)
+    } else {
+        "–".into()
+    }
+}
+
 fn fmt_cm(x: f64) -> String {
     if x.is_finite() {
         format!("{:.0}", 100.0 * x)
@@ -823,9 +898,10 @@ pub fn summary_markdown(config: &SpeedAccuracyConfig, results: &SpeedAccuracyRes
     let _ = writeln!(
         s,
         "Fixed waves at {:?} cm/s × μ = {:?} Pa·s (LAMMPS-compatible unless noted), {} s after {} s settling; plateau = the \
-         second half. Errors: mean relative error of plateau v_COM and ε (per viscosity mean|Δ|/mean|ref| over the speeds, \
-         then averaged), and the largest |Δv*|, against the paper fidelity `{}` and the finest run `{}`. Cost per run: particles \
-         and particle-steps (particles × steps after settling); wall = all points, settling included. {:.0} s wall in all.\n",
+         second half. Errors, over the points both runs completed (a run the guard stopped is excluded): relative error of \
+         plateau v_COM (per viscosity mean|Δ|/mean|ref| over the speeds, then averaged), mean |Δε| in percentage points (ε \
+         changes sign, so absolute), and the largest |Δv*|, against the paper fidelity `{}` and the finest run `{}`. Cost per run: particles \
+         and planned particle-steps (particles × duration/dt); wall = all points, settling included. {:.0} s wall in all.\n",
         config.speeds.iter().map(|v| (v * 1e4).round() / 100.0).collect::<Vec<_>>(),
         config.viscosities,
         config.duration,
@@ -836,7 +912,7 @@ pub fn summary_markdown(config: &SpeedAccuracyConfig, results: &SpeedAccuracyRes
     );
     let _ = writeln!(
         s,
-        "| fidelity | group | particles | dt [s] | points ran | particle-steps / run | wall [s] | v_COM err vs paper | ε err vs paper | |Δv*| vs paper [cm/s] | v_COM err vs finest | ε err vs finest | |Δv*| vs finest [cm/s] | within tol. |"
+        "| fidelity | group | particles | dt [s] | points ran | particle-steps / run (planned) | wall [s] | v_COM err vs paper | |Δε| vs paper [pp] | |Δv*| vs paper [cm/s] | v_COM err vs finest | |Δε| vs finest [pp] | |Δv*| vs finest [cm/s] | within tol. |"
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let paper = find(results, &config.paper);
@@ -855,13 +931,13 @@ pub fn summary_markdown(config: &SpeedAccuracyConfig, results: &SpeedAccuracyRes
             r.time_step(),
             r.completed(),
             r.points.len(),
-            r.particle_steps() / r.points.len().max(1) as f64,
+            r.planned_particle_steps(config.duration),
             r.wall_seconds(),
             fmt_pct(cp.v_com),
-            fmt_pct(cp.strain),
+            fmt_pp(cp.strain),
             fmt_cm(cp.v_star),
             fmt_pct(cf.v_com),
-            fmt_pct(cf.strain),
+            fmt_pp(cf.strain),
             fmt_cm(cf.v_star),
             if r.fidelity.group != Group::Ladder {
                 "–"
@@ -885,6 +961,38 @@ pub fn summary_markdown(config: &SpeedAccuracyConfig, results: &SpeedAccuracyRes
         choice.reason
     );
 
+    if let Some(paper) = paper {
+        let _ = writeln!(s, "## Per viscosity, against `{}`\n", paper.fidelity.label);
+        let _ = write!(s, "| fidelity |");
+        for mu in &config.viscosities {
+            let _ = write!(s, " μ = {mu:.2e}: v_COM err, |Δε|, |Δv*| [cm/s], ran |");
+        }
+        let _ = writeln!(s);
+        let _ = writeln!(s, "|---|{}", "---|".repeat(config.viscosities.len()));
+        for r in &results.fidelities {
+            let _ = write!(s, "| `{}` |", r.fidelity.label);
+            for &mu in &config.viscosities {
+                let at: Vec<_> = r.points.iter().filter(|p| p.point.viscosity == mu).collect();
+                if at.is_empty() {
+                    let _ = write!(s, " – |");
+                    continue;
+                }
+                let c = compare_at(r, paper, Some(mu));
+                let ran = at.iter().filter(|p| p.point.completed).count();
+                let _ = write!(s, " {}, {}, {}, {}/{} |", fmt_pct(c.v_com), fmt_pp(c.strain), fmt_cm(c.v_star), ran, at.len());
+            }
+            let _ = writeln!(s);
+        }
+        let per = choose_per_viscosity(config, results);
+        let _ = writeln!(
+            s,
+            "\nCheapest fidelity within tolerance per viscosity (same tolerance, on that viscosity's points): {}.\n",
+            per.iter()
+                .map(|(mu, f)| format!("μ = {mu:.2e}: {}", f.as_deref().map_or("none".to_string(), |f| format!("`{f}`"))))
+                .collect::<Vec<_>>()
+                .join("; ")
+        );
+    }
     let _ = writeln!(s, "## v* and plateau values [cm/s, %]\n");
     let _ = write!(s, "| fidelity |");
     for mu in &config.viscosities {
@@ -931,14 +1039,17 @@ pub fn summary_markdown(config: &SpeedAccuracyConfig, results: &SpeedAccuracyRes
             "\n**Bath vs lumen only** (`lumen-3d` against `paper-3d`, same resolution and dt): v_COM differs by {} on average, ε by {}, \
              max |Δv*| = {} cm/s; the lumen-only tube costs {:.1}x fewer particle-steps.",
             fmt_pct(c.v_com),
-            fmt_pct(c.strain),
+            fmt_pp(c.strain),
             fmt_cm(c.v_star),
             bath.particle_steps() / lumen.particle_steps()
         );
     }
     for phys in results.fidelities.iter().filter(|r| r.fidelity.group == Group::Model) {
-        if let Some(lammps) = results.fidelities.iter().find(|r| r.fidelity.group == Group::Ladder && r.fidelity.kind == phys.fidelity.kind)
-        {
+        if let Some(lammps) = results.fidelities.iter().find(|r| {
+            r.fidelity.group == Group::Ladder
+                && r.fidelity.kind == phys.fidelity.kind
+                && r.fidelity.particles_per_ring == phys.fidelity.particles_per_ring
+        }) {
             let c = compare(phys, lammps);
             let _ = writeln!(
                 s,
@@ -949,13 +1060,39 @@ pub fn summary_markdown(config: &SpeedAccuracyConfig, results: &SpeedAccuracyRes
                 phys.completed(),
                 phys.points.len(),
                 fmt_pct(c.v_com),
-                fmt_pct(c.strain),
+                fmt_pp(c.strain),
                 phys.v_star.iter().map(|x| (100.0 * x.1).round()).collect::<Vec<_>>(),
                 lammps.v_star.iter().map(|x| (100.0 * x.1).round()).collect::<Vec<_>>(),
                 phys.time_step(),
                 lammps.time_step(),
                 phys.wall_seconds(),
                 lammps.wall_seconds()
+            );
+        }
+    }
+    for ts in results.fidelities.iter().filter(|r| r.fidelity.group == Group::TimeStep) {
+        if let Some(base) = results.fidelities.iter().find(|r| {
+            r.fidelity.group == Group::Ladder
+                && r.fidelity.kind == ts.fidelity.kind
+                && r.fidelity.particles_per_ring == ts.fidelity.particles_per_ring
+        }) {
+            let c = compare(base, ts);
+            let _ = writeln!(
+                s,
+                "\n**Time step** `{}` (dt {:.1e} s) against `{}` (dt {:.1e} s), {} common points: v_COM differs by {}, ε by {}, max |Δv*| {} cm/s; \
+                 {}/{} points ran at the smaller dt, {}/{} at the larger.",
+                ts.fidelity.label,
+                ts.time_step(),
+                base.fidelity.label,
+                base.time_step(),
+                c.points,
+                fmt_pct(c.v_com),
+                fmt_pp(c.strain),
+                fmt_cm(c.v_star),
+                ts.completed(),
+                ts.points.len(),
+                base.completed(),
+                base.points.len()
             );
         }
     }
@@ -1023,7 +1160,7 @@ pub fn write_outputs(
     let choice = choose_fast(config, results);
     write_atomic(
         &json,
-        serde_json::to_string_pretty(&serde_json::json!({ "config": config, "results": results, "choice": choice }))?.as_bytes(),
+        serde_json::to_string_pretty(&serde_json::json!({ "config": config, "results": results, "choice": choice, "choice_per_viscosity": choose_per_viscosity(config, results) }))?.as_bytes(),
     )?;
     paths.push(json);
     paths.extend(line_chart(out.join("speed_accuracy"), &reproduction_chart(config, results))?);
