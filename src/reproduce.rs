@@ -30,8 +30,8 @@ const VISCOSITIES: [f64; 3] = [7.85e-3, 7.85e-2, 7.85e-1];
 /// Arguments of `peristalsis reproduce`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// `fast` (the 2D channel, provisional default until the speed-accuracy study picks the
-    /// fast fidelity from data) or `paper` (the paper's 3D scene; hours).
+    /// `fast` (the 2D channel; the speed-accuracy study finds it within tolerance of the paper
+    /// scene at the low viscosity only) or `paper` (the paper's 3D scene; hours).
     #[arg(long, default_value = "fast", value_parser = ["fast", "paper"])]
     fidelity: String,
     /// A ≤ 2-minute smoke run of every stage (short runs, tiny training).
@@ -465,7 +465,7 @@ fn report(r: &Results, plan: &Plan, wall: f64) -> String {
     if plan.fidelity == "fast" {
         let _ = writeln!(
             s,
-            "The fast fidelity is the 2D channel between two membrane walls, chosen provisionally: the speed-accuracy study that is to choose it from data has not been run. It is not the paper's 3D tube, so quantitative disagreement with the paper is expected; the channel also leaks more (liquid slips between the wall particles of a 2D chain).\n"
+            "The fast fidelity is the 2D channel between two membrane walls. The speed-accuracy study (`peristalsis study speed-accuracy`, docs/speed-accuracy.md) found no fidelity cheaper than the paper's scene within its tolerance (plateau v_COM within 25%, v* within one speed step) at all three viscosities; the channel is within it at the low viscosity only, so its intermediate- and high-viscosity numbers are biased. It stays the default because the paper scene does not fit the 15-minute budget; `--fidelity paper` runs the real thing. The channel also leaks more (liquid slips between the wall particles of a 2D chain).\n"
         );
     }
     let _ = writeln!(s, "## Reproduction targets (model-spec 7)\n\n| target | paper | ours | verdict |\n|---|---|---|---|");

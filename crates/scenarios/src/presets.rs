@@ -11,7 +11,9 @@
 //! | `fixed-wave-sweep-lumen` | lumen-3d | sweep base with liquid in the lumen only (model-spec 1.1) |
 //!
 //! Policy presets carry no policy file: the caller supplies one (the trainer during
-//! training). The fast fidelity (`channel-2d` for now) is chosen later from data.
+//! training). The fast fidelity is `channel-2d`: the speed-accuracy study
+//! (docs/speed-accuracy.md) found it within tolerance of the paper scene at the low viscosity
+//! only, and no cheaper fidelity within tolerance at all three.
 //!
 //! ```
 //! let scenario = peristalsis_scenarios::presets::get("healthy-low").expect("a shipped preset");
