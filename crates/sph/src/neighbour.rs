@@ -469,8 +469,13 @@ impl NeighbourList {
     {
         const BLOCK: usize = 256;
         let n = self.len();
-        buffer.clear();
-        buffer.resize(self.pair_count(), T::default());
+        // Every slot is overwritten below (each pair belongs to exactly one particle's upper
+        // range), so only a size change needs filling: a serial memset of the whole buffer
+        // every step measurably limited the two-thread speed-up.
+        if buffer.len() != self.pair_count() {
+            buffer.clear();
+            buffer.resize(self.pair_count(), T::default());
+        }
         // Split the pair buffer at particle-block boundaries: block b owns the pairs of its
         // particles, so blocks write disjoint slices.
         let mut slices = Vec::with_capacity(n.div_ceil(BLOCK));

@@ -92,7 +92,20 @@ impl<const D: usize> Particles<D> {
                 return Err(SphError::LengthMismatch { field, found, expected: n });
             }
         }
-        for (i, (x, v)) in self.positions.iter().zip(&self.velocities).enumerate() {
+        // In parallel (this runs at every step): find the first offending particle, then
+        // build the error serially.
+        use rayon::prelude::*;
+        let bad = (0..n).into_par_iter().find_first(|&i| {
+            !(self.positions[i].iter().all(|c| c.is_finite())
+                && self.velocities[i].iter().all(|c| c.is_finite())
+                && self.masses[i].is_finite()
+                && self.masses[i] > 0.0
+                && self.densities[i].is_finite()
+                && self.densities[i] > 0.0)
+        });
+        let Some(i) = bad else { return Ok(()) };
+        let (x, v) = (&self.positions[i], &self.velocities[i]);
+        {
             if let Some(c) = x.iter().find(|c| !c.is_finite()) {
                 return Err(SphError::InvalidParameter {
                     field: "positions",
