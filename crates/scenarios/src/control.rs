@@ -8,8 +8,9 @@
 //! Inflammation acts on the perception only (model-spec 4): where the inflamed region is
 //! and after the onset, a sensor reports ε' = ε/(1 − φ/100) instead of ε.
 
+use crate::scenario::InflammationSpec;
 use peristalsis_coupling::Simulation;
-use peristalsis_enteric_nn::{omniscient_input, Inflammation, Network, NnError};
+use peristalsis_enteric_nn::{omniscient_input, Network, NnError};
 use peristalsis_rl::{select_action, ActionSelection};
 use rand::rngs::StdRng;
 use rand::SeedableRng;
@@ -33,44 +34,20 @@ pub enum Perception {
     Omniscient,
 }
 
-/// An inflamed part of the tube and when it starts.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct InflamedRegion {
-    /// The perception transform.
-    pub inflammation: Inflammation,
-    /// Axial interval [start, end) of the inflamed wall, m (wrapped on the tube).
-    pub region: (f64, f64),
-    /// Time from which the region is inflamed, s.
-    pub onset: f64,
-}
-
-impl InflamedRegion {
-    fn contains(&self, x: f64, length: f64) -> bool {
-        let (a, b) = self.region;
-        let x = x.rem_euclid(length);
-        let (a, b) = (a.rem_euclid(length), b.rem_euclid(length));
-        if a <= b {
-            x >= a && x < b
-        } else {
-            x >= a || x < b
-        }
-    }
-}
-
 /// Builds the observation of a policy: perceived strains or the omniscient input.
 #[derive(Debug, Clone)]
 pub struct Sensors {
     /// What is perceived.
     pub perception: Perception,
-    /// Inflammation, if any.
-    pub inflamed: Option<InflamedRegion>,
+    /// Inflammation, if any (where and from when, as the scenario file gives it).
+    pub inflamed: Option<InflammationSpec>,
     strains: Vec<f64>,
     positions: Vec<f64>,
 }
 
 impl Sensors {
     /// Sensors of the given kind.
-    pub fn new(perception: Perception, inflamed: Option<InflamedRegion>) -> Self {
+    pub fn new(perception: Perception, inflamed: Option<InflammationSpec>) -> Self {
         Self { perception, inflamed, strains: Vec::new(), positions: Vec::new() }
     }
 
@@ -82,10 +59,10 @@ impl Sensors {
                 if let Some(inf) = &self.inflamed {
                     if sim.time() >= inf.onset {
                         sim.receiving_positions(&mut self.positions);
-                        let length = sim.tube_length();
+                        let (length, perception) = (sim.tube_length(), inf.perception());
                         for (e, &x) in self.strains.iter_mut().zip(&self.positions) {
-                            if inf.contains(x, length) {
-                                *e = inf.inflammation.perceive(*e);
+                            if inf.applies(sim.time(), x, length) {
+                                *e = perception.perceive(*e);
                             }
                         }
                     }

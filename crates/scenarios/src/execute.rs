@@ -1,6 +1,6 @@
 //! From a [`Scenario`] to a finished run, and the fixed-wave sweep (paper Fig. 2).
 
-use crate::control::{InflamedRegion, Perception, PolicyController, Sensors, SpeedRule, WaveControl};
+use crate::control::{Perception, PolicyController, Sensors, SpeedRule, WaveControl};
 use crate::output::plot::{multi_panel, Chart, Series, SeriesStyle};
 use crate::output::{read_csv, write_atomic, OutputError, TimeSeriesWriter};
 use crate::run::{run, RunError, RunSpec, RunSummary};
@@ -51,22 +51,17 @@ pub enum ExecuteError {
 
 /// The sensors a network expects: pooled stretch sensors for the ENS network, the
 /// omniscient input for an unpooled one-input network.
-pub fn sensors_for(network: &Network, scenario: &Scenario, tube_length: f64) -> Sensors {
+pub fn sensors_for(network: &Network, scenario: &Scenario) -> Sensors {
     let perception = if network.config().pooling == Pooling::None && network.config().inputs == 1 {
         Perception::Omniscient
     } else {
         Perception::Stretch
     };
-    let inflamed = scenario.inflammation.as_ref().map(|inf| InflamedRegion {
-        inflammation: inf.perception(),
-        region: inf.region.map_or((0.0, tube_length), |[a, b]| (a, b)),
-        onset: inf.onset,
-    });
-    Sensors::new(perception, inflamed)
+    Sensors::new(perception, scenario.inflammation.clone())
 }
 
 /// The wave control of a scenario (`policy` overrides the scenario's policy file).
-pub fn wave_control(scenario: &Scenario, policy: Option<&Path>, tube_length: f64) -> Result<WaveControl, ExecuteError> {
+pub fn wave_control(scenario: &Scenario, policy: Option<&Path>) -> Result<WaveControl, ExecuteError> {
     Ok(match &scenario.wave {
         WaveSpec::Fixed { speed } => WaveControl::Fixed(*speed),
         WaveSpec::Ramp { ramp_from, ramp_to, ramp_duration } => {
@@ -76,7 +71,7 @@ pub fn wave_control(scenario: &Scenario, policy: Option<&Path>, tube_length: f64
             let path =
                 policy.map(Path::to_path_buf).or_else(|| file.clone()).ok_or_else(|| ExecuteError::NoPolicy(scenario.name.clone()))?;
             let network = Network::load(&path).map_err(|source| ExecuteError::Policy { path: path.clone(), source })?;
-            let sensors = sensors_for(&network, scenario, tube_length);
+            let sensors = sensors_for(&network, scenario);
             let rule = SpeedRule { delta_v: *delta_v, speed_min: *speed_min, speed_max: *speed_max };
             let selection = if *greedy { ActionSelection::Greedy } else { ActionSelection::Sample };
             WaveControl::Policy {
@@ -112,7 +107,7 @@ pub fn execute(scenario: &Scenario, out: &Path, options: &ExecuteOptions) -> Res
     }
     scenario.validate()?;
     let sim = scenario.build()?;
-    let control = wave_control(&scenario, options.policy.as_deref(), sim.tube_length())?;
+    let control = wave_control(&scenario, options.policy.as_deref())?;
     std::fs::create_dir_all(out).map_err(|source| RunError::Directory { path: out.to_path_buf(), source })?;
     write_atomic(out.join("scenario.toml"), scenario.to_toml_string()?.as_bytes())?;
     let spec = RunSpec {

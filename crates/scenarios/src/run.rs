@@ -127,7 +127,8 @@ pub enum RunError {
     Json(#[from] serde_json::Error),
 }
 
-fn row(s: &StepStats) -> [f64; 16] {
+/// One `timeseries.csv` row ([`COLUMNS`]) of a step's observables.
+pub fn row(s: &StepStats) -> [f64; 16] {
     [
         s.time,
         s.wave_speed,

@@ -312,24 +312,7 @@ pub fn step_error_cause(e: &StepError) -> &'static str {
 
 /// Whether every floating-point field of `s` is finite.
 pub fn stats_are_finite(s: &StepStats) -> bool {
-    [
-        s.time,
-        s.wave_speed,
-        s.wave_position,
-        s.luminal_velocity,
-        s.wall_velocity,
-        s.relative_velocity,
-        s.luminal_com,
-        s.strain,
-        s.strain_settled,
-        s.tension_mean,
-        s.tension_max,
-        s.density_error_max,
-        s.density_error_mean,
-        s.kinetic_energy,
-    ]
-    .iter()
-    .all(|v| v.is_finite())
+    crate::run::row(s).iter().all(|v| v.is_finite())
 }
 
 /// The predicted limits of a scene's rest state (what the up-front check uses).

@@ -162,60 +162,7 @@ impl<const D: usize> CellList<D> {
     /// out in cell order (contiguous memory).
     #[inline]
     pub fn for_each_adjacent_range(&self, x: &Vector<D>, mut f: impl FnMut(std::ops::Range<usize>)) {
-        let c = self.coords(x);
-        // Distinct neighbour coordinates per axis (fewer than 3 when an axis has < 3 cells).
-        let mut lists = [[0usize; 3]; D];
-        let mut lens = [0usize; D];
-        for a in 0..D {
-            let n = self.counts[a];
-            let mut push = |v: usize| {
-                if !lists[a][..lens[a]].contains(&v) {
-                    lists[a][lens[a]] = v;
-                    lens[a] += 1;
-                }
-            };
-            for off in [-1i64, 0, 1] {
-                let k = c[a] as i64 + off;
-                let n = n as i64;
-                if self.periodic[a] {
-                    // c ∈ [0, n): one wrap at most (no division in this hot path).
-                    push(if k < 0 {
-                        k + n
-                    } else if k >= n {
-                        k - n
-                    } else {
-                        k
-                    } as usize);
-                } else if k >= 0 && k < n {
-                    push(k as usize);
-                }
-            }
-        }
-        // Odometer over the per-axis lists (last axis fastest, as `flat`): no integer
-        // division in this loop, which runs for every particle of every neighbour search.
-        let mut digit = [0usize; D];
-        loop {
-            let mut cell = 0;
-            for a in 0..D {
-                cell = cell * self.counts[a] + lists[a][digit[a]];
-            }
-            let (lo, hi) = (self.cell_start[cell], self.cell_start[cell + 1]);
-            if hi > lo {
-                f(lo..hi);
-            }
-            let mut a = D;
-            loop {
-                if a == 0 {
-                    return;
-                }
-                a -= 1;
-                digit[a] += 1;
-                if digit[a] < lens[a] {
-                    break;
-                }
-                digit[a] = 0;
-            }
-        }
+        self.for_each_adjacent_shifted(x, |range, _, _| f(range));
     }
 }
 
