@@ -54,16 +54,23 @@
 //! [`WallDensity::Continuity`]) would follow the motion of the wall particles instead of the
 //! fluid's pressure; it is only offered for the channel.
 //!
-//! **Known limitation (tube): it leaks after ~0.2 periods.** Up to about 0.2 wave periods no
-//! fluid particle is outside the wall and the fluid density stays within ±3.5%; then fluid
-//! particles start to pass the first wall layer (≈ 7% of the fluid by 0.5 periods, found
-//! where the wall expands), the smallest fluid density falls to ≈ 0.87–0.90 of the background
-//! and Θ drifts down. The onset time was the same at 6 and 8 spacings per a, at background
-//! pressure 0.05 and 0.1·ρ₀c₀², with the wave shifted by half a wavelength, and with the
-//! rings at regular or pseudo-random offsets, so it is not a resolution, tensile-instability,
-//! seam or lattice-symmetry effect (see `PumpingRun::samples` for the time series; the
-//! channel, measured the same way, does not leak, though its Θ also drifts by ~4% over the
-//! window). The tube's Θ is therefore not a valid validation result yet.
+//! **Fluid density by summation.** The fluid's density is ρᵢ = Σⱼ mⱼWᵢⱼ over fluid and wall
+//! particles, self included ([`DensityMethod::FluidSummation`], as Adami et al. 2012), so
+//! it is a function of where the particles are: the wall layers fill the kernel support,
+//! so a fluid particle that approaches the wall sees its density, hence its pressure, rise.
+//! It is read by the wall extrapolation one step late (the sum is evaluated with the forces);
+//! over one step the fluid moves by ~10⁻³ spacings. With integrated (continuity) densities,
+//! [`PumpingParameters::fluid_density`] = [`DensityMethod::Continuity`], the tube leaks: the
+//! fluid's volume Σ mᵢ/ρᵢ grows steadily (+0.5% by 0.16 periods, +2.4% by 0.3 at 6 spacings
+//! per a, in a conduit of constant volume), the density near the widest section falls to
+//! ≈ 0.9 of the background, the pressure there turns negative, the extrapolated wall
+//! pressure with it, and the wall attracts the fluid: from ~0.2 periods fluid particles
+//! pass the wall layers where it expands, moving outward 2–3× faster than the wall (≈ 7%
+//! of the fluid by 0.5 periods). Laying the rings out with a fixed count, more background
+//! pressure, other resolutions and lattice offsets changed none of this; summation removes
+//! it (no particle outside the wall; the fluid volume moves by at most 0.4%). The channel gives the same Θ
+//! with either (+6.7% / +6.7% at φ = 0.4, +0.04% / +0.3% at φ = 0.6) and less drift over the
+//! window with summation. [`PumpingSample::volume_ratio`] reports the fluid's volume.
 //!
 //! Units are SI: a = 1 mm, ν = 1e-6 m²/s, ρ₀ = 1000 kg/m³; c = Re·ν/a.
 
@@ -71,7 +78,7 @@ use peristalsis_core::{Domain, ValidationReport, Vector};
 use peristalsis_sph::kernel::{Kernel, WendlandC2};
 use peristalsis_sph::neighbour::CellList;
 use peristalsis_sph::viscosity::Morris1997;
-use peristalsis_sph::{ParticleKind, Particles, Solver, SphError, Tait, TimeStepLimits};
+use peristalsis_sph::{DensityMethod, ParticleKind, Particles, Solver, SphError, Tait, TimeStepLimits};
 use rayon::prelude::*;
 use std::f64::consts::PI;
 use std::time::Instant;
@@ -165,6 +172,12 @@ pub struct PumpingParameters {
     pub averaging_periods: f64,
     /// How the wall particles get their density. Default [`WallDensity::Extrapolated`].
     pub wall_density: WallDensity,
+    /// How the fluid particles get their density. Default
+    /// [`DensityMethod::FluidSummation`] (ρᵢ = Σⱼ mⱼWᵢⱼ over fluid and wall, as Adami et al.
+    /// 2012); [`DensityMethod::Continuity`] is kept for comparison: in the tube its densities
+    /// drift away from the volume the fluid occupies and the fluid leaks (module docs).
+    /// [`DensityMethod::Summation`] would overwrite the wall densities and is rejected.
+    pub fluid_density: DensityMethod,
     /// Uniform initial (background) pressure over ρ₀c₀², dimensionless. Default 0.05; range
     /// [0, 0.5]. The fluid starts compressed to this pressure (density from the equation of
     /// state, mass = density × lattice volume) so that the viscous pressure swings, which
@@ -201,6 +214,7 @@ impl PumpingParameters {
             settling_periods: 0.2,
             averaging_periods: 0.3,
             wall_density: WallDensity::Extrapolated,
+            fluid_density: DensityMethod::FluidSummation,
             background_pressure: 0.05,
         }
     }
@@ -239,6 +253,13 @@ impl PumpingParameters {
             (0.0..=0.5).contains(&p.background_pressure),
             "must lie in [0, 0.5] (fraction of ρ₀c₀²)",
         )?;
+        if p.fluid_density == DensityMethod::Summation {
+            return Err(PumpingError::InvalidParameter {
+                field: "fluid_density",
+                value: f64::NAN,
+                reason: "summation over all particles would overwrite the wall densities; use fluid-summation or continuity".into(),
+            });
+        }
         if p.geometry == Geometry::Tube && p.wall_density == WallDensity::Continuity {
             return Err(PumpingError::InvalidParameter {
                 field: "wall_density",
@@ -315,6 +336,12 @@ pub struct PumpingRun {
     /// The largest [`PumpingRun::escaped_particles`] count over the samples of the flux series
     /// and the end.
     pub escaped_peak: usize,
+    /// The largest relative change of the fluid's volume Σ mᵢ/ρᵢ over the samples, from
+    /// the first (after one step): the conduit's volume is constant, so this measures how
+    /// far the densities drift from the space the fluid fills. (Summation starts ≈ 0.6%
+    /// below the conduit's volume at 6 spacings per a: the wall layers' mass raises the
+    /// density of the first fluid layer.)
+    pub volume_deviation_max: f64,
     /// The instantaneous Θ sampled over the whole run: (time in wave periods, Θ).
     pub flux_series: Vec<(f64, f64)>,
     /// Diagnostics at the times of [`PumpingRun::flux_series`].
@@ -334,6 +361,9 @@ pub struct PumpingSample {
     pub density_min: f64,
     /// Largest fluid density over the initial (background) density.
     pub density_max: f64,
+    /// The fluid's volume Σ mᵢ/ρᵢ over the conduit's (constant) volume: stays ≈ 1 unless
+    /// the densities drift away from the space the fluid fills.
+    pub volume_ratio: f64,
 }
 
 /// The long-wave, Re → 0, zero-pressure-rise dimensionless flux Θ₀ of Shapiro et al. (1969):
@@ -709,7 +739,7 @@ fn run_dimension<const D: usize>(p: &PumpingParameters) -> Result<PumpingRun, Pu
     let support = SUPPORT_IN_SPACINGS * spacing;
     let kernel = WendlandC2::new(support, D)?;
     let viscosity = Morris1997::new(REST_DENSITY * KINEMATIC_VISCOSITY)?;
-    let mut solver = Solver::new(kernel, eos, viscosity, domain)?.with_skin(SKIN)?;
+    let mut solver = Solver::new(kernel, eos, viscosity, domain)?.with_skin(SKIN)?.with_density_method(p.fluid_density);
 
     // The largest flow speed is about the wave speed (the lab-frame centreline speed under a
     // crest is ≈ c at φ = 0.6); the wall itself moves at ≤ 2πφac/λ < c.
@@ -786,7 +816,15 @@ fn run_dimension<const D: usize>(p: &PumpingParameters) -> Result<PumpingRun, Pu
                 .filter(|&i| particles.kinds[i] == ParticleKind::Fluid)
                 .map(|i| particles.densities[i] / density0)
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| (lo.min(r), hi.max(r)));
-            samples.push(PumpingSample { periods: (t + dt) / period, theta, escaped: escaped_now, density_min: lo, density_max: hi });
+            let volume: f64 = fluid_indices.iter().map(|&i| particles.masses[i] / particles.densities[i]).sum();
+            samples.push(PumpingSample {
+                periods: (t + dt) / period,
+                theta,
+                escaped: escaped_now,
+                density_min: lo,
+                density_max: hi,
+                volume_ratio: volume / conduit_volume,
+            });
         }
     }
     if let Some(e) = non_finite(&particles, steps) {
@@ -817,6 +855,7 @@ fn run_dimension<const D: usize>(p: &PumpingParameters) -> Result<PumpingRun, Pu
         density_error_max,
         escaped_particles: escaped,
         escaped_peak: escaped_peak.max(escaped),
+        volume_deviation_max: samples.iter().map(|s| (s.volume_ratio / samples[0].volume_ratio - 1.0).abs()).fold(0.0, f64::max),
         flux_series: series,
         samples,
     })
@@ -876,6 +915,7 @@ pub fn validate(geometry: Geometry, amplitude: f64, resolution: Option<usize>) -
             ("escaped_particles".into(), run.escaped_particles as f64),
             ("escaped_peak".into(), run.escaped_peak as f64),
             ("theta_drift".into(), drift),
+            ("volume_deviation_max".into(), run.volume_deviation_max),
         ],
         // A leak invalidates Θ whatever its value: at most 0.5% of the fluid may be outside
         // the wall, at the end or at any sample time.

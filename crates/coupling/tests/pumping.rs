@@ -71,8 +71,8 @@ fn invalid_parameters_name_the_field() {
     ));
 }
 
-fn check_case(geometry: Geometry, amplitude: f64) {
-    let report = pumping::validate(geometry, amplitude, None).unwrap();
+fn check_case(geometry: Geometry, amplitude: f64, resolution: Option<usize>) {
+    let report = pumping::validate(geometry, amplitude, resolution).unwrap();
     let detail = |name: &str| report.details.iter().find(|(n, _)| n == name).map(|(_, v)| *v).unwrap();
     println!(
         "{:?} φ = {amplitude}: Θ = {:.4}, Θ₀ = {:.4}, error {:.4} (tolerance {}), {} particles, {} steps, {:.1} s",
@@ -89,40 +89,51 @@ fn check_case(geometry: Geometry, amplitude: f64) {
     assert_eq!(detail("geometry"), geometry.dimension() as f64);
     assert_eq!(detail("amplitude"), amplitude);
     assert!(detail("reynolds") <= 0.5 && detail("wavelength_over_radius") >= 10.0);
-    // Channel: no leak at all. Tube: at most 0.5% of the fluid outside the wall, at the end
-    // and at any sample time.
-    let allowed = if geometry == Geometry::Tube { (pumping::MAX_ESCAPED_FRACTION * detail("fluid_particles")).floor() } else { 0.0 };
+    // No fluid particle outside the wall, at the end or at any sample time (stricter than
+    // the case's own 0.5% check; measured 0 for both geometries with summation densities).
     for name in ["escaped_particles", "escaped_peak"] {
-        assert!(detail(name) <= allowed, "fluid leaked through the wall: {name} = {} > {allowed}", detail(name));
+        assert_eq!(detail(name), 0.0, "fluid leaked through the wall: {name} = {}", detail(name));
     }
-    assert!(report.passed(), "error {} above tolerance {}", report.error, report.tolerance);
+    // The fluid's volume stays what it was (the conduit's volume is constant): it grew by
+    // 0.5% in 0.16 periods and 2.4% in 0.3 when the tube leaked with integrated densities;
+    // with summation it moved by at most 0.41% (tube, 6 per a), so 1% has 2.4x margin.
+    assert!(detail("volume_deviation_max") < 0.01, "fluid volume strayed by {}", detail("volume_deviation_max"));
+    assert!(report.passed(), "error {} above tolerance {} or a failed check", report.error, report.tolerance);
 }
 
 // Tolerances (10% channel, 15% tube) are the issue's: they budget the O((2πa/λ)²) long-wave
 // and O(Re) inertia corrections at λ = 10a, Re = 0.5 that the Stokes theory omits, the
 // compressibility at c₀ = 40c and the resolution of the throat. Measured at the defaults
-// (12 spacings per a, background pressure 0.05ρ₀c₀²): +6.7% (φ = 0.4) and +0.04% (φ = 0.6);
-// without the background pressure −2.8% and −1.7%, so the spread is the method's, not noise.
+// (12 spacings per a, background pressure 0.05ρ₀c₀², summed fluid density): +6.7% (φ = 0.4)
+// and +0.3% (φ = 0.6); with integrated densities +6.7% and +0.04%, and without the
+// background pressure −2.8% and −1.7%, so the spread is the method's, not noise. Tube:
+// −1.1% at 6 spacings per a, −0.5% at 8.
 
-/// Planar channel at φ = 0.4 (CI-sized: ~3.6k particles, ~7k steps).
+/// Planar channel at φ = 0.4 (CI-sized: 3.6k particles, 9.1k steps).
 #[test]
 fn channel_pumping_at_amplitude_0_4() {
-    check_case(Geometry::Channel, 0.4);
+    check_case(Geometry::Channel, 0.4, None);
 }
 
 /// Planar channel at φ = 0.6, where the throat is 0.4a wide.
 #[test]
 fn channel_pumping_at_amplitude_0_6() {
-    check_case(Geometry::Channel, 0.6);
+    check_case(Geometry::Channel, 0.6, None);
 }
 
-/// Axisymmetric tube at φ = 0.4 (3D, ~37k particles, ~6k steps, 5–7 minutes in release on 2
-/// cores: run with `--ignored`). Known to fail (see the module docs of `pumping`): from
-/// ~0.2 periods on fluid passes the wall (measured at the defaults: 947 of 17 386 fluid
-/// particles outside it at the end, Θ = 0.532 against Θ₀ = 0.511, drifting down over the
-/// window; 459 s on 2 shared cores).
+/// Axisymmetric tube at φ = 0.4, coarse: 6 spacings per a (3D, ~16k particles, ~4.6k steps,
+/// ~2 minutes in release on 2 cores). Measured: Θ = 0.5055 against Θ₀ = 0.5110 (−1.1%), no
+/// fluid outside the wall, volume within 0.41% of its start; 134 s beside the channel cases.
+#[test]
+fn tube_pumping_at_amplitude_0_4_coarse() {
+    check_case(Geometry::Tube, 0.4, Some(6));
+}
+
+/// Axisymmetric tube at φ = 0.4 at the default 8 spacings per a (3D, ~37k particles, ~6k
+/// steps, ~5 minutes in release on 2 cores: run with `--ignored`). Measured: Θ = 0.5086
+/// against Θ₀ = 0.5110 (−0.5%), no fluid outside the wall, 318 s.
 #[test]
 #[ignore]
 fn tube_pumping_at_amplitude_0_4() {
-    check_case(Geometry::Tube, 0.4);
+    check_case(Geometry::Tube, 0.4, None);
 }

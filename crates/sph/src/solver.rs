@@ -47,6 +47,14 @@ pub enum DensityMethod {
     /// ρᵢ = Σⱼ mⱼ Wᵢⱼ including the self term (LAMMPS `sph/rhosum`; underestimates near
     /// free surfaces).
     Summation,
+    /// Summation for the fluid particles (over fluid and boundary neighbours, self included),
+    /// continuity for the boundary particles, whose density a wall model may also overwrite
+    /// (e.g. the pressure extrapolation of Adami, Hu & Adams, J. Comput. Phys. 231 (2012)
+    /// 7057, who sum the fluid density the same way). In a conduit whose walls fill the
+    /// kernel support the fluid density is then a function of where the particles are, so
+    /// it cannot drift away from the volume they occupy as integrated densities can when the
+    /// walls move.
+    FluidSummation,
 }
 
 /// Which velocity boundary particles present to the viscous terms.
@@ -346,7 +354,9 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
         let neighbours = &self.neighbours;
         let domain = self.domain;
 
-        if self.density_method == DensityMethod::Summation {
+        if matches!(self.density_method, DensityMethod::Summation | DensityMethod::FluidSummation) {
+            let fluid_only = self.density_method == DensityMethod::FluidSummation;
+            let kinds = &particles.kinds;
             let positions = &particles.positions;
             let masses = &particles.masses;
             let mut sums = vec![0.0; n];
@@ -360,7 +370,9 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
             );
             self.pair_weights = buffer;
             for (i, rho) in particles.densities.iter_mut().enumerate() {
-                *rho = sums[i] + masses[i] * kernel.value(0.0);
+                if !fluid_only || kinds[i] == ParticleKind::Fluid {
+                    *rho = sums[i] + masses[i] * kernel.value(0.0);
+                }
             }
         }
 
@@ -409,6 +421,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
         let scratch = &self.scratch;
         let viscosity = &self.viscosity;
         let body = self.body_acceleration;
+        let boundary_continuity = self.density_method == DensityMethod::FluidSummation;
         let continuity = self.density_method == DensityMethod::Continuity;
 
         // One evaluation per pair: G = −(Pᵢ/ρᵢ² + Pⱼ/ρⱼ² + Π) F rᵢⱼ + K vᵢⱼ and s = (vᵢⱼ·rᵢⱼ) F,
@@ -452,7 +465,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
         self.accelerations.par_iter_mut().zip(self.density_rates.par_iter_mut()).enumerate().for_each(|(i, (acc, drho))| {
             let s = sums[i];
             *acc = if kinds[i] == ParticleKind::Fluid { s.acceleration + body } else { Vector::<D>::zeros() };
-            *drho = if continuity { s.density_rate } else { 0.0 };
+            *drho = if continuity || (boundary_continuity && kinds[i] == ParticleKind::Boundary) { s.density_rate } else { 0.0 };
         });
         self.pair_sums = sums;
 
@@ -477,7 +490,8 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
         }
         let half = 0.5 * dt;
         let domain = self.domain;
-        let continuity = self.density_method == DensityMethod::Continuity;
+        // Fluid summation integrates the boundary particles' densities (the fluid's rates are 0).
+        let continuity = self.density_method != DensityMethod::Summation;
         self.velocity_estimates.resize(particles.len(), Vector::<D>::zeros());
         let acc = &self.accelerations;
         let drho = &self.density_rates;
@@ -510,7 +524,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
     /// Second half of the step: half kick and density half step with the new forces.
     pub fn final_integrate(&mut self, particles: &mut Particles<D>, dt: f64) {
         let half = 0.5 * dt;
-        let continuity = self.density_method == DensityMethod::Continuity;
+        let continuity = self.density_method != DensityMethod::Summation;
         let acc = &self.accelerations;
         let drho = &self.density_rates;
         let kinds = &particles.kinds;

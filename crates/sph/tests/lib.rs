@@ -5,6 +5,7 @@
 //! binary well under a minute and a half in release on two loaded cores.
 
 mod common;
+mod density;
 mod eos;
 mod errors;
 mod kernel;
