@@ -75,11 +75,13 @@ fn paper(args: &Args, threads: usize) -> Result<()> {
     let mut world = tube(&SceneParameters::default(), Liquid::Bath)?;
     world.actuator.wave_speed = 0.05;
     world.step()?;
+    let rebuilds_before = world.sph.neighbour_rebuilds();
     let start = Instant::now();
     for _ in 0..args.steps {
         world.step()?;
     }
     let coupled = start.elapsed().as_secs_f64();
+    let coupled_rebuilds = world.sph.neighbour_rebuilds() - rebuilds_before;
     // The bare SPH step of the same liquid: the same solver continuing from the same moving
     // state without the wall, so neighbour rebuilds (set by the liquid's motion) are alike.
     let dt = world.params.time_step;
@@ -88,6 +90,7 @@ fn paper(args: &Args, threads: usize) -> Result<()> {
         world.sph.step(&mut world.fluid, dt)?;
     }
     let sph = start.elapsed().as_secs_f64();
+    let bare_rebuilds = world.sph.neighbour_rebuilds() - rebuilds_before - coupled_rebuilds;
     let n = world.particle_count();
     let rate = n as f64 * args.steps as f64 / coupled;
     let ratio = coupled / sph;
@@ -97,11 +100,12 @@ fn paper(args: &Args, threads: usize) -> Result<()> {
             json!({"target": "paper", "particle_steps_per_second": rate, "threads": threads, "particles": n, "steps": args.steps,
                    "membrane_particles": world.membrane.len(), "liquid_particles": world.fluid.len(),
                    "coupled_step_seconds": coupled / args.steps as f64, "bare_sph_step_seconds": sph / args.steps as f64,
-                   "coupled_over_bare_sph": ratio})
+                   "coupled_over_bare_sph": ratio, "coupled_neighbour_rebuilds": coupled_rebuilds,
+                   "bare_sph_neighbour_rebuilds": bare_rebuilds})
         );
     } else {
         println!(
-            "paper: {} membrane + {} liquid particles, {} steps on {threads} thread(s): {rate:.3e} particle-steps/s; coupled step {:.2} ms = {ratio:.2} x the bare SPH step ({:.2} ms)",
+            "paper: {} membrane + {} liquid particles, {} steps on {threads} thread(s): {rate:.3e} particle-steps/s; coupled step {:.2} ms = {ratio:.2} x the bare SPH step ({:.2} ms); neighbour-list builds {coupled_rebuilds} and {bare_rebuilds}",
             world.membrane.len(),
             world.fluid.len(),
             args.steps,

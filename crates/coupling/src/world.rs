@@ -18,7 +18,7 @@
 use crate::actuator::PeristalticActuator;
 use crate::contact::CosineContact;
 use crate::{CouplingError, StepError};
-use peristalsis_core::{ForceTerm, Vector};
+use peristalsis_core::{Domain, ForceTerm, Vector};
 use peristalsis_lsm::{LatticeShape, Membrane, SpringNetwork};
 use peristalsis_sph::kernel::Kernel;
 use peristalsis_sph::neighbour::CellList;
@@ -417,20 +417,15 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         };
         if let Some(rep) = self.params.membrane_repulsion {
             let Ok(membrane_cells) = CellList::build(&domain, &m.positions, rep.cutoff) else { return };
+            let near = CloseSearch::new(&membrane_cells, &domain, &m.positions);
             let bonded = &self.bonded;
+            let cutoff2 = rep.cutoff * rep.cutoff;
             acc.par_iter_mut().enumerate().for_each(|(p, a)| {
-                let xp = m.positions[p];
-                membrane_cells.for_each_adjacent_cell(&xp, |slice| {
-                    for &q in slice {
-                        let q = q as usize;
-                        if q == p || bonded[p].contains(&(q as u32)) {
-                            continue;
-                        }
-                        let d = domain.minimum_image(xp - m.positions[q]);
-                        let r = d.norm();
-                        if r < rep.cutoff && r > 0.0 {
-                            *a += d * (rep.force(r) / (r * m.masses[p]));
-                        }
+                near.for_each(&m.positions[p], cutoff2, |q, d, r2| {
+                    let q = q as usize;
+                    if q != p && r2 > 0.0 && !bonded[p].contains(&(q as u32)) {
+                        let r = r2.sqrt();
+                        *a += d * (rep.force(r) / (r * m.masses[p]));
                     }
                 });
             });
@@ -441,6 +436,8 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         // membrane order, serially — a fixed order, so the result is thread-count independent.
         let fluid = &self.fluid;
         let factor = if D == 2 { self.params.depth } else { 1.0 };
+        let near = CloseSearch::new(&fluid_cells, &domain, &fluid.positions);
+        let cutoff2 = contact.cutoff * contact.cutoff;
         // Chunks of membrane particles (one allocation per chunk, not per particle).
         const CHUNK: usize = 64;
         let pairs: Vec<Vec<(u32, Vector<D>)>> = acc
@@ -450,19 +447,12 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
                 let mut mine = Vec::new();
                 for (k, a) in chunk.iter_mut().enumerate() {
                     let p = c * CHUNK + k;
-                    let xp = m.positions[p];
-                    fluid_cells.for_each_adjacent_cell(&xp, |slice| {
-                        for &i in slice {
-                            if fluid.kinds[i as usize] != ParticleKind::Fluid {
-                                continue;
-                            }
-                            let d = domain.minimum_image(xp - fluid.positions[i as usize]);
-                            let r = d.norm();
-                            if r < contact.cutoff && r > 0.0 {
-                                let force = d * (contact.force(r) / r);
-                                *a += force / m.masses[p];
-                                mine.push((i, force));
-                            }
+                    near.for_each(&m.positions[p], cutoff2, |i, d, r2| {
+                        if r2 > 0.0 && fluid.kinds[i as usize] == ParticleKind::Fluid {
+                            let r = r2.sqrt();
+                            let force = d * (contact.force(r) / r);
+                            *a += force / m.masses[p];
+                            mine.push((i, force));
                         }
                     });
                 }
@@ -706,5 +696,54 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
     /// units: m·depth in 2D).
     pub fn total_momentum(&self) -> Vector<D> {
         self.fluid.fluid_momentum() * self.fluid_mass_factor() + self.membrane.momentum()
+    }
+}
+
+/// The particles of a cell list closer than a cutoff to a point, with their minimum-image
+/// separations. With every position inside the box along periodic axes (as the integrators
+/// keep them) the separation comes from each candidate cell's periodic shift and a copy of
+/// the positions in cell order (contiguous loads, no per-candidate minimum image); otherwise
+/// from the minimum image of each candidate.
+struct CloseSearch<'a, const D: usize> {
+    cells: &'a CellList<D>,
+    domain: &'a Domain<D>,
+    positions: &'a [Vector<D>],
+    sorted_positions: Option<Vec<Vector<D>>>,
+}
+
+impl<'a, const D: usize> CloseSearch<'a, D> {
+    fn new(cells: &'a CellList<D>, domain: &'a Domain<D>, positions: &'a [Vector<D>]) -> Self {
+        let inside = positions.iter().all(|x| (0..D).all(|a| !domain.periodic[a] || (x[a] >= domain.lower[a] && x[a] < domain.upper[a])));
+        let sorted_positions = inside.then(|| cells.sorted_indices().iter().map(|&j| positions[j as usize]).collect());
+        Self { cells, domain, positions, sorted_positions }
+    }
+
+    /// Calls `f(j, x − xⱼ, |x − xⱼ|²)` for every particle j with |x − xⱼ|² < `cutoff2`, in
+    /// cell order; `x` must lie inside the box along periodic axes.
+    #[inline]
+    fn for_each(&self, x: &Vector<D>, cutoff2: f64, mut f: impl FnMut(u32, Vector<D>, f64)) {
+        let sorted = self.cells.sorted_indices();
+        let x_inside = (0..D).all(|a| !self.domain.periodic[a] || (x[a] >= self.domain.lower[a] && x[a] < self.domain.upper[a]));
+        match &self.sorted_positions {
+            Some(xs) if x_inside => self.cells.for_each_adjacent_shifted(x, |range, shift, exact| {
+                let xs_shifted = x - shift;
+                for (&j, xj) in sorted[range.clone()].iter().zip(&xs[range]) {
+                    let d = if exact { xs_shifted - xj } else { self.domain.minimum_image(x - xj) };
+                    let r2 = d.norm_squared();
+                    if r2 < cutoff2 {
+                        f(j, d, r2);
+                    }
+                }
+            }),
+            _ => self.cells.for_each_adjacent_cell(x, |cell| {
+                for &j in cell {
+                    let d = self.domain.minimum_image(x - self.positions[j as usize]);
+                    let r2 = d.norm_squared();
+                    if r2 < cutoff2 {
+                        f(j, d, r2);
+                    }
+                }
+            }),
+        }
     }
 }

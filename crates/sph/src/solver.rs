@@ -23,12 +23,13 @@
 //! (LAMMPS `fix sph/stationary`).
 //!
 //! **Neighbour lists** are Verlet lists with a skin: built with cutoff H(1 + skin) and rebuilt
-//! when any particle has moved more than half the skin since the last build, which keeps the
+//! when a pair closer than H may be missing (any particle past half the skin, then an exact
+//! check of the particles that moved far; see `Solver::list_still_exact`), which keeps the
 //! interacting set exact.
 
 use crate::eos::Tait;
 use crate::kernel::Kernel;
-use crate::neighbour::NeighbourList;
+use crate::neighbour::{CellList, NeighbourList};
 use crate::particles::{ParticleKind, Particles};
 use crate::timestep::TimeStepLimits;
 use crate::viscosity::{PairContext, Viscosity};
@@ -298,13 +299,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
         let n = particles.len();
         let mut rebuild = self.neighbours.len() != n || self.reference_positions.len() != n;
         if !rebuild {
-            let half_skin2 = (0.5 * self.skin * self.kernel.support_radius()).powi(2);
-            let domain = self.domain;
-            rebuild = particles
-                .positions
-                .par_iter()
-                .zip(&self.reference_positions)
-                .any(|(x, x0)| domain.minimum_image(x - x0).norm_squared() > half_skin2);
+            rebuild = !self.list_still_exact(particles)?;
         }
         if rebuild {
             self.neighbours = NeighbourList::build(&self.domain, &particles.positions, self.cutoff())?;
@@ -313,6 +308,53 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
             self.rebuilt = true;
         }
         Ok(())
+    }
+
+    /// Whether every pair closer than the support is still in the neighbour list.
+    ///
+    /// A pair missing from the list was at least H(1 + skin) apart at the build and has
+    /// closed by at most dᵢ + dⱼ since (d the displacements), so with d_max the largest
+    /// displacement the list is exact when 2·d_max < skin·H (the usual Verlet criterion).
+    /// Otherwise a missed pair needs dᵢ + dⱼ ≥ skin·H, so one of its members has
+    /// d ≥ skin·H − d_max: those *suspects*' current neighbourhoods (within H, from a fresh
+    /// cell list) are compared with their rows. Where the liquid is pushed as a body its
+    /// particles move far but keep their neighbours, and the list survives; a rebuild
+    /// follows only when a pair really is missing or suspects are more than an eighth of the
+    /// particles (the check would then cost about as much as the build). The decision is a
+    /// function of the positions alone, the same on any number of threads.
+    fn list_still_exact(&mut self, particles: &Particles<D>) -> Result<bool, SphError> {
+        let skin = self.skin * self.kernel.support_radius();
+        let domain = self.domain;
+        let positions = &particles.positions;
+        let displacement = |i: usize| domain.minimum_image(positions[i] - self.reference_positions[i]).norm();
+        let d_max = (0..positions.len()).into_par_iter().map(displacement).reduce(|| 0.0, f64::max);
+        if 2.0 * d_max < skin {
+            return Ok(true);
+        }
+        let threshold = skin - d_max;
+        let suspects: Vec<usize> = (0..positions.len()).into_par_iter().filter(|&i| displacement(i) >= threshold).collect();
+        if suspects.len() > positions.len() / 8 {
+            return Ok(false);
+        }
+        let support = self.kernel.support_radius();
+        let cells = CellList::build(&domain, positions, support)?;
+        let list = &self.neighbours;
+        let missing = suspects.par_iter().any(|&i| {
+            let mut row: Vec<u32> = Vec::with_capacity(64);
+            list.for_each_neighbour(i, |j| row.push(j as u32));
+            row.sort_unstable();
+            let xi = positions[i];
+            let mut found = false;
+            cells.for_each_adjacent_cell(&xi, |cell| {
+                for &j in cell {
+                    if !found && j as usize != i && domain.minimum_image(xi - positions[j as usize]).norm() < support {
+                        found = row.binary_search(&j).is_err();
+                    }
+                }
+            });
+            found
+        });
+        Ok(!missing)
     }
 
     /// Evaluates accelerations and density rates at the particles' current state (positions,

@@ -174,3 +174,88 @@ fn pairs_wrap_across_periodic_faces_only() {
     let open = Domain::<2>::new(Vector::<2>::zeros(), Vector::<2>::repeat(1.0), [false, true]).unwrap();
     assert!(NeighbourList::build(&open, &xs, CUTOFF).unwrap().pairs().is_empty());
 }
+
+/// The solver's kernel support in these tests: with the default skin (0.1) its list cutoff is
+/// `CUTOFF`, so the random boxes of [`domain`] stay long enough.
+const SUPPORT: f64 = CUTOFF / 1.1;
+
+/// The solver's Verlet list after `moves`: it must hold every pair closer than the support.
+fn solver_list_after_moves<const D: usize>(
+    domain: Domain<D>,
+    xs: &[Vector<D>],
+    moves: &[(usize, Vector<D>)],
+) -> (Vec<(usize, usize)>, u64, Vec<Vector<D>>) {
+    use peristalsis_sph::kernel::WendlandC2;
+    use peristalsis_sph::viscosity::Morris1997;
+    use peristalsis_sph::{ParticleKind, Particles, Solver, Tait};
+    let mut p = Particles::<D>::new();
+    for x in xs {
+        p.push(ParticleKind::Fluid, *x, Vector::<D>::zeros(), 1e-3, 1000.0);
+    }
+    let mut solver =
+        Solver::new(WendlandC2::new(SUPPORT, D).unwrap(), Tait::new(1000.0, 1.0).unwrap(), Morris1997::default(), domain).unwrap();
+    solver.compute_forces(&mut p).unwrap();
+    for &(i, dx) in moves {
+        p.positions[i] += dx;
+        let (x, image) = (&mut p.positions[i], &mut p.images[i]);
+        domain.wrap(x, image);
+    }
+    solver.compute_forces(&mut p).unwrap();
+    (solver.neighbour_list().pairs(), solver.neighbour_rebuilds(), p.positions.clone())
+}
+
+proptest! {
+    #![proptest_config(cases(64))]
+
+    /// The list survives moves past half the skin only when no pair is missing: after
+    /// random displacements of up to twice the skin (0.1 support) of a random fifth of the
+    /// particles, every pair closer than the support is in the solver's list.
+    #[test]
+    fn solver_list_stays_exact_after_moves_3d(
+        (d, xs) in (2usize..200).prop_flat_map(cloud_in::<3>),
+        picks in proptest::collection::vec((0usize..200, proptest::array::uniform3(-1.0f64..1.0)), 0..40),
+    ) {
+        let moves: Vec<(usize, Vector<3>)> = picks
+            .iter()
+            .filter(|(i, _)| *i < xs.len())
+            .map(|&(i, u)| (i, Vector::<3>::from(u) * (0.2 * SUPPORT / 3f64.sqrt())))
+            .collect();
+        let (pairs, _, now) = solver_list_after_moves(d, &xs, &moves);
+        let listed: std::collections::HashSet<(usize, usize)> = pairs.into_iter().collect();
+        for pair in brute_force_pairs(&d, &now, SUPPORT) {
+            prop_assert!(listed.contains(&pair), "pair {pair:?} closer than the support is missing");
+        }
+    }
+}
+
+/// An isolated clump moved as a body past half the skin keeps its neighbours: the list is
+/// checked, not rebuilt. Moved into another clump, it is rebuilt and holds the new pairs.
+#[test]
+fn solver_list_survives_a_clump_moved_as_a_body() {
+    let d = Domain::<3>::new(Vector::<3>::zeros(), Vector::<3>::repeat(20.0 * SUPPORT), [true; 3]).unwrap();
+    // A 10×10×10 lattice (pitch 0.4 support) around the centre, and a 2×2×2 clump far away.
+    let pitch = 0.4 * SUPPORT;
+    let mut xs = Vec::new();
+    for i in 0..1000 {
+        xs.push(Vector::<3>::new((i % 10) as f64, ((i / 10) % 10) as f64, (i / 100) as f64) * pitch + Vector::<3>::repeat(8.0 * SUPPORT));
+    }
+    let clump: Vec<usize> = (xs.len()..xs.len() + 8).collect();
+    for i in 0..8 {
+        xs.push(Vector::<3>::new((i % 2) as f64, ((i / 2) % 2) as f64, (i / 4) as f64) * pitch + Vector::<3>::repeat(SUPPORT));
+    }
+    // 0.8 of the skin (0.1 support): past the "half the skin" criterion.
+    let shift = Vector::<3>::new(0.08 * SUPPORT, 0.0, 0.0);
+    let moves: Vec<(usize, Vector<3>)> = clump.iter().map(|&i| (i, shift)).collect();
+    let (pairs, builds, _) = solver_list_after_moves(d, &xs, &moves);
+    assert_eq!(builds, 1, "a clump moved as a body must not rebuild the list");
+    assert_eq!(pairs.len(), NeighbourList::build(&d, &xs, CUTOFF).unwrap().pair_count());
+    // Into the lattice's corner: new pairs, so a rebuild, and the list is exact again.
+    let into = Vector::<3>::repeat(6.9 * SUPPORT);
+    let moves: Vec<(usize, Vector<3>)> = clump.iter().map(|&i| (i, into)).collect();
+    let (pairs, builds, now) = solver_list_after_moves(d, &xs, &moves);
+    assert_eq!(builds, 2);
+    let listed: std::collections::HashSet<(usize, usize)> = pairs.into_iter().collect();
+    let reference = brute_force_pairs(&d, &now, SUPPORT);
+    assert!(reference.iter().any(|&(i, j)| i < 1000 && j >= 1000), "the clump must touch the lattice");
+    assert!(reference.iter().all(|pair| listed.contains(pair)));
+}
