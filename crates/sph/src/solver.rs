@@ -136,6 +136,8 @@ pub struct Solver<const D: usize, K: Kernel, V: Viscosity> {
     skin: f64,
     neighbours: NeighbourList,
     reference_positions: Vec<Vector<D>>,
+    /// Suspects checked by `list_still_exact` since the last build.
+    suspects_checked: usize,
     accelerations: Vec<Vector<D>>,
     density_rates: Vec<f64>,
     velocity_estimates: Vec<Vector<D>>,
@@ -175,6 +177,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
             skin: 0.1,
             neighbours: NeighbourList::default(),
             reference_positions: Vec::new(),
+            suspects_checked: 0,
             accelerations: Vec::new(),
             density_rates: Vec::new(),
             velocity_estimates: Vec::new(),
@@ -304,6 +307,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
         if rebuild {
             self.neighbours = NeighbourList::build(&self.domain, &particles.positions, self.cutoff())?;
             self.reference_positions.clone_from(&particles.positions);
+            self.suspects_checked = 0;
             self.rebuilds += 1;
             self.rebuilt = true;
         }
@@ -319,9 +323,11 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
     /// d ≥ skin·H − d_max: those *suspects*' current neighbourhoods (within H, from a fresh
     /// cell list) are compared with their rows. Where the liquid is pushed as a body its
     /// particles move far but keep their neighbours, and the list survives; a rebuild
-    /// follows only when a pair really is missing or suspects are more than an eighth of the
-    /// particles (the check would then cost about as much as the build). The decision is a
-    /// function of the positions alone, the same on any number of threads.
+    /// follows when a pair really is missing, or when the suspects checked since the last
+    /// build exceed a quarter of the particles (the checks would then have cost about a
+    /// build: in a liquid whose particles all wander, checking every step was measured 5%
+    /// slower than rebuilding). The decision is a function of the positions alone (and of
+    /// those at earlier steps), the same on any number of threads.
     fn list_still_exact(&mut self, particles: &Particles<D>) -> Result<bool, SphError> {
         let skin = self.skin * self.kernel.support_radius();
         let domain = self.domain;
@@ -333,7 +339,10 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
         }
         let threshold = skin - d_max;
         let suspects: Vec<usize> = (0..positions.len()).into_par_iter().filter(|&i| displacement(i) >= threshold).collect();
-        if suspects.len() > positions.len() / 8 {
+        // Checking a suspect costs a few times what binning a particle does in a build, so the
+        // checks since the last build may cover at most a quarter of the particles in all.
+        self.suspects_checked += suspects.len();
+        if self.suspects_checked > positions.len() / 4 {
             return Ok(false);
         }
         let support = self.kernel.support_radius();
