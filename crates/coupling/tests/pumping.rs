@@ -131,7 +131,7 @@ fn tube_pumping_at_amplitude_0_4_coarse() {
 
 /// Axisymmetric tube at φ = 0.4 at the default 8 spacings per a (3D, ~37k particles, ~6k
 /// steps, ~5 minutes in release on 2 cores: run with `--ignored`). Measured: Θ = 0.5086
-/// against Θ₀ = 0.5110 (−0.5%), no fluid outside the wall, 318 s.
+/// against Θ₀ = 0.5110 (−0.5%), no fluid outside the wall, fluid volume within 0.47% of its start; 318–340 s.
 #[test]
 #[ignore]
 fn tube_pumping_at_amplitude_0_4() {
