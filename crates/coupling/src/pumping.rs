@@ -756,10 +756,10 @@ fn run_dimension<const D: usize>(p: &PumpingParameters) -> Result<PumpingRun, Pu
     let settle_steps = ((settle_time / dt).round() as usize).min(steps - 1);
     let sample_every = (steps / SERIES_SAMPLES).max(1);
 
-    let fluid_volume: f64 = (0..particles.len())
-        .filter(|&i| particles.kinds[i] == ParticleKind::Fluid)
-        .map(|i| particles.masses[i] / particles.densities[i])
-        .sum();
+    let fluid_indices: Vec<usize> = (0..particles.len()).filter(|&i| particles.kinds[i] == ParticleKind::Fluid).collect();
+    // The fluid's volume Σ mᵢ/ρᵢ (per unit depth in 2D).
+    let volume_of = |particles: &Particles<D>| fluid_indices.iter().map(|&i| particles.masses[i] / particles.densities[i]).sum::<f64>();
+    let fluid_volume = volume_of(&particles);
     let conduit_volume = if D == 2 { 2.0 * a * p.wavelength() } else { PI * a * a * (1.0 + 0.5 * p.amplitude.powi(2)) * p.wavelength() };
 
     // Tube: the wall rings are laid out afresh every `relayout_every` steps, over which the
@@ -767,7 +767,6 @@ fn run_dimension<const D: usize>(p: &PumpingParameters) -> Result<PumpingRun, Pu
     // arc spacing stays within a fraction of a percent of 2πr/round(2πr/Δx).
     let wall_speed = (wave.phi * wave.a * wave.k * wave.c).max(1e-300);
     let relayout_every = ((0.5 * SKIN * support / (wall_speed * dt)).floor() as usize).clamp(1, steps);
-    let fluid_indices: Vec<usize> = (0..particles.len()).filter(|&i| particles.kinds[i] == ParticleKind::Fluid).collect();
 
     let extrapolate = p.wall_density == WallDensity::Extrapolated;
     let mut series = Vec::new();
@@ -816,7 +815,7 @@ fn run_dimension<const D: usize>(p: &PumpingParameters) -> Result<PumpingRun, Pu
                 .filter(|&i| particles.kinds[i] == ParticleKind::Fluid)
                 .map(|i| particles.densities[i] / density0)
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| (lo.min(r), hi.max(r)));
-            let volume: f64 = fluid_indices.iter().map(|&i| particles.masses[i] / particles.densities[i]).sum();
+            let volume = volume_of(&particles);
             samples.push(PumpingSample {
                 periods: (t + dt) / period,
                 theta,

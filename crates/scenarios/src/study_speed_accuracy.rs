@@ -584,6 +584,24 @@ pub struct Choice {
     pub reason: String,
 }
 
+/// Each fidelity with its comparison against the paper scene and against the finest one
+/// (NaN where that reference did not run) and whether it is a ladder fidelity within
+/// tolerance of the paper scene: the rows of the CSV and of the report's table.
+fn fidelity_rows<'a>(
+    config: &'a SpeedAccuracyConfig,
+    results: &'a SpeedAccuracyResults,
+) -> impl Iterator<Item = (&'a FidelityResult, Comparison, Comparison, bool)> + 'a {
+    let paper = find(results, &config.paper);
+    let finest = find(results, &config.finest);
+    let nan = Comparison { v_com: f64::NAN, strain: f64::NAN, v_star: f64::NAN, points: 0 };
+    results.fidelities.iter().map(move |r| {
+        let cp = paper.map_or(nan, |p| compare(r, p));
+        let cf = finest.map_or(nan, |p| compare(r, p));
+        let ok = paper.is_some_and(|p| r.fidelity.group == Group::Ladder && within_tolerance(config, r, p));
+        (r, cp, cf, ok)
+    })
+}
+
 fn find<'a>(results: &'a SpeedAccuracyResults, label: &str) -> Option<&'a FidelityResult> {
     results.fidelities.iter().find(|r| r.fidelity.label == label)
 }
@@ -693,13 +711,7 @@ fn csv_field(s: &str) -> String {
 pub fn fidelity_csv(config: &SpeedAccuracyConfig, results: &SpeedAccuracyResults) -> String {
     let mut s = FIDELITY_COLUMNS.join(",");
     s.push('\n');
-    let paper = find(results, &config.paper);
-    let finest = find(results, &config.finest);
-    let nan = Comparison { v_com: f64::NAN, strain: f64::NAN, v_star: f64::NAN, points: 0 };
-    for r in &results.fidelities {
-        let cp = paper.map_or(nan, |p| compare(r, p));
-        let cf = finest.map_or(nan, |p| compare(r, p));
-        let ok = paper.is_some_and(|p| r.fidelity.group == Group::Ladder && within_tolerance(config, r, p));
+    for (r, cp, cf, ok) in fidelity_rows(config, results) {
         let _ = writeln!(
             s,
             "{},{},{},{},{},{:e},{},{},{},{:e},{:e},{:.3},{:e},{:e},{:e},{:e},{:e},{:e},{},{}",
@@ -915,13 +927,7 @@ pub fn summary_markdown(config: &SpeedAccuracyConfig, results: &SpeedAccuracyRes
         "| fidelity | group | particles | dt [s] | points ran | particle-steps / run (planned) | wall [s] | v_COM err vs paper | |Δε| vs paper [pp] | |Δv*| vs paper [cm/s] | v_COM err vs finest | |Δε| vs finest [pp] | |Δv*| vs finest [cm/s] | within tol. |"
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
-    let paper = find(results, &config.paper);
-    let finest = find(results, &config.finest);
-    let nan = Comparison { v_com: f64::NAN, strain: f64::NAN, v_star: f64::NAN, points: 0 };
-    for r in &results.fidelities {
-        let cp = paper.map_or(nan, |p| compare(r, p));
-        let cf = finest.map_or(nan, |p| compare(r, p));
-        let ok = paper.is_some_and(|p| r.fidelity.group == Group::Ladder && within_tolerance(config, r, p));
+    for (r, cp, cf, ok) in fidelity_rows(config, results) {
         let _ = writeln!(
             s,
             "| `{}` | {} | {} | {:.1e} | {}/{} | {:.2e} | {:.0} | {} | {} | {} | {} | {} | {} | {} |",
@@ -961,7 +967,7 @@ pub fn summary_markdown(config: &SpeedAccuracyConfig, results: &SpeedAccuracyRes
         choice.reason
     );
 
-    if let Some(paper) = paper {
+    if let Some(paper) = find(results, &config.paper) {
         let _ = writeln!(s, "## Per viscosity, against `{}`\n", paper.fidelity.label);
         let _ = write!(s, "| fidelity |");
         for mu in &config.viscosities {

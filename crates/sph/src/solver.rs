@@ -348,8 +348,9 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
         let support = self.kernel.support_radius();
         let cells = CellList::build(&domain, positions, support)?;
         let list = &self.neighbours;
-        let missing = suspects.par_iter().any(|&i| {
-            let mut row: Vec<u32> = Vec::with_capacity(64);
+        // One row buffer per rayon task, not one allocation per suspect.
+        let missing = suspects.par_iter().map_init(Vec::<u32>::new, |row, &i| {
+            row.clear();
             list.for_each_neighbour(i, |j| row.push(j as u32));
             row.sort_unstable();
             let xi = positions[i];
@@ -363,6 +364,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
             });
             found
         });
+        let missing = missing.any(|found| found);
         Ok(!missing)
     }
 

@@ -38,7 +38,7 @@ fn normalisation_of_every_kernel_is_one() {
 #[test]
 fn normalisation_detects_a_wrong_constant() {
     for d in [2, 3] {
-        let k = Scaled { inner: WendlandC2::new(1.0, d).unwrap(), value: 1.0 + 1e-6, derivative: 1.0 + 1e-6 };
+        let k = Broken { inner: WendlandC2::new(1.0, d).unwrap(), fault: Fault::Scale { value: 1.0 + 1e-6, derivative: 1.0 + 1e-6 } };
         assert!((kernel_integral(&k, d) - 1.0).abs() > NORMALISATION_TOLERANCE);
         assert!(check_kernel(&k).unwrap_err().contains("∫W"));
     }
@@ -163,16 +163,31 @@ fn check_kernel_accepts_every_shipped_kernel() {
     eprintln!("worst H·|∫∇W| (offset (0.3, 0.7, 0.1)): {worst_gradient:.3e}");
 }
 
-/// A kernel wrapper that scales W and W' (F follows W') independently, or breaks them in
-/// other ways, to show that each invariant check can fail.
+/// How [`Broken`] breaks the kernel it wraps, to show that each invariant check can fail.
 #[derive(Debug, Clone, Copy)]
-struct Scaled<K> {
-    inner: K,
-    value: f64,
-    derivative: f64,
+enum Fault {
+    /// W scaled by `value`, W' and F by `derivative` (a wrong constant, or F ≠ W'/r).
+    Scale { value: f64, derivative: f64 },
+    /// W with a (tiny) tail beyond the support (a cutoff bug): W = 1e-300 for H ≤ r < 1.5H.
+    Tail,
+    /// F inconsistent with W' (F = W'/r off by 0.1% on the inner half): ∇W is then not a
+    /// gradient, and its integral does not vanish.
+    InconsistentF,
+    /// W that dips below zero near the support edge (W = −1e-12 for 0.99H < r < H).
+    NegativeEdge,
+    /// A gradient that is not odd: ∇W = F·r + b with a constant bias b = 1e-3·|F(0)|·H
+    /// inside the support (e.g. a gradient evaluated at a shifted point).
+    BiasedGradient,
 }
 
-impl<K: Kernel> Kernel for Scaled<K> {
+/// A shipped kernel with one [`Fault`]; everything else delegates to it.
+#[derive(Debug, Clone, Copy)]
+struct Broken<K> {
+    inner: K,
+    fault: Fault,
+}
+
+impl<K: Kernel> Kernel for Broken<K> {
     fn support_radius(&self) -> f64 {
         self.inner.support_radius()
     }
@@ -180,95 +195,35 @@ impl<K: Kernel> Kernel for Scaled<K> {
         self.inner.dimension()
     }
     fn value(&self, r: f64) -> f64 {
-        self.value * self.inner.value(r)
-    }
-    fn derivative(&self, r: f64) -> f64 {
-        self.derivative * self.inner.derivative(r)
-    }
-    fn derivative_over_r(&self, r: f64) -> f64 {
-        self.derivative * self.inner.derivative_over_r(r)
-    }
-}
-
-/// W with a (tiny) tail beyond the support (a cutoff bug): W = 1e-300 for H ≤ r < 1.5H.
-#[derive(Debug, Clone, Copy)]
-struct Leaky(Lucy);
-
-impl Kernel for Leaky {
-    fn support_radius(&self) -> f64 {
-        self.0.support_radius()
-    }
-    fn dimension(&self) -> usize {
-        self.0.dimension()
-    }
-    fn value(&self, r: f64) -> f64 {
-        let h = self.0.support_radius();
-        if r < 1.5 * h && r >= h {
-            1e-300
-        } else {
-            self.0.value(r)
+        let h = self.inner.support_radius();
+        match self.fault {
+            Fault::Scale { value, .. } => value * self.inner.value(r),
+            Fault::Tail if r >= h && r < 1.5 * h => 1e-300,
+            Fault::NegativeEdge if r > 0.99 * h && r < h => -1e-12,
+            _ => self.inner.value(r),
         }
     }
     fn derivative(&self, r: f64) -> f64 {
-        self.0.derivative(r)
-    }
-    fn derivative_over_r(&self, r: f64) -> f64 {
-        self.0.derivative_over_r(r)
-    }
-}
-
-/// F inconsistent with W' (F = W'/r off by 0.1% on the inner half): ∇W is then not a
-/// gradient, and its integral does not vanish.
-#[derive(Debug, Clone, Copy)]
-struct BadGradient(WendlandC2);
-
-impl Kernel for BadGradient {
-    fn support_radius(&self) -> f64 {
-        self.0.support_radius()
-    }
-    fn dimension(&self) -> usize {
-        self.0.dimension()
-    }
-    fn value(&self, r: f64) -> f64 {
-        self.0.value(r)
-    }
-    fn derivative(&self, r: f64) -> f64 {
-        self.0.derivative(r)
-    }
-    fn derivative_over_r(&self, r: f64) -> f64 {
-        let f = self.0.derivative_over_r(r);
-        if r < 0.5 * self.0.support_radius() {
-            1.001 * f
-        } else {
-            f
+        match self.fault {
+            Fault::Scale { derivative, .. } => derivative * self.inner.derivative(r),
+            _ => self.inner.derivative(r),
         }
     }
-}
-
-/// W that dips below zero near the support edge.
-#[derive(Debug, Clone, Copy)]
-struct Negative(LammpsQuartic);
-
-impl Kernel for Negative {
-    fn support_radius(&self) -> f64 {
-        self.0.support_radius()
-    }
-    fn dimension(&self) -> usize {
-        self.0.dimension()
-    }
-    fn value(&self, r: f64) -> f64 {
-        let q = r / self.0.support_radius();
-        if q > 0.99 && q < 1.0 {
-            -1e-12
-        } else {
-            self.0.value(r)
+    fn derivative_over_r(&self, r: f64) -> f64 {
+        let f = self.inner.derivative_over_r(r);
+        match self.fault {
+            Fault::Scale { derivative, .. } => derivative * f,
+            Fault::InconsistentF if r < 0.5 * self.inner.support_radius() => 1.001 * f,
+            _ => f,
         }
     }
-    fn derivative(&self, r: f64) -> f64 {
-        self.0.derivative(r)
-    }
-    fn derivative_over_r(&self, r: f64) -> f64 {
-        self.0.derivative_over_r(r)
+    fn gradient<const D: usize>(&self, rij: &Vector<D>, r: f64) -> Vector<D> {
+        let h = self.inner.support_radius();
+        let bias = match self.fault {
+            Fault::BiasedGradient if r < h => 1e-3 * self.inner.derivative_over_r(0.0).abs() * h,
+            _ => 0.0,
+        };
+        rij * self.derivative_over_r(r) + Vector::<D>::repeat(bias)
     }
 }
 
@@ -277,43 +232,15 @@ impl Kernel for Negative {
 #[test]
 fn check_kernel_rejects_broken_kernels() {
     for d in [2, 3] {
-        let wrong_derivative = Scaled { inner: Lucy::new(0.1, d).unwrap(), value: 1.0, derivative: 1.01 };
+        let wrong_derivative = Broken { inner: Lucy::new(0.1, d).unwrap(), fault: Fault::Scale { value: 1.0, derivative: 1.01 } };
         let e = check_kernel(&wrong_derivative).unwrap_err();
         assert!(e.contains("central difference"), "{e}");
-        let e = check_kernel(&Leaky(Lucy::new(0.1, d).unwrap())).unwrap_err();
+        let e = check_kernel(&Broken { inner: Lucy::new(0.1, d).unwrap(), fault: Fault::Tail }).unwrap_err();
         assert!(e.contains("compactly supported"), "{e}");
-        let e = check_kernel(&BadGradient(WendlandC2::new(0.1, d).unwrap())).unwrap_err();
+        let e = check_kernel(&Broken { inner: WendlandC2::new(0.1, d).unwrap(), fault: Fault::InconsistentF }).unwrap_err();
         assert!(e.contains("∇W") || e.contains("F("), "{e}");
-        let e = check_kernel(&Negative(LammpsQuartic::new(0.1, d).unwrap())).unwrap_err();
+        let e = check_kernel(&Broken { inner: LammpsQuartic::new(0.1, d).unwrap(), fault: Fault::NegativeEdge }).unwrap_err();
         assert!(e.contains("negative"), "{e}");
-    }
-}
-
-/// A kernel whose gradient is not odd: ∇W = F·r + b with a constant bias b = 1e-3·|F(0)|·H
-/// inside the support (e.g. a gradient evaluated at a shifted point).
-#[derive(Debug, Clone, Copy)]
-struct BiasedGradient(WendlandC2);
-
-impl Kernel for BiasedGradient {
-    fn support_radius(&self) -> f64 {
-        self.0.support_radius()
-    }
-    fn dimension(&self) -> usize {
-        self.0.dimension()
-    }
-    fn value(&self, r: f64) -> f64 {
-        self.0.value(r)
-    }
-    fn derivative(&self, r: f64) -> f64 {
-        self.0.derivative(r)
-    }
-    fn derivative_over_r(&self, r: f64) -> f64 {
-        self.0.derivative_over_r(r)
-    }
-    fn gradient<const D: usize>(&self, rij: &Vector<D>, r: f64) -> Vector<D> {
-        let h = self.0.support_radius();
-        let bias = if r < h { 1e-3 * self.0.derivative_over_r(0.0).abs() * h } else { 0.0 };
-        rij * self.0.derivative_over_r(r) + Vector::<D>::repeat(bias)
     }
 }
 
@@ -322,7 +249,7 @@ impl Kernel for BiasedGradient {
 #[test]
 fn gradient_integral_detects_a_non_odd_gradient() {
     for d in [2, 3] {
-        let k = BiasedGradient(WendlandC2::new(1.0, d).unwrap());
+        let k = Broken { inner: WendlandC2::new(1.0, d).unwrap(), fault: Fault::BiasedGradient };
         let g = if d == 2 {
             kernel_gradient_integral::<2, _>(&k, &Vector::<2>::new(0.3, 0.6)).norm()
         } else {
