@@ -4,6 +4,8 @@
 //! measures the SPH step. See the README.
 
 mod bench;
+#[cfg(feature = "mpi")]
+mod distributed;
 mod reproduce;
 mod scenario_cmd;
 mod study_cmd;

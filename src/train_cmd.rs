@@ -3,7 +3,7 @@
 use crate::scenario_cmd::load_scenario;
 use anyhow::{bail, Context, Result};
 use peristalsis_enteric_nn::{AdamParams, FitOptions, NetworkConfig};
-use peristalsis_rl::{CemConfig, CemTrainer, EntericPolicy, PlateauStop};
+use peristalsis_rl::{CemConfig, CemTrainer, EntericPolicy, LocalExecutor, PlateauStop, RolloutExecutor};
 use peristalsis_scenarios::control::{Perception, Sensors, SpeedRule};
 use peristalsis_scenarios::environment::{EpisodeSettings, PeristalsisFactory, WorldBuilder};
 use peristalsis_scenarios::execute::{execute, ExecuteOptions};
@@ -82,10 +82,35 @@ pub struct TrainArgs {
     seed: Option<u64>,
     /// Continue the run in --out from its last checkpoint.
     #[arg(long)]
-    resume: bool,
+    pub(crate) resume: bool,
     /// Output directory: policy.json, learning_curve.csv/.png/.svg, checkpoint.json.
     #[arg(long)]
-    out: PathBuf,
+    pub(crate) out: PathBuf,
+    /// Spread every iteration's episodes over MPI ranks: `mpirun -np N peristalsis train
+    /// --mpi ...` (a binary built with `--features mpi`; docs/distributed.md).
+    #[arg(long)]
+    pub(crate) mpi: bool,
+    /// Testing the failure paths of `--mpi`: `RANK:ITERATION:exit` makes that rank exit
+    /// abruptly when asked to run that iteration, `RANK:ITERATION:error` makes it report an
+    /// error instead of its episodes.
+    #[arg(long, hide = true)]
+    pub(crate) mpi_fault: Option<String>,
+}
+
+/// Why a binary without the `mpi` feature refuses `train --mpi`.
+#[cfg(not(feature = "mpi"))]
+const NO_MPI: &str = "this peristalsis binary was built without MPI, so `train --mpi` is not available; \
+rebuild it with `cargo build --release --features mpi` (needs an MPI library and libclang, on Debian: \
+`apt-get install libopenmpi-dev openmpi-bin libclang-dev`) and start it with `mpirun -np N peristalsis train --mpi ...` \
+(docs/distributed.md)";
+
+#[cfg(feature = "mpi")]
+use crate::distributed::train_mpi;
+
+/// Without the `mpi` feature: the error saying how to get it.
+#[cfg(not(feature = "mpi"))]
+fn train_mpi(_: &TrainArgs) -> Result<Option<TrainOutcome>> {
+    bail!(NO_MPI)
 }
 
 fn scene_kind(name: &str) -> Result<SceneKind> {
@@ -100,6 +125,13 @@ fn scene_kind(name: &str) -> Result<SceneKind> {
 
 /// The episode scenario, the world builder and the episode settings of a training config.
 pub fn training_setup(cfg: &TrainConfig) -> Result<(Scenario, PeristalsisFactory)> {
+    let scenario = training_scenario(cfg)?;
+    let factory = training_factory(&scenario, cfg.perception)?;
+    Ok((scenario, factory))
+}
+
+/// The episode scenario of a training config: loaded, with the config's overrides, checked.
+pub fn training_scenario(cfg: &TrainConfig) -> Result<Scenario> {
     let mut scenario = load_scenario(&cfg.scenario)?;
     if let Some(scene) = &cfg.scene {
         scenario.scene.kind = scene_kind(scene)?;
@@ -108,13 +140,19 @@ pub fn training_setup(cfg: &TrainConfig) -> Result<(Scenario, PeristalsisFactory
     if let Some(d) = cfg.episode_duration {
         scenario.duration = d;
     }
+    scenario.validate()?;
+    Ok(scenario)
+}
+
+/// The environment factory of a training scenario (no files read: MPI ranks build it from
+/// the scenario rank 0 sends).
+pub fn training_factory(scenario: &Scenario, perception: Perception) -> Result<PeristalsisFactory> {
     let (interval, rule) = match &scenario.wave {
         WaveSpec::Policy { decision_interval, delta_v, speed_min, speed_max, .. } => {
             (*decision_interval, SpeedRule { delta_v: *delta_v, speed_min: *speed_min, speed_max: *speed_max })
         }
         _ => bail!("scenario `{}` is not a policy scenario (wave.control must be \"policy\")", scenario.name),
     };
-    scenario.validate()?;
     let template = scenario.clone();
     let builder: WorldBuilder = Arc::new(move |viscosity| {
         let mut s = template.clone();
@@ -126,13 +164,49 @@ pub fn training_setup(cfg: &TrainConfig) -> Result<(Scenario, PeristalsisFactory
         settle: scenario.settle,
         decision_interval: interval,
         rule,
-        sensors: Sensors::new(cfg.perception, None),
+        sensors: Sensors::new(perception, None),
     };
-    Ok((scenario, PeristalsisFactory { builder, settings, viscosity_range: (7.8e-3, 7.8e-1) }))
+    Ok(PeristalsisFactory { builder, settings, viscosity_range: (7.8e-3, 7.8e-1) })
 }
 
 /// Trains a policy.
 pub fn train_cmd(args: &TrainArgs) -> Result<bool> {
+    let outcome = if args.mpi {
+        match train_mpi(args)? {
+            Some(outcome) => outcome,
+            None => return Ok(true), // a rank other than 0: rank 0 reports
+        }
+    } else {
+        if let Some(n) = mpi_processes() {
+            bail!(
+                "started as one of {n} MPI processes without --mpi: each would train alone into the same --out; \
+                 add --mpi to share the episodes (or start one process)"
+            );
+        }
+        train(&train_config(args)?, &args.out, args.resume, true)?
+    };
+    println!(
+        "trained {} iterations ({}): last mean reward {:.3} cm/s -> {}",
+        outcome.iterations,
+        outcome.stop,
+        100.0 * outcome.last_mean_reward,
+        outcome.policy.display()
+    );
+    Ok(true)
+}
+
+/// The number of processes of the MPI job this process belongs to, when it is more than one
+/// (read from what Open MPI, MPICH and Slurm's PMI put in the environment).
+fn mpi_processes() -> Option<usize> {
+    ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"]
+        .iter()
+        .filter_map(|v| std::env::var(v).ok()?.parse::<usize>().ok())
+        .find(|&n| n > 1)
+}
+
+/// The training config of the command line: the `--config` file (or the defaults) with the
+/// options' overrides, checked.
+pub(crate) fn train_config(args: &TrainArgs) -> Result<TrainConfig> {
     let mut cfg: TrainConfig = match &args.config {
         Some(path) => {
             let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
@@ -161,15 +235,7 @@ pub fn train_cmd(args: &TrainArgs) -> Result<bool> {
     if cfg.iterations == 0 || cfg.episodes < 2 {
         bail!("need --iterations ≥ 1 and --episodes ≥ 2 (found {} and {})", cfg.iterations, cfg.episodes);
     }
-    let outcome = train(&cfg, &args.out, args.resume, true)?;
-    println!(
-        "trained {} iterations ({}): last mean reward {:.3} cm/s -> {}",
-        outcome.iterations,
-        outcome.stop,
-        100.0 * outcome.last_mean_reward,
-        outcome.policy.display()
-    );
-    Ok(true)
+    Ok(cfg)
 }
 
 /// What a training run produced.
@@ -190,8 +256,25 @@ pub struct TrainOutcome {
 /// Trains (or resumes) a policy into `out`: checkpoint after every iteration, learning
 /// curve CSV and plot, `policy.json`.
 pub fn train(cfg: &TrainConfig, out: &Path, resume: bool, progress: bool) -> Result<TrainOutcome> {
-    let args_out = out;
     let (scenario, factory) = training_setup(cfg)?;
+    train_with(cfg, &scenario, &factory, out, resume, progress, &mut LocalExecutor)
+}
+
+/// [`train`] from a set-up made by [`training_setup`], with the rollouts of every iteration
+/// run by `executor` (this process's threads, or MPI ranks).
+pub fn train_with<X>(
+    cfg: &TrainConfig,
+    scenario: &Scenario,
+    factory: &PeristalsisFactory,
+    out: &Path,
+    resume: bool,
+    progress: bool,
+    executor: &mut X,
+) -> Result<TrainOutcome>
+where
+    X: RolloutExecutor<EntericPolicy, PeristalsisFactory>,
+{
+    let args_out = out;
     std::fs::create_dir_all(args_out).with_context(|| format!("creating {}", args_out.display()))?;
     let checkpoint = args_out.join("checkpoint.json");
     let mut trainer = if resume {
@@ -229,7 +312,7 @@ pub fn train(cfg: &TrainConfig, out: &Path, resume: bool, progress: bool) -> Res
     );
     bar.set_position(trainer.completed_iterations() as u64);
     while trainer.completed_iterations() < cfg.iterations && trainer.stop_reason().is_none() {
-        let rec = trainer.run_iteration(&factory)?.clone();
+        let rec = trainer.run_iteration_with(factory, executor)?.clone();
         trainer.save_checkpoint(&checkpoint)?;
         trainer.write_curve_csv(args_out.join("learning_curve.csv"))?;
         bar.set_position(trainer.completed_iterations() as u64);

@@ -3,16 +3,16 @@
 use crate::env::EnvironmentFactory;
 use crate::episode::{run_episode, Episode};
 use crate::error::RlError;
+use crate::executor::{iteration_context, LocalExecutor, Phase, RolloutBatch, RolloutExecutor};
 use crate::percentile::percentile;
 use crate::policy::{pairs, ActionSelection, Policy, TrainablePolicy};
 use crate::seed::{stream_seed, Stream};
 use peristalsis_enteric_nn::file::{read_versioned_json, write_atomic, write_versioned_json};
 use peristalsis_enteric_nn::FitOptions;
-use rand::rngs::StdRng;
-use rand::SeedableRng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -209,8 +209,10 @@ struct CheckpointData<P> {
 /// actions from `Stream::Actions(seed, k, i)`; bound = the `elite_percentile`-th percentile
 /// of the returns (with the carried elite, if any); elite = episodes with return ≥ bound;
 /// fit the policy to the elite's `(observation, action)` pairs (shuffle seed
-/// `Stream::Fit(seed, k)`). Nothing depends on the thread count or on shared generator
-/// state, so the checkpointed counters determine the rest of the run.
+/// `Stream::Fit(seed, k)`). The rollouts go through a [`RolloutExecutor`] (this process's
+/// rayon pool by default, [`CemTrainer::run_iteration_with`] for others). Nothing depends on
+/// the thread count, the process count or on shared generator state, so the checkpointed
+/// counters determine the rest of the run.
 #[derive(Debug, Clone)]
 pub struct CemTrainer<P> {
     config: CemConfig,
@@ -307,21 +309,34 @@ impl<P: TrainablePolicy> CemTrainer<P> {
     where
         F: EnvironmentFactory,
     {
+        self.run_iteration_with(factory, &mut LocalExecutor)
+    }
+
+    /// [`run_iteration`](Self::run_iteration) with the rollouts run by `executor` (e.g.
+    /// spread over processes): the executor runs the iteration's [`RolloutBatch`], the
+    /// trainer updates from the episodes it returns. Any executor that honours the
+    /// [`RolloutExecutor`] contract gives the same run, bit for bit.
+    pub fn run_iteration_with<F, X>(&mut self, factory: &F, executor: &mut X) -> Result<&IterationRecord, RlError>
+    where
+        F: EnvironmentFactory,
+        X: RolloutExecutor<P, F> + ?Sized,
+    {
         if let Some(reason) = self.stop {
             return Err(RlError::Finished { reason: reason.to_string() });
         }
         let start = Instant::now();
         let k = self.completed;
         let (seed, m) = (self.config.seed, self.config.episodes_per_iteration);
-        let mut context_rng = StdRng::seed_from_u64(stream_seed(Stream::Context, seed, &[k as u64]));
-        let context = factory.context(k, &mut context_rng);
-        let episodes =
-            rollouts(&self.policy, factory, &context, m, &format!("iteration {k}"), self.config.max_steps, ActionSelection::Sample, |i| {
-                (
-                    stream_seed(Stream::EnvironmentReset, seed, &[k as u64, i as u64]),
-                    stream_seed(Stream::Actions, seed, &[k as u64, i as u64]),
-                )
-            })?;
+        let context = iteration_context(factory, seed, k);
+        let batch =
+            RolloutBatch { phase: Phase::Training { seed, iteration: k }, episodes: m, max_steps: self.config.max_steps, selection: ActionSelection::Sample };
+        let episodes = executor.run(&self.policy, factory, &context, &batch)?;
+        if episodes.len() != m {
+            return Err(RlError::Executor {
+                phase: batch.phase.to_string(),
+                source: format!("the executor returned {} episodes for a batch of {m}", episodes.len()).into(),
+            });
+        }
 
         // Candidate pool: the carried elite (in its stored order), then this iteration's episodes.
         let carried = if self.config.elite_carry_over > 0 { std::mem::take(&mut self.elite) } else { Vec::new() };
@@ -466,13 +481,13 @@ pub fn curve_csv(curve: &[IterationRecord]) -> String {
     s
 }
 
-/// Runs `n` episodes in parallel, episode `i` seeded by `seeds(i) = (reset, actions)`;
+/// Runs the `episodes` in parallel, episode `i` seeded by `seeds(i) = (reset, actions)`;
 /// the results come back in episode order whatever the thread count.
 pub(crate) fn rollouts<P, F>(
     policy: &P,
     factory: &F,
     context: &F::Context,
-    n: usize,
+    episodes: Range<usize>,
     phase: &str,
     max_steps: usize,
     selection: ActionSelection,
@@ -482,7 +497,7 @@ where
     P: Policy + ?Sized,
     F: EnvironmentFactory,
 {
-    let results: Vec<Result<Episode, RlError>> = (0..n)
+    let results: Vec<Result<Episode, RlError>> = episodes
         .into_par_iter()
         .map(|i| {
             let mut env = factory.create(context).map_err(|e| RlError::EnvironmentCreation {

@@ -81,6 +81,16 @@ pub enum RlError {
         #[source]
         source: BoxError,
     },
+    /// The rollout executor failed for a reason of its own (e.g. a remote process's error,
+    /// or a batch returned short); an episode's own failure is [`RlError::Episode`].
+    #[error("running the episodes of {phase}: {source}")]
+    Executor {
+        /// `"iteration <n>"` or `"evaluation"`.
+        phase: String,
+        /// What went wrong, and where.
+        #[source]
+        source: BoxError,
+    },
     /// Fitting the policy to the elite failed.
     #[error("fitting the elite of iteration {iteration}: {source}")]
     Fit {

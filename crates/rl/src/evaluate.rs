@@ -1,10 +1,9 @@
 //! Evaluating a policy: greedy (argmax) or sampled.
 
-use crate::cem::rollouts;
 use crate::env::EnvironmentFactory;
 use crate::error::RlError;
 use crate::policy::{ActionSelection, Policy};
-use crate::seed::{stream_seed, Stream};
+use crate::executor::{Phase, RolloutBatch};
 use serde::{Deserialize, Serialize};
 
 /// How to evaluate a policy.
@@ -66,9 +65,7 @@ where
             return Err(RlError::InvalidConfig { field: format!("evaluation.{field}"), reason: "must be at least 1".into() });
         }
     }
-    let seed = config.seed;
-    let episodes = rollouts(policy, factory, context, config.episodes, "evaluation", config.max_steps, config.selection, |i| {
-        (stream_seed(Stream::EvaluationReset, seed, &[i as u64]), stream_seed(Stream::EvaluationActions, seed, &[i as u64]))
-    })?;
+    let batch = RolloutBatch { phase: Phase::Evaluation { seed: config.seed }, episodes: config.episodes, max_steps: config.max_steps, selection: config.selection };
+    let episodes = batch.run(policy, factory, context, 0..config.episodes)?;
     Ok(Evaluation { returns: episodes.iter().map(|e| e.total_reward).collect(), lengths: episodes.iter().map(|e| e.len()).collect() })
 }

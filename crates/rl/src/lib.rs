@@ -43,6 +43,7 @@ mod env;
 mod episode;
 mod error;
 mod evaluate;
+mod executor;
 mod percentile;
 mod policy;
 pub mod seed;
@@ -56,6 +57,7 @@ pub use env::{Environment, EnvironmentFactory, FnFactory, NoContext, Observation
 pub use episode::{run_episode, Episode};
 pub use error::{BoxError, EpisodeError, RlError};
 pub use evaluate::{evaluate, Evaluation, EvaluationConfig};
+pub use executor::{block, iteration_context, LocalExecutor, Phase, RolloutBatch, RolloutExecutor};
 pub use percentile::percentile;
 pub use policy::{argmax, select_action, ActionSelection, EntericPolicy, Policy, TrainablePolicy, UniformPolicy};
 

@@ -2,6 +2,7 @@
 
 mod common;
 mod determinism;
+mod executor;
 mod files;
 mod learning;
 mod semantics;
