@@ -2,8 +2,8 @@
 //! (docs/distributed.md).
 //!
 //! Rank 0 reads the configuration, owns the trainer, the checkpoint and every output; it
-//! sends the episode set-up (the scenario and the perception) once, so the other ranks need
-//! no files. Each iteration it broadcasts the policy with the iteration's [`RolloutBatch`];
+//! sends the episode set-up (the scenario and the training config) once, so the other ranks
+//! need no files. Each iteration it broadcasts the policy with the iteration's [`RolloutBatch`];
 //! rank `r` of `N` runs the episodes [`block`]`(r, N, M)` on its own threads, re-deriving
 //! the iteration's context and every episode's seeds from `(seed, iteration, episode)`; the
 //! episodes are gathered on rank 0 in rank order, which is episode order, and the trainer
@@ -16,31 +16,34 @@
 //! detected by the MPI runtime, which ends the job. Either way the last checkpoint is the
 //! last completed iteration, and `--resume` continues from it.
 
-use crate::train_cmd::{train_config, training_factory, training_setup, train_with, TrainArgs, TrainOutcome};
+use crate::train_cmd::{train_config, train_with, training_factory, training_setup, TrainArgs, TrainConfig, TrainOutcome};
 use anyhow::{anyhow, bail, Context, Result};
 use mpi::datatype::PartitionMut;
 use mpi::topology::{Process, SimpleCommunicator};
 use mpi::traits::*;
 use mpi::{Count, Threading};
 use peristalsis_rl::{block, iteration_context, EntericPolicy, Episode, Phase, RlError, RolloutBatch, RolloutExecutor};
-use peristalsis_scenarios::control::Perception;
 use peristalsis_scenarios::environment::{PeristalsisFactory, Viscosity};
 use peristalsis_scenarios::scenario::Scenario;
 use serde::{Deserialize, Serialize};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 /// Rank 0's messages to every rank, broadcast. Generic so that rank 0 sends borrowed data
-/// (`Message<&Scenario, &EntericPolicy>`) and the others receive owned data.
+/// ([`Sent`]) and the others receive owned data ([`Received`]).
 #[derive(Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-enum Message<S, P> {
-    /// The episode set-up, sent once before the first batch.
-    Setup { scenario: S, perception: Perception },
+enum Message<S, C, P> {
+    /// The episode set-up, sent once before the first batch: the scenario and the training
+    /// config, from which every rank builds the same environment factory.
+    Setup { scenario: S, config: C },
     /// Run your block of this batch with this policy.
     Run { batch: RolloutBatch, policy: P },
     /// The run is over (finished or failed): return.
     Stop,
 }
+
+type Sent<'a> = Message<&'a Scenario, &'a TrainConfig, &'a EntericPolicy>;
+type Received = Message<Scenario, TrainConfig, EntericPolicy>;
 
 /// A rank's answer to [`Message::Run`], gathered on rank 0.
 #[derive(Serialize, Deserialize)]
@@ -102,10 +105,10 @@ fn leader(world: &SimpleCommunicator, args: &TrainArgs) -> Result<TrainOutcome> 
     let result = (|| {
         let cfg = train_config(args)?;
         let (scenario, factory) = training_setup(&cfg)?;
-        executor.send(&Message::<&Scenario, &EntericPolicy>::Setup { scenario: &scenario, perception: cfg.perception })?;
+        executor.send(&Sent::Setup { scenario: &scenario, config: &cfg })?;
         train_with(&cfg, &scenario, &factory, &args.out, args.resume, true, &mut executor)
     })();
-    let stopped = executor.send(&Message::<&Scenario, &EntericPolicy>::Stop);
+    let stopped = executor.send(&Sent::Stop);
     let outcome = result?;
     stopped?;
     Ok(outcome)
@@ -117,16 +120,22 @@ struct MpiExecutor<'a> {
 }
 
 impl MpiExecutor<'_> {
-    fn send(&self, message: &Message<&Scenario, &EntericPolicy>) -> Result<()> {
+    fn send(&self, message: &Sent<'_>) -> Result<()> {
         let mut bytes = serde_json::to_vec(message).context("encoding the message to the ranks")?;
         broadcast_bytes(&self.world.process_at_rank(0), &mut bytes)
     }
 }
 
 impl RolloutExecutor<EntericPolicy, PeristalsisFactory> for MpiExecutor<'_> {
-    fn run(&mut self, policy: &EntericPolicy, factory: &PeristalsisFactory, context: &Viscosity, batch: &RolloutBatch) -> Result<Vec<Episode>, RlError> {
+    fn run(
+        &mut self,
+        policy: &EntericPolicy,
+        factory: &PeristalsisFactory,
+        context: &Viscosity,
+        batch: &RolloutBatch,
+    ) -> Result<Vec<Episode>, RlError> {
         let phase = batch.phase.to_string();
-        let fail = |reason: String| RlError::Executor { phase: phase.clone(), source: reason.into() };
+        let fail = |reason: String| RlError::Executor { phase: phase.clone(), reason };
         let size = self.world.size() as usize;
         self.send(&Message::Run { batch: *batch, policy }).map_err(|e| fail(format!("{e:#}")))?;
         let own = batch.run(policy, factory, context, block(0, size, batch.episodes));
@@ -137,7 +146,9 @@ impl RolloutExecutor<EntericPolicy, PeristalsisFactory> for MpiExecutor<'_> {
             let expected = block(rank, size, batch.episodes).len();
             match serde_json::from_slice::<Reply>(bytes) {
                 Ok(Reply::Episodes(e)) if e.len() == expected => episodes.extend(e),
-                Ok(Reply::Episodes(e)) => return Err(fail(format!("rank {rank} of {size} returned {} episodes for its {expected}", e.len()))),
+                Ok(Reply::Episodes(e)) => {
+                    return Err(fail(format!("rank {rank} of {size} returned {} episodes for its {expected}", e.len())))
+                }
                 Ok(Reply::Failed(reason)) => return Err(fail(format!("rank {rank} of {size}: {reason}"))),
                 Err(e) => return Err(fail(format!("rank {rank} of {size} sent an undecodable reply ({} bytes): {e}", bytes.len()))),
             }
@@ -155,7 +166,7 @@ fn worker(world: &SimpleCommunicator, fault: Option<Fault>) -> Result<()> {
     loop {
         let mut bytes = Vec::new();
         broadcast_bytes(&root, &mut bytes)?;
-        let message: Message<Scenario, EntericPolicy> = match serde_json::from_slice(&bytes) {
+        let message: Received = match serde_json::from_slice(&bytes) {
             Ok(m) => m,
             Err(e) => {
                 // Whether rank 0 now waits for a reply is unknown: end the job.
@@ -165,8 +176,8 @@ fn worker(world: &SimpleCommunicator, fault: Option<Fault>) -> Result<()> {
         };
         let (batch, policy) = match message {
             Message::Stop => return Ok(()),
-            Message::Setup { scenario, perception } => {
-                factory = training_factory(&scenario, perception).map_err(|e| format!("building the episode set-up: {e:#}"));
+            Message::Setup { scenario, config } => {
+                factory = training_factory(&scenario, &config).map_err(|e| format!("building the episode set-up: {e:#}"));
                 continue;
             }
             Message::Run { batch, policy } => (batch, policy),
@@ -212,10 +223,19 @@ fn gather_bytes(world: &SimpleCommunicator, bytes: Vec<u8>) -> Result<Vec<Vec<u8
     let root = world.process_at_rank(0);
     // A share too large to count is replaced by an error the root can read.
     let bytes = if bytes.len() > Count::MAX as usize {
-        serde_json::to_vec(&Reply::Failed(format!("rank {}: its episodes take {} bytes, over MPI's limit of {}", world.rank(), bytes.len(), Count::MAX)))?
+        serde_json::to_vec(&Reply::Failed(format!(
+            "rank {}: its episodes take {} bytes, over MPI's limit of {}",
+            world.rank(),
+            bytes.len(),
+            Count::MAX
+        )))?
     } else {
         bytes
     };
+    if world.size() == 1 {
+        // Nothing to gather (and Open MPI refuses a gather of nothing into nothing).
+        return Ok(vec![bytes]);
+    }
     let count = bytes.len() as Count;
     if world.rank() != 0 {
         root.gather_into(&count);
@@ -227,7 +247,11 @@ fn gather_bytes(world: &SimpleCommunicator, bytes: Vec<u8>) -> Result<Vec<Vec<u8
     let mut displs = Vec::with_capacity(counts.len());
     let mut total: u64 = 0;
     for &c in &counts {
-        displs.push(Count::try_from(total).map_err(|_| anyhow!("the gathered episodes exceed MPI's limit of {} bytes; use more ranks or fewer episodes", Count::MAX))?);
+        displs.push(
+            Count::try_from(total).map_err(|_| {
+                anyhow!("the gathered episodes exceed MPI's limit of {} bytes; use more ranks or fewer episodes", Count::MAX)
+            })?,
+        );
         total += c as u64;
     }
     let mut buf = vec![0u8; total as usize];

@@ -9,12 +9,13 @@ use peristalsis_scenarios::environment::{EpisodeSettings, PeristalsisFactory, Wo
 use peristalsis_scenarios::execute::{execute, ExecuteOptions};
 use peristalsis_scenarios::output::plot::{line_chart, Chart, Series, SeriesStyle};
 use peristalsis_scenarios::scenario::{Scenario, SceneKind, WaveSpec};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// The training configuration file (`--config`, TOML).
-#[derive(Debug, Clone, Deserialize)]
+/// The training configuration file (`--config`, TOML). Serialisable so that `train --mpi`
+/// sends it to the other ranks.
+#[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TrainConfig {
     /// Scenario (file or preset) of one episode. Default `training-fast`.
@@ -126,7 +127,7 @@ fn scene_kind(name: &str) -> Result<SceneKind> {
 /// The episode scenario, the world builder and the episode settings of a training config.
 pub fn training_setup(cfg: &TrainConfig) -> Result<(Scenario, PeristalsisFactory)> {
     let scenario = training_scenario(cfg)?;
-    let factory = training_factory(&scenario, cfg.perception)?;
+    let factory = training_factory(&scenario, cfg)?;
     Ok((scenario, factory))
 }
 
@@ -144,9 +145,9 @@ pub fn training_scenario(cfg: &TrainConfig) -> Result<Scenario> {
     Ok(scenario)
 }
 
-/// The environment factory of a training scenario (no files read: MPI ranks build it from
-/// the scenario rank 0 sends).
-pub fn training_factory(scenario: &Scenario, perception: Perception) -> Result<PeristalsisFactory> {
+/// The environment factory of a training scenario and config (no files read: the MPI ranks
+/// build theirs from the scenario and config rank 0 sends).
+pub fn training_factory(scenario: &Scenario, cfg: &TrainConfig) -> Result<PeristalsisFactory> {
     let (interval, rule) = match &scenario.wave {
         WaveSpec::Policy { decision_interval, delta_v, speed_min, speed_max, .. } => {
             (*decision_interval, SpeedRule { delta_v: *delta_v, speed_min: *speed_min, speed_max: *speed_max })
@@ -164,7 +165,7 @@ pub fn training_factory(scenario: &Scenario, perception: Perception) -> Result<P
         settle: scenario.settle,
         decision_interval: interval,
         rule,
-        sensors: Sensors::new(perception, None),
+        sensors: Sensors::new(cfg.perception, None),
     };
     Ok(PeristalsisFactory { builder, settings, viscosity_range: (7.8e-3, 7.8e-1) })
 }
@@ -198,10 +199,7 @@ pub fn train_cmd(args: &TrainArgs) -> Result<bool> {
 /// The number of processes of the MPI job this process belongs to, when it is more than one
 /// (read from what Open MPI, MPICH and Slurm's PMI put in the environment).
 fn mpi_processes() -> Option<usize> {
-    ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"]
-        .iter()
-        .filter_map(|v| std::env::var(v).ok()?.parse::<usize>().ok())
-        .find(|&n| n > 1)
+    ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"].iter().filter_map(|v| std::env::var(v).ok()?.parse::<usize>().ok()).find(|&n| n > 1)
 }
 
 /// The training config of the command line: the `--config` file (or the defaults) with the

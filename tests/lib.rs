@@ -1,5 +1,7 @@
 //! Integration tests of the `peristalsis` command-line program (one test binary).
 
 mod cli;
+#[cfg(feature = "mpi")]
+mod distributed;
 mod reproduce;
 mod scenarios;

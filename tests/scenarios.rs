@@ -139,3 +139,15 @@ fn quick_sweep_writes_and_reuses_points() {
     ok(&peristalsis(&["sweep", "--quick", "--duration", "0.2", "--out", out.to_str().unwrap()]));
     assert_eq!(std::fs::metadata(&summary).unwrap().modified().unwrap(), before, "a completed point was recomputed");
 }
+
+/// Without the `mpi` feature, `train --mpi` says so and how to build with it.
+#[cfg(not(feature = "mpi"))]
+#[test]
+fn train_mpi_without_the_feature_says_how_to_build_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = peristalsis(&["train", "--mpi", "--out", dir.path().to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("built without MPI") && err.contains("--features mpi") && err.contains("mpirun"), "{err}");
+    assert!(!dir.path().join("checkpoint.json").exists());
+}

@@ -328,13 +328,17 @@ impl<P: TrainablePolicy> CemTrainer<P> {
         let k = self.completed;
         let (seed, m) = (self.config.seed, self.config.episodes_per_iteration);
         let context = iteration_context(factory, seed, k);
-        let batch =
-            RolloutBatch { phase: Phase::Training { seed, iteration: k }, episodes: m, max_steps: self.config.max_steps, selection: ActionSelection::Sample };
+        let batch = RolloutBatch {
+            phase: Phase::Training { seed, iteration: k },
+            episodes: m,
+            max_steps: self.config.max_steps,
+            selection: ActionSelection::Sample,
+        };
         let episodes = executor.run(&self.policy, factory, &context, &batch)?;
         if episodes.len() != m {
             return Err(RlError::Executor {
                 phase: batch.phase.to_string(),
-                source: format!("the executor returned {} episodes for a batch of {m}", episodes.len()).into(),
+                reason: format!("the executor returned {} episodes for a batch of {m}", episodes.len()),
             });
         }
 

@@ -83,13 +83,12 @@ pub enum RlError {
     },
     /// The rollout executor failed for a reason of its own (e.g. a remote process's error,
     /// or a batch returned short); an episode's own failure is [`RlError::Episode`].
-    #[error("running the episodes of {phase}: {source}")]
+    #[error("running the episodes of {phase}: {reason}")]
     Executor {
         /// `"iteration <n>"` or `"evaluation"`.
         phase: String,
-        /// What went wrong, and where.
-        #[source]
-        source: BoxError,
+        /// What went wrong, and where (e.g. `"rank 2 of 4: episode 7 of iteration 3: …"`).
+        reason: String,
     },
     /// Fitting the policy to the elite failed.
     #[error("fitting the elite of iteration {iteration}: {source}")]

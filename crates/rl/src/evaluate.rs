@@ -2,8 +2,8 @@
 
 use crate::env::EnvironmentFactory;
 use crate::error::RlError;
-use crate::policy::{ActionSelection, Policy};
 use crate::executor::{Phase, RolloutBatch};
+use crate::policy::{ActionSelection, Policy};
 use serde::{Deserialize, Serialize};
 
 /// How to evaluate a policy.
@@ -65,7 +65,12 @@ where
             return Err(RlError::InvalidConfig { field: format!("evaluation.{field}"), reason: "must be at least 1".into() });
         }
     }
-    let batch = RolloutBatch { phase: Phase::Evaluation { seed: config.seed }, episodes: config.episodes, max_steps: config.max_steps, selection: config.selection };
+    let batch = RolloutBatch {
+        phase: Phase::Evaluation { seed: config.seed },
+        episodes: config.episodes,
+        max_steps: config.max_steps,
+        selection: config.selection,
+    };
     let episodes = batch.run(policy, factory, context, 0..config.episodes)?;
     Ok(Evaluation { returns: episodes.iter().map(|e| e.total_reward).collect(), lengths: episodes.iter().map(|e| e.len()).collect() })
 }

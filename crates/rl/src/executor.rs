@@ -53,7 +53,9 @@ impl Phase {
                 let k = iteration as u64;
                 (stream_seed(Stream::EnvironmentReset, seed, &[k, i]), stream_seed(Stream::Actions, seed, &[k, i]))
             }
-            Phase::Evaluation { seed } => (stream_seed(Stream::EvaluationReset, seed, &[i]), stream_seed(Stream::EvaluationActions, seed, &[i])),
+            Phase::Evaluation { seed } => {
+                (stream_seed(Stream::EvaluationReset, seed, &[i]), stream_seed(Stream::EvaluationActions, seed, &[i]))
+            }
         }
     }
 }

@@ -4,7 +4,7 @@
 
 use crate::common::{bits, cem_config, factory, small_policy};
 use peristalsis_rl::{
-    block, iteration_context, CemTrainer, EntericPolicy, Episode, EnvironmentFactory, Phase, RlError, RolloutBatch, RolloutExecutor,
+    block, iteration_context, CemTrainer, EntericPolicy, EnvironmentFactory, Episode, Phase, RlError, RolloutBatch, RolloutExecutor,
     TrainOutputs,
 };
 
@@ -55,7 +55,8 @@ fn any_split_of_the_batch_gives_the_local_run() {
         assert_eq!(sizes.iter().sum::<usize>(), 4 * 20);
         assert_eq!(bits(t.policy()), bits(local.policy()), "{parts} parts");
         assert_eq!(t.elite(), local.elite(), "{parts} parts");
-        let rewards = |t: &CemTrainer<EntericPolicy>| t.curve().iter().map(|r| (r.reward_mean.to_bits(), r.loss.to_bits())).collect::<Vec<_>>();
+        let rewards =
+            |t: &CemTrainer<EntericPolicy>| t.curve().iter().map(|r| (r.reward_mean.to_bits(), r.loss.to_bits())).collect::<Vec<_>>();
         assert_eq!(rewards(&t), rewards(&local), "{parts} parts");
     }
 }
@@ -66,7 +67,13 @@ fn any_split_of_the_batch_gives_the_local_run() {
 fn a_short_batch_is_an_error() {
     struct Short;
     impl<F: EnvironmentFactory> RolloutExecutor<EntericPolicy, F> for Short {
-        fn run(&mut self, policy: &EntericPolicy, factory: &F, context: &F::Context, batch: &RolloutBatch) -> Result<Vec<Episode>, RlError> {
+        fn run(
+            &mut self,
+            policy: &EntericPolicy,
+            factory: &F,
+            context: &F::Context,
+            batch: &RolloutBatch,
+        ) -> Result<Vec<Episode>, RlError> {
             batch.run(policy, factory, context, 0..batch.episodes - 1)
         }
     }
