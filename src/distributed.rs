@@ -55,7 +55,8 @@ enum Reply {
     Failed(String),
 }
 
-/// A fault to inject, for the tests of the failure paths (`--mpi-fault RANK:ITERATION:MODE`).
+/// A fault to inject on a rank other than 0, for the tests of the failure paths
+/// (`--mpi-fault RANK:ITERATION:MODE`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct Fault {
     rank: i32,
@@ -74,7 +75,11 @@ fn parse_fault(text: &str) -> Result<Fault> {
         "error" => false,
         _ => return Err(bad()),
     };
-    Ok(Fault { rank: rank.parse().map_err(|_| bad())?, iteration: iteration.parse().map_err(|_| bad())?, exit })
+    let rank: i32 = rank.parse().map_err(|_| bad())?;
+    if rank < 1 {
+        bail!("--mpi-fault: RANK must be a rank other than 0 (rank 0 trains), found {rank}");
+    }
+    Ok(Fault { rank, iteration: iteration.parse().map_err(|_| bad())?, exit })
 }
 
 /// `train --mpi` on this rank: rank 0 trains and returns the outcome, the others serve
