@@ -252,11 +252,12 @@ fn gather_bytes(world: &SimpleCommunicator, bytes: Vec<u8>) -> Result<Vec<Vec<u8
     let mut displs = Vec::with_capacity(counts.len());
     let mut total: u64 = 0;
     for &c in &counts {
-        displs.push(
-            Count::try_from(total).map_err(|_| {
-                anyhow!("the gathered episodes exceed MPI's limit of {} bytes; use more ranks or fewer episodes", Count::MAX)
-            })?,
-        );
+        let Ok(d) = Count::try_from(total) else {
+            // The other ranks are inside the gather already: no clean way back, end the job.
+            eprintln!("error: the gathered episodes exceed MPI's limit of {} bytes; use fewer episodes per iteration", Count::MAX);
+            world.abort(4)
+        };
+        displs.push(d);
         total += c as u64;
     }
     let mut buf = vec![0u8; total as usize];

@@ -23,6 +23,11 @@
 //! * [`EnvironmentFactory`]: a context per iteration, a fresh environment per episode.
 //! * [`Policy`] (action probabilities) and [`TrainablePolicy`] (fit to pairs, serialisable),
 //!   implemented by [`EntericPolicy`] (the `peristalsis-enteric-nn` network with Adam).
+//! * [`RolloutExecutor`]: where step 2 runs. [`LocalExecutor`] (rayon, the default) or any
+//!   other that returns the same episodes, e.g. one spreading [`block`]s of the
+//!   [`RolloutBatch`] over processes ([`CemTrainer::run_iteration_with`]); the batch is plain
+//!   data and the context re-derivable ([`iteration_context`]), so a remote process needs
+//!   nothing else.
 //!
 //! ```
 //! use peristalsis_enteric_nn::{AdamParams, FitOptions, NetworkConfig};
