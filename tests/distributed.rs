@@ -6,28 +6,43 @@
 //! the ranks of this 2-core CI machine do not oversubscribe it further.
 
 use serde_json::Value;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// 5 episodes per iteration: neither 2 nor 3 ranks divide it (blocks of 3+2 and 2+2+1).
-const RUN: [&str; 8] = ["--episodes", "5", "--episode-duration", "0.3", "--seed", "5", "--iterations", "3"];
+const RUN: [&str; 8] = ["--episodes", "5", "--episode-duration", "0.5", "--seed", "5", "--iterations", "3"];
 
-fn single(out: &Path) -> Output {
+/// A training config whose short episodes already differ in reward, so that the elite is a
+/// real subset and a wrong episode on any rank changes the policy: the fast training
+/// scenario with Δv = 2 cm/s per decision (the preset's 0.1 cm/s barely moves the content
+/// in 0.5 s) and 0.1 s of settling. Rank 0 alone reads these files.
+fn config(dir: &Path) -> PathBuf {
+    let preset = include_str!("../crates/scenarios/presets/training-fast.toml");
+    let scenario = preset.replace("delta_v = 1e-3", "delta_v = 2e-2").replace("settle = 0.5", "settle = 0.1");
+    assert!(scenario.contains("delta_v = 2e-2") && scenario.contains("settle = 0.1"), "the preset changed; update this test");
+    let (scenario_path, config_path) = (dir.join("scenario.toml"), dir.join("train.toml"));
+    std::fs::write(&scenario_path, scenario).unwrap();
+    std::fs::write(&config_path, format!("scenario = {:?}\n", scenario_path.to_str().unwrap())).unwrap();
+    config_path
+}
+
+fn single(config: &Path, out: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_peristalsis"))
-        .args(["train", "--out", out.to_str().unwrap()])
+        .args(["train", "--config", config.to_str().unwrap(), "--out", out.to_str().unwrap()])
         .args(RUN)
         .output()
         .expect("the binary runs")
 }
 
-fn mpirun(ranks: usize, out: &Path, extra: &[&str]) -> Output {
+fn mpirun(ranks: usize, config: &Path, out: &Path, extra: &[&str]) -> Output {
     Command::new("mpirun")
         // Open MPI refuses root and more ranks than cores unless told; MPICH ignores these.
         .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
         .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
         .env("OMPI_MCA_rmaps_base_oversubscribe", "1")
         .env("RAYON_NUM_THREADS", "1")
-        .args(["-np", &ranks.to_string(), env!("CARGO_BIN_EXE_peristalsis"), "train", "--mpi", "--out", out.to_str().unwrap()])
+        .args(["-np", &ranks.to_string(), env!("CARGO_BIN_EXE_peristalsis"), "train", "--mpi"])
+        .args(["--config", config.to_str().unwrap(), "--out", out.to_str().unwrap()])
         .args(RUN)
         .args(extra)
         .output()
@@ -67,12 +82,18 @@ fn same_run(a: &Path, b: &Path, what: &str) {
 #[test]
 fn one_process_two_and_three_ranks_train_the_same_policy() {
     let dir = tempfile::tempdir().unwrap();
+    let config = config(dir.path());
     let one = dir.path().join("one");
-    ok(&single(&one));
+    ok(&single(&config, &one));
     assert_eq!(completed(&one), 3);
+    // The test can fail: the rewards differ within every iteration and the elite is a subset.
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(one.join("checkpoint.json")).unwrap()).unwrap();
+    let curve = v["data"]["curve"].as_array().unwrap();
+    assert!(curve.iter().all(|r| r["reward_min"].as_f64() < r["reward_max"].as_f64()), "identical rewards: {curve:?}");
+    assert!(curve.iter().any(|r| r["elite_episodes"].as_u64() < Some(5)), "the whole batch was elite: {curve:?}");
     for ranks in [1, 2, 3] {
         let out = dir.path().join(format!("ranks{ranks}"));
-        ok(&mpirun(ranks, &out, &[]));
+        ok(&mpirun(ranks, &config, &out, &[]));
         same_run(&one, &out, &format!("{ranks} ranks"));
     }
 }
@@ -80,24 +101,25 @@ fn one_process_two_and_three_ranks_train_the_same_policy() {
 #[test]
 fn a_failing_or_dying_rank_stops_the_run_and_resume_continues() {
     let dir = tempfile::tempdir().unwrap();
+    let config = config(dir.path());
     let one = dir.path().join("one");
-    ok(&single(&one));
+    ok(&single(&config, &one));
 
     // Rank 1 reports an error for its episodes of iteration 1: rank 0 stops, naming it.
     let failed = dir.path().join("failed");
-    let out = mpirun(2, &failed, &["--mpi-fault", "1:1:error"]);
+    let out = mpirun(2, &config, &failed, &["--mpi-fault", "1:1:error"]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("error: running the episodes of iteration 1: rank 1 of 2: injected fault"), "{err}");
     assert_eq!(completed(&failed), 1, "the checkpoint is the last completed iteration");
-    ok(&mpirun(2, &failed, &["--resume"]));
+    ok(&mpirun(2, &config, &failed, &["--resume"]));
     same_run(&one, &failed, "resumed after an error");
 
     // Rank 2 of 3 exits abruptly in iteration 2: the MPI runtime ends the job.
     let died = dir.path().join("died");
-    let out = mpirun(3, &died, &["--mpi-fault", "2:2:exit"]);
+    let out = mpirun(3, &config, &died, &["--mpi-fault", "2:2:exit"]);
     assert!(!out.status.success(), "stdout: {}", String::from_utf8_lossy(&out.stdout));
     assert_eq!(completed(&died), 2);
-    ok(&mpirun(3, &died, &["--resume"]));
+    ok(&mpirun(3, &config, &died, &["--resume"]));
     same_run(&one, &died, "resumed after a rank died");
 }
