@@ -234,7 +234,7 @@ pub fn run(args: &Args) -> Result<bool> {
                 episodes: plan.train_episodes,
                 seed: *seed,
                 perception: *perception,
-                episode_duration: Some(plan.episode_duration),
+                episode_duration: plan.episode_duration,
                 ..TrainConfig::default()
             };
             let o = train(&cfg, &dir.join(name), args.resume, true)?;

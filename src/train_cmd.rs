@@ -2,11 +2,16 @@
 
 use crate::scenario_cmd::load_scenario;
 use anyhow::{bail, Context, Result};
-use peristalsis_enteric_nn::{AdamParams, FitOptions, NetworkConfig};
-use peristalsis_rl::{CemConfig, CemTrainer, EntericPolicy, PlateauStop};
+use peristalsis_enteric_nn::file::write_atomic;
+use peristalsis_enteric_nn::{AdamParams, FitOptions, Network, NetworkConfig};
+use peristalsis_rl::{run_iteration_episode, CemConfig, CemTrainer, EntericPolicy, Episode, PlateauStop};
 use peristalsis_scenarios::control::{Perception, Sensors, SpeedRule};
-use peristalsis_scenarios::environment::{EpisodeSettings, PeristalsisFactory, WorldBuilder};
+use peristalsis_scenarios::environment::{EpisodeSettings, InitialSpeed, PeristalsisFactory, WorldBuilder};
+use peristalsis_scenarios::policy_map::{write_policy_map, InputRanges};
+use rayon::prelude::*;
+use std::time::Instant;
 use peristalsis_scenarios::execute::{execute, ExecuteOptions};
+use peristalsis_scenarios::output::read_csv;
 use peristalsis_scenarios::output::plot::{line_chart, Chart, Series, SeriesStyle};
 use peristalsis_scenarios::scenario::{Scenario, SceneKind, WaveSpec};
 use serde::Deserialize;
@@ -14,6 +19,11 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// The training configuration file (`--config`, TOML).
+///
+/// The episode settings (`episode_duration`, `decision_interval`, `delta_v`,
+/// `initial_speed`) default to the paper's protocol (model-spec 5: 5 s from rest, ±0.1 cm/s
+/// every 0.1 s) and replace the scenario's `duration` and `wave.decision_interval` /
+/// `wave.delta_v`; the speed range [`wave.speed_min`, `wave.speed_max`] stays the scenario's.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TrainConfig {
@@ -31,10 +41,22 @@ pub struct TrainConfig {
     pub seed: u64,
     /// Fit epochs per iteration. Default 5.
     pub epochs: usize,
-    /// What the network perceives: `stretch` (ENS) or `omniscient`. Default stretch.
+    /// What the network perceives: `stretch` (ENS), `omniscient` (content position relative
+    /// to the wave; for a bolus scene) or `omniscient-motion` (position and the content's
+    /// v_COM over the last decision interval; for a lumen full of liquid). Default stretch.
     pub perception: Perception,
-    /// Episode duration override, s.
-    pub episode_duration: Option<f64>,
+    /// Episode duration after settling, s. Default 5 (the paper); range (0, 1e6], at least
+    /// one decision interval.
+    pub episode_duration: f64,
+    /// Time between decisions, s. Default 0.1 (the paper); range (0, episode_duration].
+    pub decision_interval: f64,
+    /// Speed change of one increase/decrease action, m/s. Default 1e-3 (0.1 cm/s, the
+    /// paper); range (0, 1].
+    pub delta_v: f64,
+    /// Wave speed at the start of each episode, m/s: a number, or `{ min = …, max = … }`
+    /// drawn uniformly per episode (seeded by the run seed, iteration and episode index).
+    /// Default 0 (from rest, the paper); range [wave.speed_min, wave.speed_max].
+    pub initial_speed: InitialSpeed,
     /// Stop after this many iterations without improvement of the mean reward (0 = never).
     pub patience: usize,
 }
@@ -50,9 +72,35 @@ impl Default for TrainConfig {
             seed: 1,
             epochs: 5,
             perception: Perception::Stretch,
-            episode_duration: None,
+            episode_duration: 5.0,
+            decision_interval: 0.1,
+            delta_v: 1e-3,
+            initial_speed: InitialSpeed::Fixed(0.0),
             patience: 0,
         }
+    }
+}
+
+impl TrainConfig {
+    /// Checks the episode settings; the error names the field and its limit.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.episode_duration.is_finite() && self.episode_duration > 0.0 && self.episode_duration <= 1e6) {
+            bail!("training config: episode_duration = {} s: must lie in (0, 1e6] s", self.episode_duration);
+        }
+        if !(self.decision_interval.is_finite() && self.decision_interval > 0.0 && self.decision_interval <= self.episode_duration) {
+            bail!(
+                "training config: decision_interval = {} s: must lie in (0, episode_duration = {}] s",
+                self.decision_interval,
+                self.episode_duration
+            );
+        }
+        if !(self.delta_v.is_finite() && self.delta_v > 0.0 && self.delta_v <= 1.0) {
+            bail!("training config: delta_v = {} m/s: must lie in (0, 1] m/s", self.delta_v);
+        }
+        if self.iterations == 0 || self.episodes < 2 {
+            bail!("training config: need iterations ≥ 1 and episodes ≥ 2 (found {} and {})", self.iterations, self.episodes);
+        }
+        Ok(())
     }
 }
 
@@ -71,10 +119,16 @@ pub struct TrainArgs {
     /// Episodes per iteration.
     #[arg(long)]
     episodes: Option<usize>,
-    /// Episode duration, s (default: the scenario's, 5 s).
+    /// Episode duration, s (default 5, the paper).
     #[arg(long)]
     episode_duration: Option<f64>,
-    /// Train the omniscient baseline instead of the stretch-sensing network.
+    /// Initial wave speed of every episode, m/s: `V`, or `MIN:MAX` drawn uniformly per
+    /// episode (default 0: from rest, the paper).
+    #[arg(long, value_parser = parse_initial_speed)]
+    initial_speed: Option<InitialSpeed>,
+    /// Train the omniscient baseline instead of the stretch-sensing network (the position
+    /// input plus the content's v_COM: `omniscient-motion`; set `perception = "omniscient"`
+    /// in a config for the position alone, on a bolus scene).
     #[arg(long)]
     omniscient: bool,
     /// Run seed.
@@ -98,22 +152,32 @@ fn scene_kind(name: &str) -> Result<SceneKind> {
     })
 }
 
+fn parse_initial_speed(text: &str) -> std::result::Result<InitialSpeed, String> {
+    let num = |t: &str| t.trim().parse::<f64>().map_err(|e| format!("`{t}`: {e} (give V or MIN:MAX in m/s)"));
+    match text.split_once(':') {
+        Some((a, b)) => Ok(InitialSpeed::Uniform { min: num(a)?, max: num(b)? }),
+        None => Ok(InitialSpeed::Fixed(num(text)?)),
+    }
+}
+
 /// The episode scenario, the world builder and the episode settings of a training config.
 pub fn training_setup(cfg: &TrainConfig) -> Result<(Scenario, PeristalsisFactory)> {
+    cfg.validate()?;
     let mut scenario = load_scenario(&cfg.scenario)?;
     if let Some(scene) = &cfg.scene {
         scenario.scene.kind = scene_kind(scene)?;
         scenario.scene.particles_per_ring = None;
     }
-    if let Some(d) = cfg.episode_duration {
-        scenario.duration = d;
-    }
-    let (interval, rule) = match &scenario.wave {
+    scenario.duration = cfg.episode_duration;
+    let rule = match &mut scenario.wave {
         WaveSpec::Policy { decision_interval, delta_v, speed_min, speed_max, .. } => {
-            (*decision_interval, SpeedRule { delta_v: *delta_v, speed_min: *speed_min, speed_max: *speed_max })
+            *decision_interval = cfg.decision_interval;
+            *delta_v = cfg.delta_v;
+            SpeedRule { delta_v: *delta_v, speed_min: *speed_min, speed_max: *speed_max }
         }
         _ => bail!("scenario `{}` is not a policy scenario (wave.control must be \"policy\")", scenario.name),
     };
+    cfg.initial_speed.validate("initial_speed", rule.speed_min, rule.speed_max).map_err(|e| anyhow::anyhow!("training config: {e}"))?;
     scenario.validate()?;
     let template = scenario.clone();
     let builder: WorldBuilder = Arc::new(move |viscosity| {
@@ -124,7 +188,8 @@ pub fn training_setup(cfg: &TrainConfig) -> Result<(Scenario, PeristalsisFactory
     let settings = EpisodeSettings {
         duration: scenario.duration,
         settle: scenario.settle,
-        decision_interval: interval,
+        decision_interval: cfg.decision_interval,
+        initial_speed: cfg.initial_speed,
         rule,
         sensors: Sensors::new(cfg.perception, None),
     };
@@ -150,16 +215,16 @@ pub fn train_cmd(args: &TrainArgs) -> Result<bool> {
         cfg.episodes = m;
     }
     if let Some(d) = args.episode_duration {
-        cfg.episode_duration = Some(d);
+        cfg.episode_duration = d;
+    }
+    if let Some(v) = args.initial_speed {
+        cfg.initial_speed = v;
     }
     if let Some(s) = args.seed {
         cfg.seed = s;
     }
     if args.omniscient {
-        cfg.perception = Perception::Omniscient;
-    }
-    if cfg.iterations == 0 || cfg.episodes < 2 {
-        bail!("need --iterations ≥ 1 and --episodes ≥ 2 (found {} and {})", cfg.iterations, cfg.episodes);
+        cfg.perception = Perception::OmniscientMotion;
     }
     let outcome = train(&cfg, &args.out, args.resume, true)?;
     println!(
@@ -187,41 +252,49 @@ pub struct TrainOutcome {
     pub policy: PathBuf,
 }
 
+/// The file (in the training directory) holding the range of every pooled input the
+/// training episodes saw, for the policy map; rewritten after every iteration.
+const INPUT_RANGES_FILE: &str = "input_ranges.json";
+
 /// Trains (or resumes) a policy into `out`: checkpoint after every iteration, learning
-/// curve CSV and plot, `policy.json`.
+/// curve CSV and plot, `policy.json`, and the policy map over the inputs the episodes saw.
 pub fn train(cfg: &TrainConfig, out: &Path, resume: bool, progress: bool) -> Result<TrainOutcome> {
-    let args_out = out;
     let (scenario, factory) = training_setup(cfg)?;
-    std::fs::create_dir_all(args_out).with_context(|| format!("creating {}", args_out.display()))?;
-    let checkpoint = args_out.join("checkpoint.json");
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let checkpoint = out.join("checkpoint.json");
+    let ranges_path = out.join(INPUT_RANGES_FILE);
+    let mut ranges = InputRanges::default();
     let mut trainer = if resume {
         let mut t: CemTrainer<EntericPolicy> =
             CemTrainer::resume(&checkpoint).with_context(|| format!("resuming from {}", checkpoint.display()))?;
         t.set_max_iterations(cfg.iterations)?;
+        if let Ok(text) = std::fs::read_to_string(&ranges_path) {
+            ranges = serde_json::from_str(&text).with_context(|| format!("parsing {}", ranges_path.display()))?;
+        }
         t
     } else {
-        let sensors = match cfg.perception {
-            Perception::Stretch => {
-                let mut probe = Vec::new();
-                let sim = scenario.build()?;
-                sim.receiving_strains(&mut probe);
-                NetworkConfig::ens(probe.len())
-            }
-            Perception::Omniscient => NetworkConfig::omniscient(1),
+        let mut probe = Vec::new();
+        scenario.build()?.receiving_strains(&mut probe);
+        let inputs = cfg.perception.inputs(probe.len());
+        let shape = match cfg.perception {
+            Perception::Stretch => NetworkConfig::ens(inputs),
+            Perception::Omniscient | Perception::OmniscientMotion => NetworkConfig::omniscient(inputs),
         };
-        let policy = EntericPolicy::new(sensors, AdamParams::default(), cfg.seed)?;
+        let network = Network::new(shape, cfg.seed)?.with_normalisation(cfg.perception.normalisation())?;
+        let policy = EntericPolicy::from_network(network, AdamParams::default())?;
         let config = CemConfig {
             seed: cfg.seed,
             episodes_per_iteration: cfg.episodes,
             elite_percentile: cfg.percentile,
             max_iterations: cfg.iterations,
-            max_steps: ((scenario.duration / factory.settings.decision_interval).round() as usize).max(1) + 1,
+            max_steps: ((cfg.episode_duration / cfg.decision_interval).round() as usize).max(1) + 1,
             fit: FitOptions { epochs: cfg.epochs, batch_size: 10, shuffle: true },
             plateau: (cfg.patience > 0).then_some(PlateauStop { patience: cfg.patience, min_delta: 0.0 }),
             ..CemConfig::default()
         };
         CemTrainer::new(config, policy)?
     };
+    let perception = Perception::of_network(&trainer.policy().network);
     let bar = if progress { indicatif::ProgressBar::new(cfg.iterations as u64) } else { indicatif::ProgressBar::hidden() };
     bar.set_style(
         indicatif::ProgressStyle::with_template("train [{bar:40}] iteration {pos}/{len}  {msg}  elapsed {elapsed}  ETA {eta}")
@@ -229,18 +302,41 @@ pub fn train(cfg: &TrainConfig, out: &Path, resume: bool, progress: bool) -> Res
     );
     bar.set_position(trainer.completed_iterations() as u64);
     while trainer.completed_iterations() < cfg.iterations && trainer.stop_reason().is_none() {
-        let rec = trainer.run_iteration(&factory)?.clone();
+        // `run_iteration` split open only to see the episodes' observations (for the map).
+        let started = Instant::now();
+        let context = trainer.iteration_context(&factory)?;
+        let k = trainer.completed_iterations();
+        let episodes: Vec<Episode> = (0..trainer.config().episodes_per_iteration)
+            .into_par_iter()
+            .map(|i| run_iteration_episode(trainer.policy(), &factory, &context, trainer.config(), k, i))
+            .collect::<Vec<_>>()
+            .into_iter()
+            .collect::<Result<_, _>>()?;
+        for obs in episodes.iter().flat_map(|e| &e.observations) {
+            ranges.add(perception, obs);
+        }
+        let rec = trainer.complete_iteration(&context, episodes, started)?.clone();
         trainer.save_checkpoint(&checkpoint)?;
-        trainer.write_curve_csv(args_out.join("learning_curve.csv"))?;
+        write_atomic(&ranges_path, serde_json::to_string_pretty(&ranges)?.as_bytes())?;
+        trainer.write_curve_csv(out.join("learning_curve.csv"))?;
         bar.set_position(trainer.completed_iterations() as u64);
-        bar.set_message(format!("reward {:.3} cm/s (max {:.3}), μ = {}", 100.0 * rec.reward_mean, 100.0 * rec.reward_max, rec.context));
+        bar.set_message(format!(
+            "reward {:.3} cm/s (max {:.3}), {} trips, μ = {}",
+            100.0 * rec.reward_mean,
+            100.0 * rec.reward_max,
+            rec.guard_trips,
+            rec.context
+        ));
     }
     bar.finish_and_clear();
-    trainer.policy().network.save(args_out.join("policy.json"))?;
+    trainer.policy().network.save(out.join("policy.json"))?;
+    if !ranges.ranges.is_empty() {
+        write_policy_map(&trainer.policy().network, perception, &ranges, out)?;
+    }
     let curve = trainer.curve();
     let pts = |f: fn(&peristalsis_rl::IterationRecord) -> f64| curve.iter().map(|r| (r.iteration as f64, 100.0 * f(r))).collect::<Vec<_>>();
     line_chart(
-        args_out.join("learning_curve"),
+        out.join("learning_curve"),
         &Chart {
             title: "cross-entropy training".into(),
             x_label: "iteration".into(),
@@ -258,7 +354,7 @@ pub fn train(cfg: &TrainConfig, out: &Path, resume: bool, progress: bool) -> Res
         stop: trainer.stop_reason().map_or("iteration limit".to_string(), |r| r.to_string()),
         last_mean_reward: curve.last().map_or(f64::NAN, |r| r.reward_mean),
         best_mean_reward: curve.iter().map(|r| r.reward_mean).fold(f64::NEG_INFINITY, f64::max),
-        policy: args_out.join("policy.json"),
+        policy: out.join("policy.json"),
     })
 }
 
@@ -302,9 +398,18 @@ pub fn evaluate_cmd(args: &EvaluateArgs) -> Result<bool> {
     } else {
         bail!("scenario `{}` does not use wave.control = \"policy\"", scenario.name);
     }
-    check_policy(&args.policy)?;
+    let network = check_policy(&args.policy)?;
     let opts = ExecuteOptions { duration: args.duration, policy: Some(args.policy.clone()), snapshots: None, progress: true };
     let summary = execute(&scenario, &args.out, &opts)?;
+    // The policy map over the inputs this run's decisions saw (decisions.csv columns 3..).
+    let (_, rows) = read_csv(args.out.join("decisions.csv")).with_context(|| format!("reading {}/decisions.csv", args.out.display()))?;
+    let mut ranges = InputRanges::default();
+    for row in &rows {
+        ranges.add_features(&row[3..]);
+    }
+    if !ranges.ranges.is_empty() {
+        write_policy_map(&network, Perception::of_network(&network), &ranges, &args.out)?;
+    }
     println!(
         "{}: plateau v_COM {:.3} cm/s, ε {:.2}%, mean v_WAVE {:.2} cm/s -> {}",
         scenario.name,
@@ -316,7 +421,6 @@ pub fn evaluate_cmd(args: &EvaluateArgs) -> Result<bool> {
     Ok(summary.error.is_none())
 }
 
-fn check_policy(path: &Path) -> Result<()> {
-    peristalsis_enteric_nn::Network::load(path).with_context(|| format!("loading policy {}", path.display()))?;
-    Ok(())
+fn check_policy(path: &Path) -> Result<Network> {
+    Network::load(path).with_context(|| format!("loading policy {}", path.display()))
 }

@@ -16,6 +16,8 @@
 //!   and Keras's update form.
 //! * Initialisation: Glorot uniform `U(−√(6/(n_in+n_out)), +√(6/(n_in+n_out)))`, zero
 //!   biases, drawn from a seeded `StdRng`.
+//! * Input normalisation: [`InputNormalisation`], `x' = (x − offset)/scale` per pooled
+//!   feature, stored in the network file so the first layer sees O(1) inputs.
 //! * Perception: [`Inflammation`] maps ε to `ε/(1 − φ/100)`; [`omniscient_input`] builds the
 //!   omniscient baseline's input (content position relative to the wave).
 //! * Files: [`Network::save`]/[`Network::load`] write versioned JSON atomically
@@ -49,12 +51,14 @@ mod config;
 mod error;
 pub mod file;
 mod network;
+mod normalisation;
 mod perception;
 mod train;
 
 pub use adam::{Adam, AdamParams};
 pub use config::{Activation, NetworkConfig, Pooling};
 pub use error::{FileError, NnError};
+pub use normalisation::InputNormalisation;
 pub use network::{Dense, DenseGradient, Gradients, Network, Trace, NETWORK_FORMAT, NETWORK_FORMAT_VERSION};
 pub use perception::{omniscient_input, Inflammation};
 pub use train::{FitOptions, FitReport};

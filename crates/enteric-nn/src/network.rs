@@ -3,6 +3,7 @@
 use crate::config::{NetworkConfig, Pooling};
 use crate::error::{FileError, NnError};
 use crate::file::{read_versioned_json, write_versioned_json};
+use crate::normalisation::InputNormalisation;
 use nalgebra::{DMatrix, DVector};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -76,12 +77,15 @@ pub struct Trace {
 /// The ENS-shaped network: optional mean pooling, dense hidden layers, a softmax output.
 ///
 /// Forward pass for one sample `x` (length `inputs`):
-/// `a₀ = x` (or `[x̄]` with mean pooling), `aₗ = g(Wₗ aₗ₋₁ + bₗ)` for the hidden layers,
-/// `p = softmax(W_L a_{L−1} + b_L)`.
+/// `a₀ = n(x)` (or `n([x̄])` with mean pooling, `n` the [`InputNormalisation`]),
+/// `aₗ = g(Wₗ aₗ₋₁ + bₗ)` for the hidden layers, `p = softmax(W_L a_{L−1} + b_L)`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Network {
     config: NetworkConfig,
     layers: Vec<Dense>,
+    /// Absent from files written before it existed: the identity.
+    #[serde(default, skip_serializing_if = "InputNormalisation::is_identity")]
+    normalisation: InputNormalisation,
 }
 
 impl Network {
@@ -90,13 +94,26 @@ impl Network {
         config.validate()?;
         let mut rng = StdRng::seed_from_u64(seed);
         let layers = config.layer_shapes().into_iter().map(|(i, o)| Dense::glorot(i, o, &mut rng)).collect();
-        Ok(Self { config, layers })
+        Ok(Self { config, layers, normalisation: InputNormalisation::identity() })
+    }
+
+    /// The same network with `normalisation` of its (pooled) features; checked against the
+    /// number of features.
+    pub fn with_normalisation(mut self, normalisation: InputNormalisation) -> Result<Self, NnError> {
+        normalisation.validate(self.config.features())?;
+        self.normalisation = normalisation;
+        Ok(self)
+    }
+
+    /// The input normalisation (the identity for networks without one).
+    pub fn normalisation(&self) -> &InputNormalisation {
+        &self.normalisation
     }
 
     /// A network from explicit layers, checked against the configuration.
     pub fn from_layers(config: NetworkConfig, layers: Vec<Dense>) -> Result<Self, NnError> {
         config.validate()?;
-        let net = Self { config, layers };
+        let net = Self { config, layers, normalisation: InputNormalisation::identity() };
         net.check_shapes().map_err(|(layer, expected, found)| NnError::InvalidConfig {
             field: format!("layers[{layer}]"),
             reason: format!("expected {expected}, found {found}"),
@@ -204,6 +221,7 @@ impl Network {
                 DMatrix::from_fn(1, batch, |_, j| inputs.column(j).sum() / n)
             }
         };
+        self.normalisation.apply(&mut a);
         let last = self.layers.len() - 1;
         let mut layer_inputs = Vec::with_capacity(self.layers.len());
         let mut pre_activations = Vec::with_capacity(self.layers.len());
@@ -288,6 +306,7 @@ impl Network {
     /// Checks a deserialised network (from a network file or a checkpoint) for consistency.
     pub fn validate_loaded(&self, path: &Path) -> Result<(), NnError> {
         self.config.validate()?;
+        self.normalisation.validate(self.config.features()).map_err(|e| FileError::Corrupt { path: path.to_path_buf(), reason: e.to_string() })?;
         self.check_shapes().map_err(|(layer, expected, found)| NnError::InconsistentFile {
             path: path.to_path_buf(),
             layer,

@@ -156,6 +156,10 @@ pub struct IterationRecord {
     pub loss: f64,
     /// Decisions taken by this iteration's episodes.
     pub steps: usize,
+    /// Episodes of this iteration that the environment's guard ended early (they keep the
+    /// reward earned before the trip). Absent in checkpoints written before it existed: 0.
+    #[serde(default)]
+    pub guard_trips: usize,
     /// Wall time of the iteration, s (the only field that differs between identical runs).
     pub wall_time_s: f64,
 }
@@ -303,28 +307,68 @@ impl<P: TrainablePolicy> CemTrainer<P> {
     }
 
     /// Runs one iteration: rollouts, elite selection, fit. Errors if the run has stopped.
+    ///
+    /// The same as [`CemTrainer::iteration_context`], then [`run_iteration_episode`] for
+    /// every episode index (in parallel here; a distributed runner may run them anywhere),
+    /// then [`CemTrainer::complete_iteration`].
     pub fn run_iteration<F>(&mut self, factory: &F) -> Result<&IterationRecord, RlError>
     where
         F: EnvironmentFactory,
     {
+        let start = Instant::now();
+        let context = self.iteration_context(factory)?;
+        let k = self.completed;
+        let (policy, config) = (&self.policy, &self.config);
+        let results: Vec<Result<Episode, RlError>> = (0..config.episodes_per_iteration)
+            .into_par_iter()
+            .map(|i| run_iteration_episode(policy, factory, &context, config, k, i))
+            .collect();
+        // The first failure in episode order, so the reported error does not depend on timing.
+        let episodes = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+        self.complete_iteration(&context, episodes, start)
+    }
+
+    /// The context of the next iteration (`completed_iterations()`), drawn from
+    /// `Stream::Context(seed, k)`. Errors if the run has stopped.
+    pub fn iteration_context<F: EnvironmentFactory>(&self, factory: &F) -> Result<F::Context, RlError> {
         if let Some(reason) = self.stop {
             return Err(RlError::Finished { reason: reason.to_string() });
         }
-        let start = Instant::now();
+        let k = self.completed;
+        let mut context_rng = StdRng::seed_from_u64(stream_seed(Stream::Context, self.config.seed, &[k as u64]));
+        Ok(factory.context(k, &mut context_rng))
+    }
+
+    /// Finishes the next iteration from its episodes (index order, one per
+    /// `episodes_per_iteration`, as [`run_iteration_episode`] returns them): elite
+    /// selection, fit, learning-curve row, stop checks. `started` times the iteration.
+    /// Errors, leaving the trainer unchanged, if the run has stopped, if the episode count
+    /// is wrong, or if every episode ended by a guard trip ([`RlError::AllEpisodesTripped`]).
+    pub fn complete_iteration(
+        &mut self,
+        context: &dyn std::fmt::Display,
+        episodes: Vec<Episode>,
+        started: Instant,
+    ) -> Result<&IterationRecord, RlError> {
+        if let Some(reason) = self.stop {
+            return Err(RlError::Finished { reason: reason.to_string() });
+        }
         let k = self.completed;
         let (seed, m) = (self.config.seed, self.config.episodes_per_iteration);
-        let mut context_rng = StdRng::seed_from_u64(stream_seed(Stream::Context, seed, &[k as u64]));
-        let context = factory.context(k, &mut context_rng);
-        let episodes =
-            rollouts(&self.policy, factory, &context, m, &format!("iteration {k}"), self.config.max_steps, ActionSelection::Sample, |i| {
-                (
-                    stream_seed(Stream::EnvironmentReset, seed, &[k as u64, i as u64]),
-                    stream_seed(Stream::Actions, seed, &[k as u64, i as u64]),
-                )
-            })?;
+        if episodes.len() != m {
+            return Err(RlError::InvalidConfig {
+                field: "episodes_per_iteration".into(),
+                reason: format!("iteration {k} got {} episodes for episodes_per_iteration = {m}", episodes.len()),
+            });
+        }
+        let guard_trips = episodes.iter().filter(|e| e.tripped()).count();
+        if guard_trips == m {
+            let first = episodes[0].guard_trip.clone().unwrap_or_default();
+            return Err(RlError::AllEpisodesTripped { iteration: k, episodes: m, first });
+        }
 
         // Candidate pool: the carried elite (in its stored order), then this iteration's episodes.
-        let carried = if self.config.elite_carry_over > 0 { std::mem::take(&mut self.elite) } else { Vec::new() };
+        let carried = if self.config.elite_carry_over > 0 { self.elite.clone() } else { Vec::new() };
         let fresh = episodes.iter().enumerate().map(|(i, e)| EliteEpisode {
             iteration: k,
             episode: i,
@@ -338,7 +382,8 @@ impl<P: TrainablePolicy> CemTrainer<P> {
         let mut elite: Vec<EliteEpisode> = pool.into_iter().filter(|e| e.reward >= bound).collect();
 
         let (obs, actions) = pairs(elite.iter().map(|e| (e.observations.as_slice(), e.actions.as_slice())));
-        // Never empty: the bound is at most the best return and every episode has ≥ 1 step.
+        // Never empty: the bound is at most the best return and every episode has ≥ 1 step
+        // (a reset failure is an error, a guard trip ends an episode after its first step).
         let fit_seed = stream_seed(Stream::Fit, seed, &[k as u64]);
         let loss =
             self.policy.fit(&obs, &actions, &self.config.fit, fit_seed).map_err(|e| RlError::Fit { iteration: k, source: Box::new(e) })?;
@@ -367,7 +412,8 @@ impl<P: TrainablePolicy> CemTrainer<P> {
             elite_samples,
             loss,
             steps: episodes.iter().map(Episode::len).sum(),
-            wall_time_s: start.elapsed().as_secs_f64(),
+            guard_trips,
+            wall_time_s: started.elapsed().as_secs_f64(),
         };
         self.completed += 1;
         self.update_stop(reward_mean);
@@ -442,14 +488,14 @@ impl<P: TrainablePolicy> CemTrainer<P> {
 /// The learning curve as CSV text, one header line and one row per iteration.
 pub fn curve_csv(curve: &[IterationRecord]) -> String {
     let mut s = String::from(
-        "iteration,context,reward_mean,reward_min,reward_max,elite_bound,elite_episodes,elite_samples,loss,steps,wall_time_s\n",
+        "iteration,context,reward_mean,reward_min,reward_max,elite_bound,elite_episodes,elite_samples,loss,steps,guard_trips,wall_time_s\n",
     );
     for r in curve {
         let context =
             if r.context.contains([',', '"', '\n', '\r']) { format!("\"{}\"", r.context.replace('"', "\"\"")) } else { r.context.clone() };
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{}",
             r.iteration,
             context,
             r.reward_mean,
@@ -460,10 +506,65 @@ pub fn curve_csv(curve: &[IterationRecord]) -> String {
             r.elite_samples,
             r.loss,
             r.steps,
+            r.guard_trips,
             r.wall_time_s
         );
     }
     s
+}
+
+/// The `(reset, actions)` seeds of episode `episode` of training iteration `iteration`:
+/// `Stream::EnvironmentReset(seed, k, i)` and `Stream::Actions(seed, k, i)`.
+pub fn episode_seeds(seed: u64, iteration: usize, episode: usize) -> (u64, u64) {
+    let counters = [iteration as u64, episode as u64];
+    (stream_seed(Stream::EnvironmentReset, seed, &counters), stream_seed(Stream::Actions, seed, &counters))
+}
+
+/// One training episode: episode `episode` of iteration `iteration` of a run configured by
+/// `config`, under that iteration's `context` ([`CemTrainer::iteration_context`]), acting
+/// with `policy` (sampled actions, at most `config.max_steps` decisions, seeds from
+/// [`episode_seeds`]). It depends on nothing else, so any worker (a thread, another
+/// process) that holds the same policy gives the same episode.
+pub fn run_iteration_episode<P, F>(
+    policy: &P,
+    factory: &F,
+    context: &F::Context,
+    config: &CemConfig,
+    iteration: usize,
+    episode: usize,
+) -> Result<Episode, RlError>
+where
+    P: Policy + ?Sized,
+    F: EnvironmentFactory,
+{
+    let seeds = episode_seeds(config.seed, iteration, episode);
+    let phase = format!("iteration {iteration}");
+    one_episode(policy, factory, context, &phase, episode, seeds, config.max_steps, ActionSelection::Sample)
+}
+
+/// Creates episode `i`'s environment and runs it, naming `phase` and `i` in any error.
+fn one_episode<P, F>(
+    policy: &P,
+    factory: &F,
+    context: &F::Context,
+    phase: &str,
+    i: usize,
+    (reset_seed, action_seed): (u64, u64),
+    max_steps: usize,
+    selection: ActionSelection,
+) -> Result<Episode, RlError>
+where
+    P: Policy + ?Sized,
+    F: EnvironmentFactory,
+{
+    let mut env = factory
+        .create(context)
+        .map_err(|e| RlError::EnvironmentCreation { phase: phase.to_owned(), episode: i, source: Box::new(e) })?;
+    run_episode(&mut env, policy, reset_seed, action_seed, selection, max_steps).map_err(|source| RlError::Episode {
+        phase: phase.to_owned(),
+        episode: i,
+        source,
+    })
 }
 
 /// Runs `n` episodes in parallel, episode `i` seeded by `seeds(i) = (reset, actions)`;
@@ -482,22 +583,8 @@ where
     P: Policy + ?Sized,
     F: EnvironmentFactory,
 {
-    let results: Vec<Result<Episode, RlError>> = (0..n)
-        .into_par_iter()
-        .map(|i| {
-            let mut env = factory.create(context).map_err(|e| RlError::EnvironmentCreation {
-                phase: phase.to_owned(),
-                episode: i,
-                source: Box::new(e),
-            })?;
-            let (reset_seed, action_seed) = seeds(i);
-            run_episode(&mut env, policy, reset_seed, action_seed, selection, max_steps).map_err(|source| RlError::Episode {
-                phase: phase.to_owned(),
-                episode: i,
-                source,
-            })
-        })
-        .collect();
+    let results: Vec<Result<Episode, RlError>> =
+        (0..n).into_par_iter().map(|i| one_episode(policy, factory, context, phase, i, seeds(i), max_steps, selection)).collect();
     // The first failure in episode order, so the reported error does not depend on timing.
     results.into_iter().collect()
 }

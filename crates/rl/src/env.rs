@@ -40,6 +40,17 @@ pub trait Environment {
 
     /// Applies an action (`< num_actions()`) and advances to the next decision.
     fn step(&mut self, action: usize) -> Result<Step, Self::Error>;
+
+    /// Why the last [`step`](Self::step) ended the episode by a guard trip, if it did.
+    ///
+    /// An environment whose dynamics can leave their valid range (the physics world's guard:
+    /// a leak, a runaway, a density error) returns a `truncated` [`Step`] carrying the reward
+    /// earned up to the trip and reports the reason here: the trainer then ends only that
+    /// episode, keeps its reward and counts it in the learning curve's `guard_trips`, where a
+    /// `step` error would stop the whole run. Default: never.
+    fn guard_trip(&self) -> Option<String> {
+        None
+    }
 }
 
 /// Builds the environments of a run: one context per iteration (e.g. the viscosity drawn

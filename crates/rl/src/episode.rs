@@ -20,6 +20,10 @@ pub struct Episode {
     pub terminated: bool,
     /// Whether it was truncated (by the environment or by the step limit).
     pub truncated: bool,
+    /// Why the environment's guard ended the episode, if it did
+    /// ([`Environment::guard_trip`]); the episode keeps the reward earned before the trip.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub guard_trip: Option<String>,
 }
 
 impl Episode {
@@ -32,11 +36,17 @@ impl Episode {
     pub fn is_empty(&self) -> bool {
         self.actions.is_empty()
     }
+
+    /// Whether the environment's guard ended the episode.
+    pub fn tripped(&self) -> bool {
+        self.guard_trip.is_some()
+    }
 }
 
 /// Runs one episode of at most `max_steps` decisions: `reset(reset_seed)`, then act on each
 /// observation until the environment terminates or truncates. Sampled actions draw from a
-/// `StdRng` seeded with `action_seed`.
+/// `StdRng` seeded with `action_seed`. A truncation by the environment's guard
+/// ([`Environment::guard_trip`]) is recorded in [`Episode::guard_trip`].
 pub fn run_episode<E: Environment, P: Policy + ?Sized>(
     env: &mut E,
     policy: &P,
@@ -55,7 +65,7 @@ pub fn run_episode<E: Environment, P: Policy + ?Sized>(
     }
     let mut rng = StdRng::seed_from_u64(action_seed);
     let mut obs = env.reset(reset_seed).map_err(|e| EpisodeError::Environment { step: 0, source: Box::new(e) })?;
-    let mut episode = Episode { observations: Vec::new(), actions: Vec::new(), total_reward: 0.0, terminated: false, truncated: false };
+    let mut episode = Episode { observations: Vec::new(), actions: Vec::new(), total_reward: 0.0, terminated: false, truncated: false, guard_trip: None };
     for step in 0..max_steps {
         let p = policy.action_probabilities(&obs).map_err(|e| EpisodeError::Policy { step, source: Box::new(e) })?;
         check_distribution(&p, actions_n, step)?;
@@ -70,6 +80,9 @@ pub fn run_episode<E: Environment, P: Policy + ?Sized>(
         if out.terminated || out.truncated {
             episode.terminated = out.terminated;
             episode.truncated = out.truncated;
+            if out.truncated {
+                episode.guard_trip = env.guard_trip();
+            }
             return Ok(episode);
         }
     }

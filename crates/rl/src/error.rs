@@ -90,6 +90,21 @@ pub enum RlError {
         #[source]
         source: BoxError,
     },
+    /// Every episode of an iteration ended by a guard trip: nothing to select an elite from
+    /// that would not teach the policy to trip (the policy, or the episode settings, drive
+    /// the environment out of its valid range everywhere).
+    #[error(
+        "all {episodes} episodes of iteration {iteration} ended by a guard trip (first: episode 0: {first}); \
+         training stops: the episode settings (initial speed, Δv, duration) or the scene drive every episode out of its valid range"
+    )]
+    AllEpisodesTripped {
+        /// Iteration.
+        iteration: usize,
+        /// Episodes of the iteration.
+        episodes: usize,
+        /// The guard's message for episode 0.
+        first: String,
+    },
     /// `run_iteration` was called on a finished run.
     #[error("the run has already stopped ({reason})")]
     Finished {

@@ -49,7 +49,7 @@ pub mod seed;
 pub mod toy;
 
 pub use cem::{
-    curve_csv, CemConfig, CemTrainer, EliteEpisode, IterationRecord, PlateauStop, StopReason, TrainOutputs, CHECKPOINT_FORMAT,
+    curve_csv, episode_seeds, run_iteration_episode, CemConfig, CemTrainer, EliteEpisode, IterationRecord, PlateauStop, StopReason, TrainOutputs, CHECKPOINT_FORMAT,
     CHECKPOINT_FORMAT_VERSION,
 };
 pub use env::{Environment, EnvironmentFactory, FnFactory, NoContext, Observation, Step};

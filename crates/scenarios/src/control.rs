@@ -2,7 +2,8 @@
 //!
 //! The policy sees the receiving segment's radial strains (the ENS network's stretch
 //! sensors) or, for the omniscient baseline, the luminal content's position relative to the
-//! wave. Every decision interval (0.1 s) it picks one of three actions: 0 = v_WAVE + Δv,
+//! wave (meaningful where the content is a bolus) and, for a lumen full of liquid, also the
+//! content's motion (its v_COM over the last decision interval). Every decision interval (0.1 s) it picks one of three actions: 0 = v_WAVE + Δv,
 //! 1 = keep, 2 = v_WAVE − Δv; the speed is clamped to [v_min, v_max].
 //!
 //! Inflammation acts on the perception only (model-spec 4): where the inflamed region is
@@ -10,7 +11,7 @@
 
 use crate::scenario::InflammationSpec;
 use peristalsis_coupling::Simulation;
-use peristalsis_enteric_nn::{omniscient_input, Network, NnError};
+use peristalsis_enteric_nn::{omniscient_input, InputNormalisation, Network, NnError};
 use peristalsis_rl::{select_action, ActionSelection};
 use rand::rngs::StdRng;
 use rand::SeedableRng;
@@ -30,8 +31,55 @@ pub enum Perception {
     /// The receiving segment's strains (the ENS-shaped network).
     Stretch,
     /// The luminal content's axial position relative to the wave, over ΔL (the omniscient
-    /// baseline of the group's earlier work).
+    /// baseline of the group's earlier work). Informative where the content is a bolus
+    /// (`scene.bolus_length`); in a lumen full of liquid it is only the wave's phase.
     Omniscient,
+    /// `[position relative to the wave over ΔL, luminal v_COM over the last decision
+    /// interval]`: the omniscient input for a lumen full of liquid, where the position alone
+    /// carries nothing about the content's motion. v_COM is 0 at an episode's first decision.
+    OmniscientMotion,
+}
+
+/// Strain that the stretch sensors' pooled input is divided by: 0.05 (5 %), the order of
+/// the ~6 % at which the paper's network cuts the speed (model-spec 7), so the first layer
+/// sees O(1) numbers where raw strains are ~1e-2.
+pub const STRAIN_SCALE: f64 = 0.05;
+
+/// Velocity the omniscient v_COM input is divided by, m/s: 0.01 (1 cm/s, the order of the
+/// paper's best v_COM, 1.2 cm/s).
+pub const VELOCITY_SCALE: f64 = 0.01;
+
+impl Perception {
+    /// Number of observation values for a scene whose receiving segment has `sensors`
+    /// wall particles.
+    pub fn inputs(self, sensors: usize) -> usize {
+        match self {
+            Perception::Stretch => sensors,
+            Perception::Omniscient => 1,
+            Perception::OmniscientMotion => 2,
+        }
+    }
+
+    /// The input normalisation a new policy network gets (stored in its file): the mean
+    /// strain over [`STRAIN_SCALE`]; the position is already over ΔL (scale 1); v_COM over
+    /// [`VELOCITY_SCALE`].
+    pub fn normalisation(self) -> InputNormalisation {
+        match self {
+            Perception::Stretch => InputNormalisation::scaled(vec![STRAIN_SCALE]),
+            Perception::Omniscient => InputNormalisation::scaled(vec![1.0]),
+            Perception::OmniscientMotion => InputNormalisation::scaled(vec![1.0, VELOCITY_SCALE]),
+        }
+    }
+
+    /// The perception a network's shape implies: unpooled with one input = the position
+    /// input, unpooled with two = position and motion, otherwise stretch sensors.
+    pub fn of_network(network: &Network) -> Perception {
+        match (network.config().pooling, network.config().inputs) {
+            (peristalsis_enteric_nn::Pooling::None, 1) => Perception::Omniscient,
+            (peristalsis_enteric_nn::Pooling::None, 2) => Perception::OmniscientMotion,
+            _ => Perception::Stretch,
+        }
+    }
 }
 
 /// Builds the observation of a policy: perceived strains or the omniscient input.
@@ -43,16 +91,40 @@ pub struct Sensors {
     pub inflamed: Option<InflammationSpec>,
     strains: Vec<f64>,
     positions: Vec<f64>,
+    /// (time, luminal COM) at the previous observation, for the motion input.
+    previous: Option<(f64, f64)>,
+    len: usize,
 }
 
 impl Sensors {
     /// Sensors of the given kind.
     pub fn new(perception: Perception, inflamed: Option<InflammationSpec>) -> Self {
-        Self { perception, inflamed, strains: Vec::new(), positions: Vec::new() }
+        Self { perception, inflamed, strains: Vec::new(), positions: Vec::new(), previous: None, len: perception.inputs(0) }
+    }
+
+    /// Forgets the previous observation (a new episode starts: its first v_COM input is 0).
+    pub fn restart(&mut self) {
+        self.previous = None;
+    }
+
+    /// Length of the last observation (0 for stretch sensors before the first).
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether no observation values are produced yet.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
     }
 
     /// The observation now.
     pub fn observe(&mut self, sim: &dyn Simulation) -> Result<Vec<f64>, NnError> {
+        let obs = self.observe_now(sim)?;
+        self.len = obs.len();
+        Ok(obs)
+    }
+
+    fn observe_now(&mut self, sim: &dyn Simulation) -> Result<Vec<f64>, NnError> {
         match self.perception {
             Perception::Stretch => {
                 sim.receiving_strains(&mut self.strains);
@@ -69,14 +141,28 @@ impl Sensors {
                 }
                 Ok(self.strains.clone())
             }
-            Perception::Omniscient => {
-                let a = sim.actuator();
-                let length = sim.tube_length();
-                let section = a.section_rings as f64 * sim.axial_pitch();
-                omniscient_input(sim.luminal_com().rem_euclid(length), a.position, length, section)
+            Perception::Omniscient => position_input(sim),
+            Perception::OmniscientMotion => {
+                let mut obs = position_input(sim)?;
+                let (t, com) = (sim.time(), sim.luminal_com());
+                let v = match self.previous {
+                    Some((t0, c0)) if t > t0 => (com - c0) / (t - t0),
+                    _ => 0.0,
+                };
+                self.previous = Some((t, com));
+                obs.push(v);
+                Ok(obs)
             }
         }
     }
+}
+
+/// The luminal content's position relative to the wave, over ΔL.
+fn position_input(sim: &dyn Simulation) -> Result<Vec<f64>, NnError> {
+    let a = sim.actuator();
+    let length = sim.tube_length();
+    let section = a.section_rings as f64 * sim.axial_pitch();
+    omniscient_input(sim.luminal_com().rem_euclid(length), a.position, length, section)
 }
 
 /// The speed rule of the three actions.
@@ -120,17 +206,24 @@ pub struct PolicyController {
     /// Argmax or sampled decisions.
     pub selection: ActionSelection,
     rng: StdRng,
+    features: Vec<f64>,
 }
 
 impl PolicyController {
     /// A controller; `seed` drives sampled decisions.
     pub fn new(network: Network, sensors: Sensors, rule: SpeedRule, selection: ActionSelection, seed: u64) -> Self {
-        Self { network, sensors, rule, selection, rng: StdRng::seed_from_u64(seed) }
+        Self { network, sensors, rule, selection, rng: StdRng::seed_from_u64(seed), features: Vec::new() }
+    }
+
+    /// The pooled inputs of the last decision ([`crate::policy_map::features`]).
+    pub fn last_features(&self) -> &[f64] {
+        &self.features
     }
 
     /// Observes, decides and returns (action, new speed).
     pub fn decide(&mut self, sim: &dyn Simulation) -> Result<(usize, f64), NnError> {
         let obs = self.sensors.observe(sim)?;
+        self.features = crate::policy_map::features(self.sensors.perception, &obs);
         let p = self.network.probabilities(&obs)?;
         let action = select_action(&p, self.selection, &mut self.rng);
         Ok((action, self.rule.apply(action, sim.actuator().wave_speed)))

@@ -5,7 +5,7 @@ use crate::output::plot::{multi_panel, Chart, Series, SeriesStyle};
 use crate::output::{read_csv, write_atomic, OutputError, TimeSeriesWriter};
 use crate::run::{run, RunError, RunSpec, RunSummary};
 use crate::scenario::{Scenario, ScenarioError, WaveSpec};
-use peristalsis_enteric_nn::{Network, NnError, Pooling};
+use peristalsis_enteric_nn::{Network, NnError};
 use peristalsis_rl::ActionSelection;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -49,15 +49,11 @@ pub enum ExecuteError {
     Json(#[from] serde_json::Error),
 }
 
-/// The sensors a network expects: pooled stretch sensors for the ENS network, the
-/// omniscient input for an unpooled one-input network.
+/// The sensors a network expects ([`Perception::of_network`]): pooled stretch sensors for
+/// the ENS network, the omniscient position input for an unpooled one-input network, position
+/// and motion for an unpooled two-input network.
 pub fn sensors_for(network: &Network, scenario: &Scenario) -> Sensors {
-    let perception = if network.config().pooling == Pooling::None && network.config().inputs == 1 {
-        Perception::Omniscient
-    } else {
-        Perception::Stretch
-    };
-    Sensors::new(perception, scenario.inflammation.clone())
+    Sensors::new(Perception::of_network(network), scenario.inflammation.clone())
 }
 
 /// The wave control of a scenario (`policy` overrides the scenario's policy file).

@@ -6,6 +6,7 @@ pub mod control;
 pub mod environment;
 pub mod execute;
 pub mod output;
+pub mod policy_map;
 pub mod presets;
 pub mod run;
 pub mod scenario;

@@ -5,12 +5,14 @@
 //! * `summary.json`: the scenario as run, plateau values, wall time, particle-steps/s, and
 //!   the error that stopped the run if the guard tripped;
 //! * `v_com.{png,svg}`, `strain.{png,svg}`, `v_wave.{png,svg}` (when plots are on);
-//! * `decisions.csv` when a policy steers the wave (time, action, new speed);
+//! * `decisions.csv` when a policy steers the wave (time, action, new speed, and the pooled
+//!   input the policy acted on: the mean perceived strain, or the omniscient inputs);
 //! * `snapshots/step_NNNNNNNN.vtp` and `snapshots/particles.pvd` when snapshots are on.
 
 use crate::control::WaveControl;
 use crate::output::plot::{line_chart, Chart, Series, SeriesStyle};
 use crate::output::{vtk, write_atomic, OutputError, TimeSeriesWriter};
+use crate::policy_map::input_names;
 use peristalsis_coupling::{Simulation, StepStats};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -172,8 +174,12 @@ pub fn run(mut spec: RunSpec, out: &Path) -> Result<RunSummary, RunError> {
         }
     }
     let mut series = TimeSeriesWriter::create(out.join("timeseries.csv"), &COLUMNS)?;
-    let mut decisions = match spec.control {
-        WaveControl::Policy { .. } => Some(TimeSeriesWriter::create(out.join("decisions.csv"), &["t", "action", "v_wave"])?),
+    let mut decisions = match &spec.control {
+        WaveControl::Policy { controller, .. } => {
+            let mut columns = vec!["t", "action", "v_wave"];
+            columns.extend(input_names(controller.sensors.perception).iter().map(|(name, _)| *name));
+            Some(TimeSeriesWriter::create(out.join("decisions.csv"), &columns)?)
+        }
         _ => None,
     };
     let mut rows: Vec<StepStats> = Vec::new();
@@ -191,8 +197,10 @@ pub fn run(mut spec: RunSpec, out: &Path) -> Result<RunSummary, RunError> {
     while error.is_none() && steps < total {
         match spec.control.before_step(sim, steps) {
             Ok(Some(action)) => {
-                if let Some(d) = decisions.as_mut() {
-                    d.push_row(&[sim.time(), action as f64, sim.actuator().wave_speed])?;
+                if let (Some(d), WaveControl::Policy { controller, .. }) = (decisions.as_mut(), &spec.control) {
+                    let mut row = vec![sim.time(), action as f64, sim.actuator().wave_speed];
+                    row.extend_from_slice(controller.last_features());
+                    d.push_row(&row)?;
                 }
             }
             Ok(None) => {}
