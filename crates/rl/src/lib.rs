@@ -46,6 +46,7 @@ mod evaluate;
 mod percentile;
 mod policy;
 pub mod seed;
+pub mod threshold;
 pub mod toy;
 
 pub use cem::{
