@@ -1,7 +1,7 @@
 //! Network files: round trip, and clear errors naming the file.
 
 use peristalsis_enteric_nn::file::{read_versioned_json, write_versioned_json};
-use peristalsis_enteric_nn::{FileError, Network, NetworkConfig, NnError, NETWORK_FORMAT};
+use peristalsis_enteric_nn::{FileError, InputNormalisation, Network, NetworkConfig, NnError, NETWORK_FORMAT};
 
 fn bits(v: &[f64]) -> Vec<u64> {
     v.iter().map(|x| x.to_bits()).collect()
@@ -83,4 +83,39 @@ fn non_finite_network_is_not_written() {
     assert!(matches!(net.save(&path), Err(NnError::File(FileError::NonFinite { .. }))));
     assert!(!path.exists());
     let _: Result<Network, _> = read_versioned_json(&path, NETWORK_FORMAT, 1);
+}
+
+/// A network file written before the input normalisation existed (no `normalisation`
+/// key) still loads, as the identity, and gives the same probabilities as before; a
+/// normalised network round-trips with its scale and applies it: dividing the pooled
+/// input by s is the same as feeding x/s to the unnormalised network.
+#[test]
+fn normalisation_is_stored_and_old_files_load() {
+    let dir = tempfile::tempdir().unwrap();
+    let net = Network::new(NetworkConfig::ens(10), 3).unwrap();
+    let old = dir.path().join("old.json");
+    net.save(&old).unwrap();
+    let text = std::fs::read_to_string(&old).unwrap();
+    assert!(!text.contains("normalisation"), "an identity normalisation is not written: {text:.200}");
+    let loaded = Network::load(&old).unwrap();
+    assert!(loaded.normalisation().is_identity());
+    assert_eq!(loaded, net);
+
+    let scaled = net.clone().with_normalisation(InputNormalisation::scaled(vec![0.05])).unwrap();
+    let path = dir.path().join("scaled.json");
+    scaled.save(&path).unwrap();
+    let back = Network::load(&path).unwrap();
+    assert_eq!(back.normalisation().scale, vec![0.05]);
+    let x = vec![0.02; 10];
+    let x_over_s: Vec<f64> = x.iter().map(|v| v / 0.05).collect();
+    let (a, b) = (back.probabilities(&x).unwrap(), net.probabilities(&x_over_s).unwrap());
+    for (p, q) in a.iter().zip(&b) {
+        // The same operations up to the order of one division: equal to a few ulps.
+        assert!((p - q).abs() < 1e-12, "{a:?} vs {b:?}");
+    }
+    // A scale of the wrong length or sign is refused, naming the field.
+    let err = net.clone().with_normalisation(InputNormalisation::scaled(vec![0.05, 1.0])).unwrap_err();
+    assert!(err.to_string().contains("one value per feature (1), found 2"), "{err}");
+    let err = net.with_normalisation(InputNormalisation::scaled(vec![-1.0])).unwrap_err();
+    assert!(err.to_string().contains("scale[0]"), "{err}");
 }

@@ -84,7 +84,7 @@ fn learning_curve_csv_has_one_row_per_iteration() {
     assert!(lines[0].starts_with("iteration,context,reward_mean,reward_min,reward_max,elite_bound"));
     for (i, line) in lines[1..].iter().enumerate() {
         let cols: Vec<&str> = line.split(',').collect();
-        assert_eq!(cols.len(), 11, "{line}");
+        assert_eq!(cols.len(), 12, "{line}");
         assert_eq!(cols[0], i.to_string());
         assert!(cols[1].starts_with("target="));
         for c in &cols[2..] {

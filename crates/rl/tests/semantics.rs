@@ -191,3 +191,83 @@ fn context_hook_sees_every_iteration() {
     assert_eq!(*f.0.lock().unwrap(), vec![0, 1, 2]);
     assert!(t.curve().iter().all(|r| r.context == "target=7"));
 }
+
+/// An environment whose guard trips at step `trip_at` of the episodes whose reset seed is
+/// odd (`all`: of every episode), paying 1 per step before it.
+struct Tripping {
+    trip_at: usize,
+    all: bool,
+    t: usize,
+    trips: bool,
+}
+
+impl Environment for Tripping {
+    type Error = ToyError;
+    fn num_actions(&self) -> usize {
+        3
+    }
+    fn reset(&mut self, seed: u64) -> Result<Observation, ToyError> {
+        self.t = 0;
+        self.trips = self.all || seed % 2 == 1;
+        Ok(vec![0.0; 8])
+    }
+    fn step(&mut self, _: usize) -> Result<Step, ToyError> {
+        self.t += 1;
+        let tripped = self.trips && self.t == self.trip_at;
+        Ok(Step { obs: vec![0.0; 8], reward: 1.0, terminated: false, truncated: tripped || self.t == 10 })
+    }
+    fn guard_trip(&self) -> Option<String> {
+        (self.trips && self.t == self.trip_at).then(|| "leak guard".to_string())
+    }
+}
+
+/// A guard trip ends only its episode: the episode keeps the reward it earned (1 per step
+/// up to and including the tripping step), the iteration completes, the learning curve
+/// counts the trips (`guard_trips`, also a CSV column), and training goes on.
+#[test]
+fn guard_trip_ends_only_its_episode() {
+    let mut t = CemTrainer::new(cem_config(3, 2, 0), Recorder::default()).unwrap();
+    let factory = FnFactory(|| Ok(Tripping { trip_at: 4, all: false, t: 0, trips: false }));
+    t.train(&factory, &TrainOutputs::default()).unwrap();
+    assert_eq!(t.curve().len(), 2);
+    for (k, rec) in t.curve().iter().enumerate() {
+        let expected =
+            (0..20).filter(|&i| peristalsis_rl::episode_seeds(3, k, i).0 % 2 == 1).count();
+        assert!(expected > 0 && expected < 20, "the test needs both kinds of episode");
+        assert_eq!(rec.guard_trips, expected, "iteration {k}");
+        // Tripped episodes ran 4 steps (return 4), the others 10 (return 10).
+        assert_eq!(rec.steps, 4 * expected + 10 * (20 - expected));
+        assert_eq!(rec.reward_min, 4.0);
+        assert_eq!(rec.reward_max, 10.0);
+    }
+    let csv = peristalsis_rl::curve_csv(t.curve());
+    assert!(csv.lines().next().unwrap().contains(",guard_trips,"), "{csv}");
+    // The episode record says why it ended.
+    let mut env = Tripping { trip_at: 2, all: true, t: 0, trips: false };
+    let e = run_episode(&mut env, &UniformPolicy { actions: 3 }, 0, 0, ActionSelection::Sample, 100).unwrap();
+    assert_eq!((e.len(), e.total_reward, e.truncated), (2, 2.0, true));
+    assert_eq!(e.guard_trip.as_deref(), Some("leak guard"));
+}
+
+/// An iteration where every episode trips stops training with an error that says so, and
+/// leaves the trainer as it was (the last checkpoint stays valid).
+#[test]
+fn every_episode_tripping_stops_with_a_clear_message() {
+    let mut t = CemTrainer::new(cem_config(3, 5, 0), Recorder::default()).unwrap();
+    let factory = FnFactory(|| Ok(Tripping { trip_at: 1, all: true, t: 0, trips: false }));
+    let err = t.train(&factory, &TrainOutputs::default()).unwrap_err();
+    assert!(matches!(err, RlError::AllEpisodesTripped { iteration: 0, episodes: 20, .. }), "{err:?}");
+    let message = err.to_string();
+    assert!(message.contains("all 20 episodes of iteration 0") && message.contains("leak guard"), "{message}");
+    assert_eq!(t.completed_iterations(), 0);
+    assert!(t.curve().is_empty());
+}
+
+/// Learning-curve rows of checkpoints written before `guard_trips` existed read as 0 trips.
+#[test]
+fn old_curve_rows_read_zero_trips() {
+    let row = r#"{"iteration":0,"context":"","reward_mean":1.0,"reward_min":0.0,"reward_max":2.0,"elite_bound":1.5,
+        "elite_episodes":3,"elite_samples":30,"loss":0.9,"steps":100,"wall_time_s":0.1}"#;
+    let rec: peristalsis_rl::IterationRecord = serde_json::from_str(row).unwrap();
+    assert_eq!(rec.guard_trips, 0);
+}
