@@ -80,14 +80,15 @@ fn invalid_scenarios_exit_nonzero_naming_the_field() {
     }
 }
 
-/// Training is reproducible and resumable: 1 iteration + resume to 2 equals 2 at once, and
-/// the trained policy steers an evaluation run.
+/// Training is reproducible and resumable: 1 iteration + resume to 2 equals 2 at once (with
+/// a random initial speed per episode), both write the policy map, and the trained policy
+/// steers an evaluation run, which writes its own map over the inputs its decisions saw.
 #[test]
 fn train_resume_and_evaluate() {
     let dir = tempfile::tempdir().unwrap();
     let a = dir.path().join("a");
     let b = dir.path().join("b");
-    let common = ["--episodes", "3", "--episode-duration", "0.3", "--seed", "5"];
+    let common = ["--episodes", "3", "--episode-duration", "0.3", "--seed", "5", "--initial-speed", "0:0.05"];
     let mut args = vec!["train", "--iterations", "2", "--out", a.to_str().unwrap()];
     args.extend_from_slice(&common);
     ok(&peristalsis(&args));
@@ -97,10 +98,23 @@ fn train_resume_and_evaluate() {
     let mut args = vec!["train", "--iterations", "2", "--resume", "--out", b.to_str().unwrap()];
     args.extend_from_slice(&common);
     ok(&peristalsis(&args));
-    for f in ["policy.json", "learning_curve.csv", "learning_curve.png", "checkpoint.json"] {
+    for f in ["policy.json", "learning_curve.csv", "learning_curve.png", "checkpoint.json", "policy_map.csv", "policy_map.png"] {
         assert!(a.join(f).exists(), "{f} missing");
     }
     assert_eq!(std::fs::read(a.join("policy.json")).unwrap(), std::fs::read(b.join("policy.json")).unwrap(), "resumed run differs");
+    assert_eq!(std::fs::read(a.join("policy_map.csv")).unwrap(), std::fs::read(b.join("policy_map.csv")).unwrap(), "resumed map differs");
+    assert!(header(&a.join("learning_curve.csv")).contains(",guard_trips,"));
+    assert_eq!(header(&a.join("policy_map.csv")), "input,value,p_increase,p_keep,p_decrease");
+    let map = std::fs::read_to_string(a.join("policy_map.csv")).unwrap();
+    assert_eq!(map.lines().count(), 1 + 101, "one swept input, 101 points");
+    // The policy file keeps the strain normalisation.
+    let policy = std::fs::read_to_string(a.join("policy.json")).unwrap();
+    assert!(policy.contains("\"normalisation\"") && policy.contains("0.05"), "{policy:.300}");
+    // An initial speed outside the wave's speed range is refused, naming the field.
+    let out = peristalsis(&["train", "--iterations", "1", "--initial-speed", "0:0.5", "--out", dir.path().join("c").to_str().unwrap()]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("initial_speed") && err.contains("speed_max = 0.1"), "{err}");
 
     let eval = dir.path().join("eval");
     ok(&peristalsis(&[
@@ -115,7 +129,8 @@ fn train_resume_and_evaluate() {
         eval.to_str().unwrap(),
     ]));
     assert!(eval.join("decisions.csv").exists());
-    assert_eq!(header(&eval.join("decisions.csv")), "t,action,v_wave");
+    assert_eq!(header(&eval.join("decisions.csv")), "t,action,v_wave,strain");
+    assert!(eval.join("policy_map.csv").exists() && eval.join("policy_map.png").exists());
 
     // A corrupted policy file is a clear error naming the file.
     let bad = dir.path().join("bad.json");
