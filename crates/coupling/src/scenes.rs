@@ -6,6 +6,12 @@
 //!   sites the membrane occupies. At paper resolution: 2500 membrane and ~12,100 liquid.
 //! * [`tube`] with [`Liquid::LumenOnly`]: the same tube with liquid inside only.
 //! * [`channel`]: a 2D channel between two membrane walls.
+//! * Any of them with a **bolus** ([`SceneParameters::bolus_length`]): the lumen holds liquid
+//!   only over a set axial length, starting at the receiving segment (just ahead of the
+//!   propulsive segment at x_c = 0), the rest of the lumen empty (the bath, if any, stays).
+//!   Where the content is a bolus, its position relative to the wave is information (the
+//!   omniscient baseline's input, model-spec 4); in a lumen full of liquid it is only the
+//!   wave's phase.
 //!
 //! **Resolution scaling.** Parameters are given at the paper's resolution (25 particles per
 //! ring); at another resolution, with s = dL/dL_paper, the builders keep the physics per unit
@@ -86,6 +92,12 @@ pub struct SceneParameters {
     pub viscosity: ViscosityModel,
     /// Spring stiffness k (F = k(r − r₀)), N/m. Default 0.5 (model-spec 1.2).
     pub spring_stiffness: f64,
+    /// Axial length of the luminal bolus, m: luminal liquid is placed only at
+    /// x ∈ [x₀, x₀ + bolus_length) with x₀ = actuator.section_rings·dL (the receiving
+    /// segment's start). Default `None` = the whole lumen is full; range (0, L] with
+    /// L = rings·dL.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bolus_length: Option<f64>,
     /// Verlet skin of the liquid's neighbour list, as a fraction of the SPH support.
     /// Default 0.1; range [0, 1] (a performance knob only: results are the same).
     pub neighbour_skin: f64,
@@ -106,6 +118,7 @@ impl Default for SceneParameters {
             sound_speed: 0.5,
             viscosity: ViscosityModel::LammpsCompatible { alpha: 1.0 },
             spring_stiffness: 0.5,
+            bolus_length: None,
             neighbour_skin: 0.1,
             world: WorldParameters::default(),
             actuator: PeristalticActuator::default(),
@@ -138,6 +151,12 @@ impl SceneParameters {
                 return Err(CouplingError::Invalid { field, value: v, limit: "must be positive and finite" });
             }
         }
+        if let Some(b) = self.bolus_length {
+            let length = self.ring_count() as f64 * self.pitch();
+            if !(b.is_finite() && b > 0.0 && b <= length * (1.0 + 1e-12)) {
+                return Err(CouplingError::Invalid { field: "bolus_length", value: b, limit: "must lie in (0, L = rings·dL] m" });
+            }
+        }
         if self.bath_pitches < 5 {
             return Err(CouplingError::Invalid { field: "bath_pitches", value: self.bath_pitches as f64, limit: "must be ≥ 5" });
         }
@@ -152,6 +171,18 @@ impl SceneParameters {
     /// Number of rings.
     pub fn ring_count(&self) -> usize {
         self.rings.unwrap_or(4 * self.particles_per_ring)
+    }
+
+    /// Whether a luminal liquid site at axial position `x` (m) is part of the content: always
+    /// for a full lumen, inside [x₀, x₀ + bolus_length) for a bolus.
+    fn holds_content(&self, x: f64) -> bool {
+        match self.bolus_length {
+            None => true,
+            Some(b) => {
+                let start = self.actuator.section_rings as f64 * self.pitch();
+                (start..start + b).contains(&x)
+            }
+        }
     }
 
     fn scale(&self) -> f64 {
@@ -207,6 +238,9 @@ pub fn tube(params: &SceneParameters, liquid: Liquid) -> Result<World<3, AnyKern
                 if !bath && r >= params.radius {
                     continue;
                 }
+                if r < params.radius && !params.holds_content(x[0]) {
+                    continue;
+                }
                 // "Minus the sites the membrane occupies": none within half a pitch of the wall.
                 let occupied = [i, (i + 1) % rings].iter().any(|&ring| {
                     (0..params.particles_per_ring)
@@ -249,6 +283,9 @@ pub fn channel(params: &SceneParameters) -> Result<World<2, AnyKernel, AnyViscos
     for i in 0..rings {
         for j in 0..rows {
             let x = Vector::<2>::new((i as f64 + 0.5) * dl, offset + (j as f64 + 0.5) * dl);
+            if !params.holds_content(x[0]) {
+                continue;
+            }
             // 2D particles are per unit depth: m = ρ₀dL² (the world multiplies by the depth
             // where a 3D mass is needed).
             fluid.push(ParticleKind::Fluid, x, Vector::<2>::zeros(), rho0 * dl * dl, rho0);

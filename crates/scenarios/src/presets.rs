@@ -8,6 +8,7 @@
 //! | `inflamed-25`, `inflamed-50`, `inflamed-75` | paper-3d | policy, low viscosity, φ = 25/50/75 % from t = 10 s, 30 s (Fig. 5) |
 //! | `training` | paper-3d | a CEM episode: 5 s from rest, sampled actions |
 //! | `healthy-*-fast`, `fixed-wave-sweep-fast`, `training-fast` | channel-2d | fast variants |
+//! | `training-bolus-fast` | channel-2d | a CEM episode with a bolus of 2ΔL in the lumen (the omniscient baseline's scene) |
 //! | `fixed-wave-sweep-lumen` | lumen-3d | sweep base with liquid in the lumen only (model-spec 1.1) |
 //!
 //! Policy presets carry no policy file: the caller supplies one (the trainer during
@@ -39,6 +40,7 @@ const PRESETS: &[(&str, &str)] = &[
     ("healthy-high-fast", include_str!("../presets/healthy-high-fast.toml")),
     ("fixed-wave-sweep-fast", include_str!("../presets/fixed-wave-sweep-fast.toml")),
     ("training-fast", include_str!("../presets/training-fast.toml")),
+    ("training-bolus-fast", include_str!("../presets/training-bolus-fast.toml")),
     ("fixed-wave-sweep-lumen", include_str!("../presets/fixed-wave-sweep-lumen.toml")),
 ];
 

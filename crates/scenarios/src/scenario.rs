@@ -274,11 +274,18 @@ pub struct SceneSpec {
     /// L = 0.628 m); range [max(4, 2·actuator.section_rings), 100 000].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rings: Option<usize>,
+    /// Axial length of a luminal bolus, m: the lumen holds liquid only over this length,
+    /// starting at the receiving segment (ahead of the wave's start), and is empty elsewhere
+    /// (a bath, if the scene has one, stays). Default none = the lumen is full; range
+    /// (0, L] (L = rings·dL). The omniscient baseline's position input is informative only
+    /// with a bolus.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bolus_length: Option<f64>,
 }
 
 impl Default for SceneSpec {
     fn default() -> Self {
-        Self { kind: SceneKind::Paper3d, particles_per_ring: None, rings: None }
+        Self { kind: SceneKind::Paper3d, particles_per_ring: None, rings: None, bolus_length: None }
     }
 }
 
@@ -724,6 +731,11 @@ impl Scenario {
             return Err(invalid("scene.rings", rings, "", &range));
         }
 
+        if let Some(b) = self.scene.bolus_length {
+            let range = format!("(0, L = {:.6}] m", self.tube_length());
+            check("scene.bolus_length", b, "m", &range, |v| v > 0.0 && v <= self.tube_length() * (1.0 + 1e-9))?;
+        }
+
         check("liquid.viscosity", self.liquid.viscosity, "Pa·s", "(0, 100] Pa·s", |v| v > 0.0 && v <= 100.0)?;
         if let Some(c0) = self.liquid.sound_speed {
             check("liquid.sound_speed", c0, "m/s", "(0, 1000] m/s", |v| v > 0.0 && v <= 1000.0)?;
@@ -797,6 +809,7 @@ impl Scenario {
                 LiquidModel::Physical => ViscosityModel::Physical { dynamic_viscosity: self.liquid.viscosity },
             },
             spring_stiffness: self.membrane.stiffness,
+            bolus_length: self.scene.bolus_length,
             ..SceneParameters::default()
         };
         p.world.membrane_repulsion = self.membrane.repulsion.then(CosineContact::default);
