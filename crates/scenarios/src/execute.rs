@@ -63,7 +63,7 @@ pub fn wave_control(scenario: &Scenario, policy: Option<&Path>) -> Result<WaveCo
         WaveSpec::Ramp { ramp_from, ramp_to, ramp_duration } => {
             WaveControl::Ramp { from: *ramp_from, to: *ramp_to, duration: *ramp_duration }
         }
-        WaveSpec::Policy { policy: file, decision_interval, delta_v, speed_min, speed_max, greedy } => {
+        WaveSpec::Policy { policy: file, decision_interval, delta_v, speed_min, speed_max, greedy, .. } => {
             let path =
                 policy.map(Path::to_path_buf).or_else(|| file.clone()).ok_or_else(|| ExecuteError::NoPolicy(scenario.name.clone()))?;
             let network = Network::load(&path).map_err(|source| ExecuteError::Policy { path: path.clone(), source })?;

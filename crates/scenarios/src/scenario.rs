@@ -415,6 +415,11 @@ pub enum WaveSpec {
         /// seed (false, as during training). Default true.
         #[serde(default = "default_true")]
         greedy: bool,
+        /// Wave speed at the start of the clock, m/s (e.g. to evaluate a policy trained
+        /// from random initial speeds at one of them). Default none = `speed_min` (from
+        /// rest, the paper); range [speed_min, speed_max].
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        initial_speed: Option<f64>,
     },
 }
 
@@ -428,16 +433,17 @@ impl WaveSpec {
             speed_min: 0.0,
             speed_max: default_speed_max(),
             greedy: true,
+            initial_speed: None,
         }
     }
 
     /// The wave speed at the start of the clock, m/s: the fixed speed, the ramp start, or
-    /// `speed_min` (0 by default) for a policy.
+    /// for a policy its `initial_speed`, by default `speed_min` (0 by default).
     pub fn initial_speed(&self) -> f64 {
         match *self {
             WaveSpec::Fixed { speed } => speed,
             WaveSpec::Ramp { ramp_from, .. } => ramp_from,
-            WaveSpec::Policy { speed_min, .. } => speed_min,
+            WaveSpec::Policy { speed_min, initial_speed, .. } => initial_speed.unwrap_or(speed_min),
         }
     }
 
@@ -757,7 +763,7 @@ impl Scenario {
                 check("wave.ramp_to", *ramp_to, "m/s", SPEED_RANGE, |v| v.abs() <= 1.0)?;
                 check("wave.ramp_duration", *ramp_duration, "s", "(0, 1e6] s", |v| v > 0.0 && v <= MAX_TIME)?;
             }
-            WaveSpec::Policy { policy, decision_interval, delta_v, speed_min, speed_max, greedy: _ } => {
+            WaveSpec::Policy { policy, decision_interval, delta_v, speed_min, speed_max, greedy: _, initial_speed } => {
                 if let Some(p) = policy {
                     if p.as_os_str().is_empty() {
                         return Err(invalid("wave.policy", "\"\"", "", "a non-empty path (or omit the key: supplied by the caller)"));
@@ -769,6 +775,10 @@ impl Scenario {
                 check("wave.speed_max", *speed_max, "m/s", "(0, 1] m/s", |v| v > 0.0 && v <= 1.0)?;
                 let range = format!("[0, speed_max = {speed_max}) m/s");
                 check("wave.speed_min", *speed_min, "m/s", &range, |v| v >= 0.0 && v < *speed_max)?;
+                if let Some(v0) = initial_speed {
+                    let range = format!("[speed_min = {speed_min}, speed_max = {speed_max}] m/s");
+                    check("wave.initial_speed", *v0, "m/s", &range, |v| v >= *speed_min && v <= *speed_max)?;
+                }
             }
         }
 

@@ -208,6 +208,7 @@ fn toml_round_trip_is_identical() {
                 speed_min: 0.01,
                 speed_max: 0.08,
                 greedy: false,
+                initial_speed: Some(0.02),
             })
             .inflammation(33.3, Some([0.1, 0.2]), 1.5)
             .build()
