@@ -15,6 +15,7 @@
 use crate::train_cmd::{train, TrainConfig};
 use anyhow::{Context, Result};
 use peristalsis_scenarios::control::{Perception, DECREASE, INCREASE};
+use peristalsis_scenarios::environment::InitialSpeed;
 use peristalsis_scenarios::execute::{execute, read_timeseries, sweep, ExecuteOptions, SweepResult};
 use peristalsis_scenarios::output::plot::{multi_panel, Chart, Series, SeriesStyle};
 use peristalsis_scenarios::output::{read_csv, write_atomic};
@@ -217,7 +218,9 @@ pub fn run(args: &Args) -> Result<bool> {
             .train_seeds
             .iter()
             .map(|&s| (format!("ens-seed{s}"), s, Perception::Stretch))
-            .chain(std::iter::once(("omniscient-seed1".to_string(), 1, Perception::Omniscient)))
+            // Both scenes are lumens full of liquid: the omniscient input carries the
+            // content's motion (docs/learning.md, "The omniscient baseline").
+            .chain(std::iter::once(("omniscient-seed1".to_string(), 1, Perception::OmniscientMotion)))
             .collect();
         for (k, (name, seed, perception)) in jobs.iter().enumerate() {
             eprintln!(
@@ -235,6 +238,14 @@ pub fn run(args: &Args) -> Result<bool> {
                 seed: *seed,
                 perception: *perception,
                 episode_duration: plan.episode_duration,
+                // The paper's protocol (from rest) where it can reach v* (the paper scene);
+                // a uniform initial speed on the fast fidelity, whose v* (7 cm/s) is beyond
+                // the 5 cm/s an episode from rest can reach (docs/learning.md).
+                initial_speed: if plan.fidelity == "paper" {
+                    InitialSpeed::Fixed(0.0)
+                } else {
+                    InitialSpeed::Uniform { min: 0.0, max: 0.1 }
+                },
                 ..TrainConfig::default()
             };
             let o = train(&cfg, &dir.join(name), args.resume, true)?;
@@ -589,7 +600,7 @@ fn report(r: &Results, plan: &Plan, wall: f64) -> String {
         _ => false,
     });
     if same {
-        reasons.push("the stretch-sensing and the omniscient policies behave identically: both learned to raise the speed at every decision (mean v_WAVE = half the final speed of a steady ramp), i.e. neither learned to use its input. The training budget is the likely reason: this run used iterations × episodes far below the paper's 20,000 episodes.".to_string());
+        reasons.push("the stretch-sensing and the omniscient policies behave identically: neither uses its input differently (see their policy maps, train/*/policy_map.png). Where episodes start from rest the speed cannot pass Δv·duration/interval (5 cm/s at the paper's settings), so on a scene whose v* is 5 cm/s or more \"always faster\" is optimal inside every episode and nothing about slowing down can be learned (docs/learning.md).".to_string());
     }
     if r.healthy.iter().any(|x| x.controller == "adaptive" && x.threshold.is_nan()) {
         reasons.push("the learned stretch threshold is undefined (NaN) where the policy never chose to slow down.".to_string());
