@@ -7,16 +7,16 @@ use peristalsis_enteric_nn::{AdamParams, FitOptions, Network, NetworkConfig};
 use peristalsis_rl::{run_iteration_episode, CemConfig, CemTrainer, EntericPolicy, Episode, PlateauStop};
 use peristalsis_scenarios::control::{Perception, Sensors, SpeedRule};
 use peristalsis_scenarios::environment::{EpisodeSettings, InitialSpeed, PeristalsisFactory, WorldBuilder};
-use peristalsis_scenarios::policy_map::{write_policy_map, InputRanges};
-use rayon::prelude::*;
-use std::time::Instant;
 use peristalsis_scenarios::execute::{execute, ExecuteOptions};
-use peristalsis_scenarios::output::read_csv;
 use peristalsis_scenarios::output::plot::{line_chart, Chart, Series, SeriesStyle};
+use peristalsis_scenarios::output::read_csv;
+use peristalsis_scenarios::policy_map::{write_policy_map, InputRanges};
 use peristalsis_scenarios::scenario::{Scenario, SceneKind, WaveSpec};
+use rayon::prelude::*;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+use std::time::Instant;
 
 /// The training configuration file (`--config`, TOML).
 ///

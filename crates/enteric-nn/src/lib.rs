@@ -58,8 +58,8 @@ mod train;
 pub use adam::{Adam, AdamParams};
 pub use config::{Activation, NetworkConfig, Pooling};
 pub use error::{FileError, NnError};
-pub use normalisation::InputNormalisation;
 pub use network::{Dense, DenseGradient, Gradients, Network, Trace, NETWORK_FORMAT, NETWORK_FORMAT_VERSION};
+pub use normalisation::InputNormalisation;
 pub use perception::{omniscient_input, Inflammation};
 pub use train::{FitOptions, FitReport};
 

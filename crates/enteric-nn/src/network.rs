@@ -306,7 +306,9 @@ impl Network {
     /// Checks a deserialised network (from a network file or a checkpoint) for consistency.
     pub fn validate_loaded(&self, path: &Path) -> Result<(), NnError> {
         self.config.validate()?;
-        self.normalisation.validate(self.config.features()).map_err(|e| FileError::Corrupt { path: path.to_path_buf(), reason: e.to_string() })?;
+        self.normalisation
+            .validate(self.config.features())
+            .map_err(|e| FileError::Corrupt { path: path.to_path_buf(), reason: e.to_string() })?;
         self.check_shapes().map_err(|(layer, expected, found)| NnError::InconsistentFile {
             path: path.to_path_buf(),
             layer,

@@ -557,9 +557,8 @@ where
     P: Policy + ?Sized,
     F: EnvironmentFactory,
 {
-    let mut env = factory
-        .create(context)
-        .map_err(|e| RlError::EnvironmentCreation { phase: phase.to_owned(), episode: i, source: Box::new(e) })?;
+    let mut env =
+        factory.create(context).map_err(|e| RlError::EnvironmentCreation { phase: phase.to_owned(), episode: i, source: Box::new(e) })?;
     run_episode(&mut env, policy, reset_seed, action_seed, selection, max_steps).map_err(|source| RlError::Episode {
         phase: phase.to_owned(),
         episode: i,

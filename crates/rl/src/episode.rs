@@ -65,7 +65,8 @@ pub fn run_episode<E: Environment, P: Policy + ?Sized>(
     }
     let mut rng = StdRng::seed_from_u64(action_seed);
     let mut obs = env.reset(reset_seed).map_err(|e| EpisodeError::Environment { step: 0, source: Box::new(e) })?;
-    let mut episode = Episode { observations: Vec::new(), actions: Vec::new(), total_reward: 0.0, terminated: false, truncated: false, guard_trip: None };
+    let mut episode =
+        Episode { observations: Vec::new(), actions: Vec::new(), total_reward: 0.0, terminated: false, truncated: false, guard_trip: None };
     for step in 0..max_steps {
         let p = policy.action_probabilities(&obs).map_err(|e| EpisodeError::Policy { step, source: Box::new(e) })?;
         check_distribution(&p, actions_n, step)?;

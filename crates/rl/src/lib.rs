@@ -50,8 +50,8 @@ pub mod threshold;
 pub mod toy;
 
 pub use cem::{
-    curve_csv, episode_seeds, run_iteration_episode, CemConfig, CemTrainer, EliteEpisode, IterationRecord, PlateauStop, StopReason, TrainOutputs, CHECKPOINT_FORMAT,
-    CHECKPOINT_FORMAT_VERSION,
+    curve_csv, episode_seeds, run_iteration_episode, CemConfig, CemTrainer, EliteEpisode, IterationRecord, PlateauStop, StopReason,
+    TrainOutputs, CHECKPOINT_FORMAT, CHECKPOINT_FORMAT_VERSION,
 };
 pub use env::{Environment, EnvironmentFactory, FnFactory, NoContext, Observation, Step};
 pub use episode::{run_episode, Episode};

@@ -1,9 +1,9 @@
 //! CEM learns the toy task.
 
 use crate::common::{cem_config, ens_policy, factory};
-use peristalsis_rl::toy::{Target, TargetSpeed, TargetSpeedConfig};
 use peristalsis_rl::nn::{AdamParams, FitOptions, InputNormalisation, Network, NetworkConfig};
 use peristalsis_rl::threshold::{StrainThresholdConfig, StrainThresholdFactory};
+use peristalsis_rl::toy::{Target, TargetSpeed, TargetSpeedConfig};
 use peristalsis_rl::{
     evaluate, ActionSelection, CemConfig, CemTrainer, EntericPolicy, EvaluationConfig, Policy, TrainOutputs, UniformPolicy,
 };

@@ -231,8 +231,7 @@ fn guard_trip_ends_only_its_episode() {
     t.train(&factory, &TrainOutputs::default()).unwrap();
     assert_eq!(t.curve().len(), 2);
     for (k, rec) in t.curve().iter().enumerate() {
-        let expected =
-            (0..20).filter(|&i| peristalsis_rl::episode_seeds(3, k, i).0 % 2 == 1).count();
+        let expected = (0..20).filter(|&i| peristalsis_rl::episode_seeds(3, k, i).0 % 2 == 1).count();
         assert!(expected > 0 && expected < 20, "the test needs both kinds of episode");
         assert_eq!(rec.guard_trips, expected, "iteration {k}");
         // Tripped episodes ran 4 steps (return 4), the others 10 (return 10).

@@ -118,10 +118,7 @@ pub fn policy_map(network: &Network, perception: Perception, ranges: &InputRange
 pub fn crossings(rows: &[MapRow], input: usize) -> Vec<f64> {
     let pts: Vec<(f64, f64)> =
         rows.iter().filter(|r| r.input == input).map(|r| (r.value, r.probabilities[0] - r.probabilities[2])).collect();
-    pts.windows(2)
-        .filter(|w| (w[0].1 > 0.0) != (w[1].1 > 0.0))
-        .map(|w| w[0].0 + (w[1].0 - w[0].0) * w[0].1 / (w[0].1 - w[1].1))
-        .collect()
+    pts.windows(2).filter(|w| (w[0].1 > 0.0) != (w[1].1 > 0.0)).map(|w| w[0].0 + (w[1].0 - w[0].0) * w[0].1 / (w[0].1 - w[1].1)).collect()
 }
 
 /// Writes `policy_map.csv` (`input,value,p_increase,p_keep,p_decrease`) and
