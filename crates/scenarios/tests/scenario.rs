@@ -292,3 +292,32 @@ fn build_settled_starts_the_clock_with_the_wave_at_the_origin() {
     assert_eq!(sim.time(), 0.0);
     assert_eq!((sim.actuator().position, sim.actuator().wave_speed), (0.0, 0.05));
 }
+
+/// A bolus scene holds liquid only over `scene.bolus_length` from the receiving segment:
+/// every liquid particle of `training-bolus-fast` (2ΔL) lies in [ΔL, 3ΔL), its count is the
+/// full channel's times bolus/L (0.2; the lattice is uniform along the axis, so exactly 20
+/// of the 100 ring columns), and its luminal COM sits at the bolus centre. A bolus
+/// longer than the tube is refused, naming the field.
+#[test]
+fn bolus_scene_fills_only_the_bolus() {
+    let full = presets::get("training-fast").unwrap();
+    let bolus = presets::get("training-bolus-fast").unwrap();
+    let b = bolus.scene.bolus_length.unwrap();
+    let section = bolus.actuator.section_rings as f64 * bolus.pitch();
+    let (sim_full, sim_bolus) = (full.build().unwrap(), bolus.build().unwrap());
+    let membrane = sim_full.snapshot().kinds.iter().filter(|&&k| k == 2).count();
+    let liquid_full = sim_full.particle_count() - membrane;
+    let liquid_bolus = sim_bolus.particle_count() - membrane;
+    assert_eq!(liquid_bolus * 100, liquid_full * 20, "{liquid_bolus} of {liquid_full}");
+    let snap = sim_bolus.snapshot();
+    for (p, &k) in snap.positions.iter().zip(&snap.kinds) {
+        if k == 0 {
+            assert!((section..section + b).contains(&p[0]), "liquid at x = {}", p[0]);
+        }
+    }
+    // The bolus edges are resolved to the lattice pitch: the COM lies within dL/2 of the
+    // bolus centre.
+    assert!((sim_bolus.luminal_com() - (section + 0.5 * b)).abs() < 0.5 * bolus.pitch(), "{}", sim_bolus.luminal_com());
+    let text = presets::text("training-bolus-fast").unwrap().replace("bolus_length = 0.12566", "bolus_length = 1.0");
+    expect_field(&text, "scene.bolus_length");
+}
