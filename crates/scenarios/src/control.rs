@@ -254,7 +254,8 @@ pub enum WaveControl {
 }
 
 impl WaveControl {
-    /// Speed at t = 0.
+    /// Speed at t = 0 of the schedule (a policy has none: 0; a policy run starts at the
+    /// speed the world was built with, the scenario's `wave.initial_speed`).
     pub fn initial_speed(&self) -> f64 {
         match self {
             WaveControl::Fixed(v) => *v,
