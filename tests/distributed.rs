@@ -14,15 +14,16 @@ const RUN: [&str; 8] = ["--episodes", "5", "--episode-duration", "0.5", "--seed"
 
 /// A training config whose short episodes already differ in reward, so that the elite is a
 /// real subset and a wrong episode on any rank changes the policy: the fast training
-/// scenario with Δv = 2 cm/s per decision (the preset's 0.1 cm/s barely moves the content
-/// in 0.5 s) and 0.1 s of settling. Rank 0 alone reads these files.
+/// scenario with 0.1 s of settling, and Δv = 2 cm/s per decision in the training config
+/// (which sets the episode's Δv; the paper's 0.1 cm/s barely moves the content in 0.5 s).
+/// Rank 0 alone reads these files.
 fn config(dir: &Path) -> PathBuf {
     let preset = include_str!("../crates/scenarios/presets/training-fast.toml");
-    let scenario = preset.replace("delta_v = 1e-3", "delta_v = 2e-2").replace("settle = 0.5", "settle = 0.1");
-    assert!(scenario.contains("delta_v = 2e-2") && scenario.contains("settle = 0.1"), "the preset changed; update this test");
+    let scenario = preset.replace("settle = 0.5", "settle = 0.1");
+    assert!(scenario.contains("settle = 0.1"), "the preset changed; update this test");
     let (scenario_path, config_path) = (dir.join("scenario.toml"), dir.join("train.toml"));
     std::fs::write(&scenario_path, scenario).unwrap();
-    std::fs::write(&config_path, format!("scenario = {:?}\n", scenario_path.to_str().unwrap())).unwrap();
+    std::fs::write(&config_path, format!("scenario = {:?}\ndelta_v = 2e-2\n", scenario_path.to_str().unwrap())).unwrap();
     config_path
 }
 
