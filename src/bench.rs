@@ -1,27 +1,70 @@
-//! `peristalsis bench`: throughput of the solvers in particle-steps per second.
+//! `peristalsis bench`: throughput of the solvers, the network and the training loop.
+//!
+//! Every case prints one line (or one JSON object with `--json`) with its rate
+//! (`particle_steps_per_second`, or `per_second` for cases without particles), the worker
+//! `threads` and the peak resident memory of the case (`peak_rss_bytes`: the kernel's peak
+//! is reset before each case where `/proc/self/clear_refs` allows it, so a case of
+//! `bench all` does not inherit the peak of the one before; `peak_rss_scope` says which).
 
-use anyhow::{Context, Result};
-use serde_json::json;
+use crate::train_cmd::{training_setup, TrainConfig};
+use anyhow::{bail, Context, Result};
+use peristalsis_coupling::scenes::{tube, Liquid};
+use peristalsis_coupling::World;
+use peristalsis_enteric_nn::{AdamParams, FitOptions, Network, NetworkConfig};
+use peristalsis_rl::{CemConfig, CemTrainer, EntericPolicy};
+use peristalsis_scenarios::scenario::Scenario;
+use peristalsis_sph::kernel::AnyKernel;
+use peristalsis_sph::viscosity::AnyViscosity;
+use serde_json::{json, Value};
 use std::time::Instant;
+
+/// The cases of `bench all`, in order.
+const CASES: [&str; 7] = ["sph", "springs", "contact", "paper", "network", "cem-fast", "cem-paper"];
+
+/// The three sound speeds of the paper (model-spec 2.2), m/s, and the presets that run them.
+const PAPER_PRESETS: [(f64, &str); 3] = [(0.005, "healthy-low"), (0.05, "healthy-mid"), (0.5, "healthy-high")];
 
 /// Arguments of `peristalsis bench`.
 #[derive(clap::Args)]
 pub struct Args {
     /// What to measure: `sph` (one 3D SPH step of a periodic liquid box at the paper's
-    /// pitch) or `paper` (one coupled step of the paper's scene, beside the bare SPH step of
-    /// the same liquid).
-    #[arg(value_parser = ["sph", "paper"])]
+    /// pitch), `springs` (the spring forces of the paper's tube), `contact` (the wall's
+    /// forces: springs, actuator, membrane repulsion and fluid–membrane contact, as one
+    /// coupled step evaluates them), `paper` (the coupled step of the paper's scene from its
+    /// lattice, as `peristalsis run` steps it, observables and guard included, at each of
+    /// the three sound speeds), `network` (forward and backward pass of the ENS network on
+    /// a minibatch of 10), `cem-fast` (one CEM iteration of 10 episodes on the 2D channel),
+    /// `cem-paper` (one CEM iteration of 10 shortened episodes of the paper's scene), or
+    /// `all` (every case, in that order).
+    #[arg(value_parser = ["sph", "springs", "contact", "paper", "network", "cem-fast", "cem-paper", "all"])]
     target: String,
     /// Number of particles (rounded to a whole cube; `sph` only).
     #[arg(long, default_value_t = 12_000, value_parser = clap::value_parser!(u64).range(125..=20_000_000))]
     particles: u64,
-    /// Timed steps (after one warm-up step).
-    #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
-    steps: u64,
+    /// Timed steps (repetitions for `springs`, `contact` and `network`). Default: 50 for
+    /// `sph`, 500 for `paper` (the case: 1 s of the paper's scene), 2000 for
+    /// `springs`, 200 for `contact`, 1000 for `network`.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    steps: Option<u64>,
+    /// `paper` only: one sound speed, m/s (0.005, 0.05 or 0.5); default all three.
+    #[arg(long)]
+    sound_speed: Option<f64>,
+    /// `cem-paper`: simulated seconds per episode after settling (the paper's 5 s costs
+    /// minutes per iteration on this machine's class). Default 0.1, at least the
+    /// 0.1 s decision interval.
+    #[arg(long, default_value_t = 0.1)]
+    episode_duration: f64,
+    /// `cem-fast`: simulated seconds per episode. Default: the `training-fast` scenario's 5 s.
+    #[arg(long)]
+    fast_episode_duration: Option<f64>,
+    /// `paper`, `contact`: the liquid's Verlet skin as a fraction of the SPH support
+    /// (default: the scene's; a performance knob, the interacting pairs are the same).
+    #[arg(long)]
+    neighbour_skin: Option<f64>,
     /// Worker threads (default: all cores).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
     threads: Option<u64>,
-    /// Print one JSON object.
+    /// Print one JSON object per case.
     #[arg(long)]
     json: bool,
 }
@@ -29,89 +72,244 @@ pub struct Args {
 /// Runs the benchmark.
 pub fn run(args: &Args) -> Result<()> {
     let threads = args.threads.map(|t| t as usize).unwrap_or_else(rayon::current_num_threads);
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().context("building the thread pool")?;
-    if args.target == "paper" {
-        return pool.install(|| paper(args, threads));
-    }
-    let (n, seconds, neighbours) = pool.install(|| -> Result<(usize, f64, f64)> {
-        let (mut particles, mut solver) = peristalsis_sph::scenes::paper_fluid_box(args.particles as usize, 1)?;
-        let dt = 1e-3;
-        solver.step(&mut particles, dt)?;
-        let start = Instant::now();
-        for _ in 0..args.steps {
-            solver.step(&mut particles, dt)?;
+    if let Some(c) = args.sound_speed {
+        if !PAPER_PRESETS.iter().any(|&(c0, _)| c0 == c) {
+            bail!("--sound-speed {c}: the paper's scene is benchmarked at 0.005, 0.05 or 0.5 m/s");
         }
-        let secs = start.elapsed().as_secs_f64();
-        let list = solver.neighbour_list();
-        let h2 = solver.kernel_support().powi(2);
-        let mut within = 0usize;
-        for (i, j) in list.pairs() {
-            if solver.domain.minimum_image(particles.positions[i] - particles.positions[j]).norm_squared() < h2 {
-                // Each pair is a neighbour of both its particles.
-                within += 2;
+    }
+    if !(args.episode_duration.is_finite() && args.episode_duration > 0.0) {
+        bail!("--episode-duration {}: must be positive (s)", args.episode_duration);
+    }
+    if let Some(d) = args.fast_episode_duration {
+        if !(d.is_finite() && d > 0.0) {
+            bail!("--fast-episode-duration {d}: must be positive (s)");
+        }
+    }
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().context("building the thread pool")?;
+    let cases: Vec<&str> = if args.target == "all" { CASES.to_vec() } else { vec![args.target.as_str()] };
+    for case in cases {
+        let results = pool.install(|| run_case(case, args))?;
+        for mut r in results {
+            r["threads"] = json!(threads);
+            if args.json {
+                println!("{r}");
+            } else {
+                println!("{}", human(&r));
             }
         }
-        Ok((particles.len(), secs, within as f64 / particles.len() as f64))
-    })?;
-    let rate = (n as f64 * args.steps as f64) / seconds;
-    if args.json {
-        println!(
-            "{}",
-            json!({"target": args.target, "particle_steps_per_second": rate, "threads": threads, "particles": n, "steps": args.steps,
-                   "wall_seconds": seconds, "neighbours_per_particle": neighbours})
-        );
-    } else {
-        println!(
-            "{}: {n} particles, {} steps on {threads} thread(s): {rate:.3e} particle-steps/s ({neighbours:.1} neighbours per particle)",
-            args.target, args.steps
-        );
     }
     Ok(())
 }
 
-/// One coupled step of the paper's scene, and the bare SPH step of the same liquid.
-fn paper(args: &Args, threads: usize) -> Result<()> {
-    use peristalsis_coupling::scenes::{tube, Liquid, SceneParameters};
-    let mut world = tube(&SceneParameters::default(), Liquid::Bath)?;
-    world.actuator.wave_speed = 0.05;
-    world.step()?;
-    let rebuilds_before = world.sph.neighbour_rebuilds();
+fn run_case(case: &str, args: &Args) -> Result<Vec<Value>> {
+    Ok(match case {
+        "sph" => vec![measured(|| sph(args))?],
+        "springs" => vec![measured(|| springs(args))?],
+        "contact" => vec![measured(|| contact(args))?],
+        "paper" => {
+            let mut out = Vec::new();
+            for &(c0, preset) in &PAPER_PRESETS {
+                if args.sound_speed.is_none_or(|c| c == c0) {
+                    out.push(measured(|| paper(args, c0, preset))?);
+                }
+            }
+            out
+        }
+        "network" => vec![measured(|| network(args))?],
+        "cem-fast" => vec![measured(|| cem("training-fast", args.fast_episode_duration))?],
+        "cem-paper" => vec![measured(|| cem("training", Some(args.episode_duration)))?],
+        other => bail!("unknown bench target `{other}`"),
+    })
+}
+
+/// Runs a case with the peak resident memory reset before and read after it.
+fn measured(case: impl FnOnce() -> Result<Value>) -> Result<Value> {
+    // `echo 5 > /proc/self/clear_refs` resets the kernel's peak RSS (Linux ≥ 4.0).
+    let scope = if std::fs::write("/proc/self/clear_refs", "5").is_ok() { "case" } else { "process" };
+    let mut v = case()?;
+    v["peak_rss_bytes"] = json!(peak_rss_bytes());
+    v["peak_rss_scope"] = json!(scope);
+    Ok(v)
+}
+
+/// The process's peak resident set (`VmHWM` of /proc/self/status), bytes; null elsewhere.
+fn peak_rss_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+fn human(v: &Value) -> String {
+    let target = v["target"].as_str().unwrap_or("?");
+    let rate = v["particle_steps_per_second"]
+        .as_f64()
+        .map(|r| format!("{r:.3e} particle-steps/s"))
+        .or_else(|| v["per_second"].as_f64().map(|r| format!("{r:.3e} {}/s", v["unit"].as_str().unwrap_or("op"))))
+        .unwrap_or_default();
+    let rss = v["peak_rss_bytes"].as_f64().map(|b| format!(", peak RSS {:.1} MiB", b / 1048576.0)).unwrap_or_default();
+    let detail = match target {
+        "paper" => format!(
+            " (c0 = {} m/s, {} steps of {} particles, {:.2} ms per step, {} neighbour builds)",
+            v["sound_speed"],
+            v["steps"],
+            v["particles"],
+            v["step_seconds"].as_f64().unwrap_or(0.0) * 1e3,
+            v["neighbour_builds"]
+        ),
+        "cem-fast" | "cem-paper" => format!(
+            " ({} episodes of {} s + {} s settling, {:.2} s per iteration)",
+            v["episodes"],
+            v["episode_duration"],
+            v["settle"],
+            v["iteration_seconds"].as_f64().unwrap_or(0.0)
+        ),
+        _ => String::new(),
+    };
+    format!("{target}: {rate} on {} thread(s){detail}{rss}", v["threads"])
+}
+
+fn sph(args: &Args) -> Result<Value> {
+    let steps = args.steps.unwrap_or(50);
+    let (mut particles, mut solver) = peristalsis_sph::scenes::paper_fluid_box(args.particles as usize, 1)?;
+    let dt = 1e-3;
+    solver.step(&mut particles, dt)?;
     let start = Instant::now();
-    for _ in 0..args.steps {
+    for _ in 0..steps {
+        solver.step(&mut particles, dt)?;
+    }
+    let secs = start.elapsed().as_secs_f64();
+    let list = solver.neighbour_list();
+    let h2 = solver.kernel_support().powi(2);
+    let mut within = 0usize;
+    for (i, j) in list.pairs() {
+        if solver.domain.minimum_image(particles.positions[i] - particles.positions[j]).norm_squared() < h2 {
+            // Each pair is a neighbour of both its particles.
+            within += 2;
+        }
+    }
+    let n = particles.len();
+    Ok(json!({"target": "sph", "particle_steps_per_second": n as f64 * steps as f64 / secs, "particles": n, "steps": steps,
+              "wall_seconds": secs, "neighbours_per_particle": within as f64 / n as f64}))
+}
+
+/// The paper's scene as a scenario preset builds it (`healthy-low` etc.: the scene, the
+/// sound speed, the 5 cm/s wave, dt = 2e-3 s), as a concrete world.
+fn paper_world(preset: &str, skin: Option<f64>) -> Result<World<3, AnyKernel, AnyViscosity>> {
+    let scenario: Scenario = peristalsis_scenarios::presets::get(preset).with_context(|| format!("preset {preset}"))?;
+    let mut params = scenario.scene_parameters();
+    if let Some(s) = skin {
+        params.neighbour_skin = s;
+    }
+    let mut world = tube(&params, Liquid::Bath)?;
+    world.actuator.wave_speed = 0.05;
+    Ok(world)
+}
+
+/// The coupled step from the lattice (no settling, no warm-up: the first steps, with their
+/// start-up burst, are part of what a run costs), observables and guard included as
+/// `World::step` returns them to `peristalsis run`.
+fn paper(args: &Args, sound_speed: f64, preset: &str) -> Result<Value> {
+    let steps = args.steps.unwrap_or(500);
+    let mut world = paper_world(preset, args.neighbour_skin)?;
+    let builds_before = world.sph.neighbour_rebuilds();
+    let start = Instant::now();
+    let mut leaks = 0;
+    for _ in 0..steps {
+        leaks = world.step()?.leaks;
+    }
+    let secs = start.elapsed().as_secs_f64();
+    let n = world.particle_count();
+    Ok(json!({"target": "paper", "sound_speed": sound_speed, "preset": preset, "wave_speed": 0.05,
+              "particle_steps_per_second": n as f64 * steps as f64 / secs, "particles": n,
+              "membrane_particles": world.membrane.len(), "liquid_particles": world.fluid.len(), "steps": steps,
+              "wall_seconds": secs, "step_seconds": secs / steps as f64,
+              "neighbour_builds": world.sph.neighbour_rebuilds() - builds_before,
+              "neighbour_skin": world.sph.cutoff() / world.sph.kernel_support() - 1.0, "leaks_at_end": leaks}))
+}
+
+fn springs(args: &Args) -> Result<Value> {
+    use peristalsis_core::ForceTerm;
+    let reps = args.steps.unwrap_or(2000);
+    let world = paper_world("healthy-low", None)?;
+    let mut acc = vec![peristalsis_core::Vector::<3>::zeros(); world.membrane.len()];
+    let start = Instant::now();
+    for _ in 0..reps {
+        world.springs.add_accelerations(&world.membrane, &mut acc);
+    }
+    let secs = start.elapsed().as_secs_f64();
+    let n = world.membrane.len();
+    Ok(json!({"target": "springs", "particle_steps_per_second": n as f64 * reps as f64 / secs, "particles": n,
+              "bonds": world.membrane.bonds.len(), "steps": reps, "wall_seconds": secs,
+              "checksum": acc.iter().map(|a| a.norm()).sum::<f64>()}))
+}
+
+fn contact(args: &Args) -> Result<Value> {
+    let reps = args.steps.unwrap_or(200);
+    let mut world = paper_world("healthy-low", args.neighbour_skin)?;
+    // A state with the wall in motion and the section closing: 100 steps from the lattice.
+    for _ in 0..100 {
         world.step()?;
     }
-    let coupled = start.elapsed().as_secs_f64();
-    let coupled_rebuilds = world.sph.neighbour_rebuilds() - rebuilds_before;
-    // The bare SPH step of the same liquid: the same solver continuing from the same moving
-    // state without the wall, so neighbour rebuilds (set by the liquid's motion) are alike.
-    let dt = world.params.time_step;
     let start = Instant::now();
-    for _ in 0..args.steps {
-        world.sph.step(&mut world.fluid, dt)?;
+    for _ in 0..reps {
+        world.evaluate_wall_forces();
     }
-    let sph = start.elapsed().as_secs_f64();
-    let bare_rebuilds = world.sph.neighbour_rebuilds() - rebuilds_before - coupled_rebuilds;
-    let n = world.particle_count();
-    let rate = n as f64 * args.steps as f64 / coupled;
-    let ratio = coupled / sph;
-    if args.json {
-        println!(
-            "{}",
-            json!({"target": "paper", "particle_steps_per_second": rate, "threads": threads, "particles": n, "steps": args.steps,
-                   "membrane_particles": world.membrane.len(), "liquid_particles": world.fluid.len(),
-                   "coupled_step_seconds": coupled / args.steps as f64, "bare_sph_step_seconds": sph / args.steps as f64,
-                   "coupled_over_bare_sph": ratio, "coupled_neighbour_rebuilds": coupled_rebuilds,
-                   "bare_sph_neighbour_rebuilds": bare_rebuilds})
-        );
-    } else {
-        println!(
-            "paper: {} membrane + {} liquid particles, {} steps on {threads} thread(s): {rate:.3e} particle-steps/s; coupled step {:.2} ms = {ratio:.2} x the bare SPH step ({:.2} ms); neighbour-list builds {coupled_rebuilds} and {bare_rebuilds}",
-            world.membrane.len(),
-            world.fluid.len(),
-            args.steps,
-            coupled * 1e3 / args.steps as f64,
-            sph * 1e3 / args.steps as f64
-        );
+    let secs = start.elapsed().as_secs_f64();
+    let n = world.membrane.len();
+    Ok(json!({"target": "contact", "particle_steps_per_second": n as f64 * reps as f64 / secs, "particles": n,
+              "liquid_particles": world.fluid.len(), "steps": reps, "wall_seconds": secs, "step_seconds": secs / reps as f64}))
+}
+
+fn network(args: &Args) -> Result<Value> {
+    let reps = args.steps.unwrap_or(1000);
+    let net = Network::new(NetworkConfig::ens(250), 1)?;
+    // A minibatch of 10 (model-spec 5) of strains around a few per cent.
+    let samples: Vec<Vec<f64>> = (0..10).map(|s| (0..250).map(|k| 0.01 * ((s * 250 + k) as f64 * 0.37).sin()).collect()).collect();
+    let targets: Vec<usize> = (0..10).map(|s| s % 3).collect();
+    let inputs = net.batch_matrix(&samples)?;
+    let start = Instant::now();
+    let mut checksum = 0.0;
+    for _ in 0..reps {
+        checksum += net.predict_batch(&inputs)?[(0, 0)];
     }
-    Ok(())
+    let forward = start.elapsed().as_secs_f64();
+    let start = Instant::now();
+    for _ in 0..reps {
+        checksum += net.loss_and_gradient(&inputs, &targets)?.0;
+    }
+    let backward = start.elapsed().as_secs_f64();
+    let batches = reps as f64;
+    Ok(json!({"target": "network", "per_second": 10.0 * batches / (forward + backward), "unit": "sample (forward + backward)",
+              "forward_samples_per_second": 10.0 * batches / forward,
+              "forward_and_backward_samples_per_second": 10.0 * batches / backward,
+              "batch": 10, "steps": reps, "parameters": net.num_parameters(), "checksum": checksum}))
+}
+
+/// One CEM iteration of 10 episodes as `peristalsis train` runs it (the same setup).
+fn cem(scenario: &str, episode_duration: Option<f64>) -> Result<Value> {
+    let cfg = TrainConfig { scenario: scenario.into(), iterations: 1, episode_duration, ..TrainConfig::default() };
+    let (scenario, factory) = training_setup(&cfg)?;
+    let mut probe = Vec::new();
+    scenario.build()?.receiving_strains(&mut probe);
+    let policy = EntericPolicy::new(NetworkConfig::ens(probe.len()), AdamParams::default(), cfg.seed)?;
+    let config = CemConfig {
+        seed: cfg.seed,
+        episodes_per_iteration: cfg.episodes,
+        elite_percentile: cfg.percentile,
+        max_iterations: 1,
+        max_steps: ((scenario.duration / factory.settings.decision_interval).round() as usize).max(1) + 1,
+        fit: FitOptions { epochs: cfg.epochs, batch_size: 10, shuffle: true },
+        ..CemConfig::default()
+    };
+    let mut trainer = CemTrainer::new(config, policy)?;
+    let start = Instant::now();
+    trainer.run_iteration(&factory)?;
+    let secs = start.elapsed().as_secs_f64();
+    let target = if scenario.scene.kind.dimension() == 2 { "cem-fast" } else { "cem-paper" };
+    // Linear in the simulated steps (settling included): what a 5 s-episode iteration costs.
+    let full = secs * (5.0 + scenario.settle) / (scenario.duration + scenario.settle);
+    Ok(json!({"target": target, "per_second": 1.0 / secs, "unit": "iteration", "iteration_seconds": secs,
+              "episodes": cfg.episodes, "episode_duration": scenario.duration, "settle": scenario.settle,
+              "scene": scenario.scene.kind.name(), "estimated_iteration_seconds_at_5s_episodes": full}))
 }

@@ -79,3 +79,29 @@ fn bench_sph_prints_the_documented_json() {
     assert_eq!(v["steps"], 2);
     assert!(v["particle_steps_per_second"].as_f64().unwrap() > 0.0);
 }
+
+/// `bench paper` times the scene users run at each sound speed it is asked for, and every
+/// case reports its rate, threads and peak memory (issue 12).
+#[test]
+fn bench_paper_and_network_print_the_documented_json() {
+    let out = peristalsis(&["bench", "paper", "--sound-speed", "0.5", "--steps", "2", "--threads", "1", "--json"]);
+    assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    let lines = json_lines(&out);
+    assert_eq!(lines.len(), 1, "one case per requested sound speed");
+    let v = &lines[0];
+    for key in ["particle_steps_per_second", "threads", "peak_rss_bytes", "sound_speed", "neighbour_builds", "steps"] {
+        assert!(v.get(key).is_some(), "missing `{key}` in {v}");
+    }
+    assert_eq!(v["sound_speed"], 0.5);
+    assert_eq!(v["particles"], 14_600, "the paper's scene: 2500 membrane + 12,100 liquid particles");
+    assert!(v["peak_rss_bytes"].as_u64().unwrap() > 0);
+
+    let out = peristalsis(&["bench", "network", "--steps", "3", "--threads", "1", "--json"]);
+    assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    let v = &json_lines(&out)[0];
+    assert!(v["per_second"].as_f64().unwrap() > 0.0, "{v}");
+
+    let out = peristalsis(&["bench", "paper", "--sound-speed", "0.3"]);
+    assert!(!out.status.success(), "a sound speed the paper does not use is refused");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--sound-speed"));
+}

@@ -394,6 +394,15 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         Ok(())
     }
 
+    /// Re-evaluates the wall's accelerations (springs, actuator, anchor, membrane
+    /// repulsion) and the fluid–membrane contact at the current positions, as step 3–4 of
+    /// [`World::step`] does; the contact is added to the liquid's stored accelerations again,
+    /// so this is for timing the wall's share of a step (`peristalsis bench contact`), not
+    /// for use between steps.
+    pub fn evaluate_wall_forces(&mut self) {
+        self.membrane_forces_and_contact();
+    }
+
     fn membrane_forces_and_contact(&mut self) {
         let m = &self.membrane;
         let acc = &mut self.membrane_acc;
