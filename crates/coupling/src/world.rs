@@ -232,6 +232,15 @@ pub struct World<const D: usize, K: Kernel, V: Viscosity> {
     time: f64,
     wall_origin: f64,
     strains: Vec<f64>,
+    /// Scratch of the per-step observables and forces (kept so a step does not allocate).
+    scratch: StepScratch<D>,
+}
+
+/// Buffers a step reuses: the wall envelope of the leak count and the contact pairs of
+/// each chunk of membrane particles.
+struct StepScratch<const D: usize> {
+    envelope: Vec<f64>,
+    contact_pairs: Vec<Vec<(u32, Vector<D>)>>,
 }
 
 impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
@@ -281,6 +290,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
             time: 0.0,
             wall_origin: 0.0,
             strains: Vec::new(),
+            scratch: StepScratch { envelope: Vec::new(), contact_pairs: Vec::new() },
         };
         world.wall_origin = world.wall_com();
         world.check_time_step()?;
@@ -447,27 +457,24 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         let factor = if D == 2 { self.params.depth } else { 1.0 };
         let near = CloseSearch::new(&fluid_cells, &domain, &fluid.positions);
         let cutoff2 = contact.cutoff * contact.cutoff;
-        // Chunks of membrane particles (one allocation per chunk, not per particle).
+        // Chunks of membrane particles, each filling its own reused pair buffer.
         const CHUNK: usize = 64;
-        let pairs: Vec<Vec<(u32, Vector<D>)>> = acc
-            .par_chunks_mut(CHUNK)
-            .enumerate()
-            .map(|(c, chunk)| {
-                let mut mine = Vec::new();
-                for (k, a) in chunk.iter_mut().enumerate() {
-                    let p = c * CHUNK + k;
-                    near.for_each(&m.positions[p], cutoff2, |i, d, r2| {
-                        if r2 > 0.0 && fluid.kinds[i as usize] == ParticleKind::Fluid {
-                            let r = r2.sqrt();
-                            let force = d * (contact.force(r) / r);
-                            *a += force / m.masses[p];
-                            mine.push((i, force));
-                        }
-                    });
-                }
-                mine
-            })
-            .collect();
+        let pairs = &mut self.scratch.contact_pairs;
+        pairs.resize_with(acc.len().div_ceil(CHUNK), Vec::new);
+        acc.par_chunks_mut(CHUNK).zip(pairs.par_iter_mut()).enumerate().for_each(|(c, (chunk, mine))| {
+            mine.clear();
+            for (k, a) in chunk.iter_mut().enumerate() {
+                let p = c * CHUNK + k;
+                near.for_each(&m.positions[p], cutoff2, |i, d, r2| {
+                    if r2 > 0.0 && fluid.kinds[i as usize] == ParticleKind::Fluid {
+                        let r = r2.sqrt();
+                        let force = d * (contact.force(r) / r);
+                        *a += force / m.masses[p];
+                        mine.push((i, force));
+                    }
+                });
+            }
+        });
         let masses = &self.fluid.masses;
         let fluid_acc = self.sph.accelerations_mut();
         for (i, force) in pairs.iter().flatten() {
@@ -530,18 +537,30 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
             }
         }
         let limit = self.params.guard.max_speed;
-        for (body, velocities) in [("membrane", &self.membrane.velocities), ("fluid", &self.fluid.velocities)] {
-            if let Some((particle, v)) = velocities.iter().enumerate().find(|(_, v)| v.norm() > limit) {
-                return Err(StepError::Runaway { step, body, particle, speed: v.norm(), limit });
+        if let Some((particle, v)) = self.membrane.velocities.iter().enumerate().find(|(_, v)| v.norm() > limit) {
+            return Err(StepError::Runaway { step, body: "membrane", particle, speed: v.norm(), limit });
+        }
+        // One pass over the liquid for both checks; a runaway anywhere is reported before a
+        // non-finite state, as when they were two passes.
+        let f = &self.fluid;
+        let (mut runaway, mut non_finite) = (None, None);
+        for i in 0..f.len() {
+            if runaway.is_none() && f.velocities[i].norm() > limit {
+                runaway = Some(i);
+            }
+            if non_finite.is_none()
+                && !(f.positions[i].iter().all(|c| c.is_finite())
+                    && f.velocities[i].iter().all(|c| c.is_finite())
+                    && f.densities[i].is_finite())
+            {
+                non_finite = Some(i);
             }
         }
-        for i in 0..self.fluid.len() {
-            let ok = self.fluid.positions[i].iter().all(|c| c.is_finite())
-                && self.fluid.velocities[i].iter().all(|c| c.is_finite())
-                && self.fluid.densities[i].is_finite();
-            if !ok {
-                return Err(StepError::NonFinite { step, body: "fluid", particle: i, quantity: "state" });
-            }
+        if let Some(particle) = runaway {
+            return Err(StepError::Runaway { step, body: "fluid", particle, speed: f.velocities[particle].norm(), limit });
+        }
+        if let Some(particle) = non_finite {
+            return Err(StepError::NonFinite { step, body: "fluid", particle, quantity: "state" });
         }
         let stats = self.observe();
         if stats.density_error_max > self.params.guard.max_density_error {
@@ -577,27 +596,31 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
     /// drift) plus the contact cutoff (model-spec 1.4: liquid outside follows a collapsing wall inward,
     /// so r > R would count it wrongly).
     pub fn leaked_particles(&self) -> Vec<usize> {
+        let mut envelope = Vec::new();
+        self.wall_envelope(&mut envelope);
+        let drift = self.wall_drift();
+        (0..self.fluid.len()).into_par_iter().filter(|&i| self.luminal[i] && self.outside_wall(&envelope, drift, i)).collect()
+    }
+
+    /// The wall's envelope per ring: its farthest particle from the axis (a folded ring's
+    /// mean radius would flag liquid that is still inside the fold), m.
+    fn wall_envelope(&self, out: &mut Vec<f64>) {
         let m = &self.membrane;
         let ppr = m.layout.particles_per_ring;
-        // The wall's envelope per ring: its farthest particle from the axis (a folded ring's
-        // mean radius would flag liquid that is still inside the fold).
-        let envelope: Vec<f64> =
-            (0..m.layout.rings).map(|r| (r * ppr..(r + 1) * ppr).map(|p| m.radial_distance(p)).fold(0.0, f64::max)).collect();
-        let drift = self.wall_drift();
-        let margin = self.params.contact.cutoff;
-        (0..self.fluid.len())
-            .into_par_iter()
-            .filter(|&i| {
-                if !self.luminal[i] {
-                    return false;
-                }
-                let x = self.fluid.positions[i];
-                // The two rings around the particle's (drift-corrected) axial position.
-                let ring = m.ring_at_axial_position(x[0] - drift - 0.5 * m.layout.axial_pitch);
-                let next = (ring + 1) % envelope.len();
-                m.axis.distance(&x) > envelope[ring].max(envelope[next]) + margin
-            })
-            .collect()
+        out.clear();
+        out.extend((0..m.layout.rings).map(|r| (r * ppr..(r + 1) * ppr).map(|p| m.radial_distance(p)).fold(0.0, f64::max)));
+    }
+
+    /// Whether fluid particle `i` lies outside the wall's `envelope` (of
+    /// [`World::wall_envelope`]) plus the contact cutoff, with the wall drifted by `drift`.
+    #[inline]
+    fn outside_wall(&self, envelope: &[f64], drift: f64, i: usize) -> bool {
+        let m = &self.membrane;
+        let x = self.fluid.positions[i];
+        // The two rings around the particle's (drift-corrected) axial position.
+        let ring = m.ring_at_axial_position(x[0] - drift - 0.5 * m.layout.axial_pitch);
+        let next = (ring + 1) % envelope.len();
+        m.axis.distance(&x) > envelope[ring].max(envelope[next]) + self.params.contact.cutoff
     }
 
     fn closed(&self, ring: usize, radius: f64) -> bool {
@@ -610,20 +633,20 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
             }
             _ => {
                 // Shoelace area of the ring's cross-section (the two coordinates across the axis).
-                let pts: Vec<(f64, f64)> = (ring * ppr..(ring + 1) * ppr)
-                    .map(|p| {
-                        let r = m.axis.radial_vector(&m.positions[p]);
-                        if D == 3 {
-                            (r[1], r[D - 1])
-                        } else {
-                            (r[0], r[D - 1])
-                        }
-                    })
-                    .collect();
+                let point = |k: usize| {
+                    let r = m.axis.radial_vector(&m.positions[ring * ppr + k % ppr]);
+                    if D == 3 {
+                        (r[1], r[D - 1])
+                    } else {
+                        (r[0], r[D - 1])
+                    }
+                };
                 let mut area = 0.0;
-                for k in 0..pts.len() {
-                    let (a, b) = (pts[k], pts[(k + 1) % pts.len()]);
+                let mut a = point(0);
+                for k in 0..ppr {
+                    let b = point(k + 1);
                     area += a.0 * b.1 - b.0 * a.1;
+                    a = b;
                 }
                 0.5 * area.abs() < 0.1 * std::f64::consts::PI * radius * radius
             }
@@ -650,16 +673,39 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
     }
 
     /// The observables of the current state.
+    ///
+    /// One pass over the liquid gathers every liquid observable (each sum in particle
+    /// order, as separate passes would), and nothing is allocated.
     pub fn observe(&mut self) -> StepStats {
-        let sph = self.sph.stats(&self.fluid);
-        let (mut mv, mut m) = (0.0, 0.0);
-        for i in 0..self.fluid.len() {
+        let mut envelope = std::mem::take(&mut self.scratch.envelope);
+        self.wall_envelope(&mut envelope);
+        let drift = self.wall_drift();
+        let rho0 = self.sph.eos.rest_density;
+        let domain = self.sph.domain;
+        let fluid = &self.fluid;
+        let (mut mv, mut mx, mut m) = (0.0, 0.0, 0.0);
+        let (mut emax, mut esum, mut count, mut fluid_ke, mut leaks) = (0.0f64, 0.0, 0usize, 0.0, 0usize);
+        for i in 0..fluid.len() {
+            if fluid.kinds[i] == ParticleKind::Fluid {
+                let e = (fluid.densities[i] / rho0 - 1.0).abs();
+                emax = emax.max(e);
+                esum += e;
+                count += 1;
+                fluid_ke += 0.5 * fluid.masses[i] * fluid.velocities[i].norm_squared();
+            }
             if self.luminal[i] {
-                mv += self.fluid.masses[i] * self.fluid.velocities[i][0];
-                m += self.fluid.masses[i];
+                mv += fluid.masses[i] * fluid.velocities[i][0];
+                mx += fluid.masses[i] * fluid.unwrapped_position(&domain, i)[0];
+                m += fluid.masses[i];
+                if self.outside_wall(&envelope, drift, i) {
+                    leaks += 1;
+                }
             }
         }
+        self.scratch.envelope = envelope;
         let luminal_velocity = if m > 0.0 { mv / m } else { 0.0 };
+        let luminal_com = if m > 0.0 { mx / m } else { 0.0 };
+        let density_error_mean = if count > 0 { esum / count as f64 } else { 0.0 };
         let wm: f64 = self.membrane.masses.iter().sum();
         let wall_velocity = (0..self.membrane.len()).map(|p| self.membrane.masses[p] * self.membrane.velocities[p][0]).sum::<f64>() / wm;
         let mut strains = std::mem::take(&mut self.strains);
@@ -669,16 +715,19 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         // ε against the settled radius: (r − R_s)/R_s = (1 + ε)R/R_s − 1.
         let strain_settled = (1.0 + strain) * r0 / self.settled_radius - 1.0;
         self.strains = strains;
-        let tensions = self.springs.tensions(&self.membrane);
-        let tension_mean = tensions.iter().sum::<f64>() / tensions.len().max(1) as f64;
-        let tension_max = tensions.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-        let closed: Vec<bool> = (0..self.membrane.layout.rings).map(|r| self.closed(r, r0)).collect();
+        let (mut tension_sum, mut tension_max) = (0.0, f64::NEG_INFINITY);
+        self.springs.for_each_tension(&self.membrane, |t| {
+            tension_sum += t;
+            tension_max = tension_max.max(t);
+        });
+        let tension_mean = tension_sum / self.membrane.bonds.len().max(1) as f64;
+        let closed_rings = (0..self.membrane.layout.rings).filter(|&r| self.closed(r, r0)).count();
         let first = self.actuator.receiving_ring(&self.membrane);
         let receiving_reached_closed = (0..self.actuator.section_rings).any(|k| {
             let r = (first + k) % self.membrane.layout.rings;
-            closed[r] && self.visited[r]
+            self.visited[r] && self.closed(r, r0)
         });
-        let fluid_ke = self.fluid_mass_factor() * self.fluid.fluid_kinetic_energy();
+        let fluid_ke = self.fluid_mass_factor() * fluid_ke;
         StepStats {
             step: self.step,
             time: self.time,
@@ -687,15 +736,15 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
             luminal_velocity,
             wall_velocity,
             relative_velocity: luminal_velocity - wall_velocity,
-            luminal_com: self.luminal_com(),
+            luminal_com,
             strain,
             strain_settled,
             tension_mean,
             tension_max,
-            density_error_max: sph.density_error_max,
-            density_error_mean: sph.density_error_mean,
-            leaks: self.leaked_particles().len(),
-            closed_rings: closed.iter().filter(|&&c| c).count(),
+            density_error_max: emax,
+            density_error_mean,
+            leaks,
+            closed_rings,
             receiving_reached_closed,
             kinetic_energy: fluid_ke + self.membrane.kinetic_energy(),
         }

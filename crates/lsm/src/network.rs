@@ -124,7 +124,18 @@ impl<L: SpringLaw> SpringNetwork<L> {
 
     /// Tension of every bond, N, in bond order (positive = stretched).
     pub fn tensions<const D: usize>(&self, membrane: &Membrane<D>) -> Vec<f64> {
-        membrane.bonds.iter().map(|b| self.law_of(b.kind).tension(membrane.separation(b.i, b.j).norm(), b.rest_length)).collect()
+        let mut out = Vec::with_capacity(membrane.bonds.len());
+        self.for_each_tension(membrane, |t| out.push(t));
+        out
+    }
+
+    /// Calls `f` with the tension of every bond, N, in bond order (no allocation: the
+    /// coupled world's per-step observables use it).
+    #[inline]
+    pub fn for_each_tension<const D: usize>(&self, membrane: &Membrane<D>, mut f: impl FnMut(f64)) {
+        for b in &membrane.bonds {
+            f(self.law_of(b.kind).tension(membrane.separation(b.i, b.j).norm(), b.rest_length));
+        }
     }
 
     /// Mean, max and min tension (N) of the bonds owned by a span of rings (a bond belongs to
