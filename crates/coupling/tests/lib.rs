@@ -1,4 +1,5 @@
 //! Integration tests of the coupling crate (one test binary).
 
 mod pumping;
+mod reference;
 mod world;
