@@ -11,7 +11,9 @@
 //! (3^D − 1)/2 cells ahead of it, so every candidate pair is looked at once (a full 3^D
 //! stencil with a j > i filter looks at each twice), the squared distances of each block of
 //! candidates computed over per-axis coordinate arrays (vectorised); measured on the paper's
-//! 12k-particle box on one thread, 8.4 → 6.3 ms per build. Where a periodic axis
+//! 12k-particle box on one thread, 8.4 → 6.3 ms per build. The forward cells are scanned as
+//! runs contiguous along the last axis (5 ranges per particle in 3D instead of 13 cells):
+//! 8.6% fewer instructions per build (callgrind, issue 12). Where a periodic axis
 //! has fewer than 3 cells, or a position lies outside the box along a periodic axis, it
 //! falls back to the full stencil with the minimum image.
 //!
@@ -261,19 +263,29 @@ impl<const D: usize> CellList<D> {
         // vectorises.
         let axes: [Vec<f64>; D] = std::array::from_fn(|a| sorted_positions.iter().map(|x| x[a]).collect());
         let total: usize = self.counts.iter().product();
-        let mut forward: Vec<[i64; D]> = Vec::new();
-        for code in 0..3usize.pow(D as u32) {
+        // The forward half of the stencil as runs along the last axis: for each offset of the
+        // other axes whose first non-zero component is +1, the three cells −1..=+1 along the
+        // last axis, and for the all-zero prefix the cell +1 alone. The cells of a run are
+        // adjacent in the cell order, so their members are one contiguous range of `sorted`
+        // (split only where the run crosses a periodic boundary): 5 scans per particle in 3D
+        // instead of 13, each over ~3x as many candidates (longer vectorised loops).
+        let last = D - 1;
+        let mut runs: Vec<([i64; D], i64, i64)> = Vec::new();
+        for code in 0..3usize.pow(last as u32) {
             let mut o = [0i64; D];
             let mut c = code;
-            for a in (0..D).rev() {
+            for a in (0..last).rev() {
                 o[a] = (c % 3) as i64 - 1;
                 c /= 3;
             }
-            if o.iter().find(|&&v| v != 0) == Some(&1) {
-                forward.push(o);
+            match o[..last].iter().find(|&&v| v != 0) {
+                None => runs.push((o, 1, 1)),
+                Some(&1) => runs.push((o, -1, 1)),
+                Some(_) => {}
             }
         }
         let lengths: [f64; D] = std::array::from_fn(|a| self.upper[a] - self.origin[a]);
+        let n_last = self.counts[last] as i64;
         const CELLS: usize = 64;
         (0..total.div_ceil(CELLS))
             .into_par_iter()
@@ -296,10 +308,11 @@ impl<const D: usize> CellList<D> {
                         let from = lo + k + 1;
                         scan(&mut pairs, i, xi, &members[k + 1..], std::array::from_fn(|a| &axes[a][from..hi]), cutoff2);
                     }
-                    'cells: for o in &forward {
-                        let mut cell = 0usize;
+                    'runs: for &(o, k_lo, k_hi) in &runs {
+                        // The row of cells: every axis but the last, with its periodic shift.
+                        let mut row = 0usize;
                         let mut shift = Vector::<D>::zeros();
-                        for a in 0..D {
+                        for a in 0..last {
                             let n = self.counts[a] as i64;
                             let mut k = coords[a] as i64 + o[a];
                             if self.periodic[a] {
@@ -311,19 +324,36 @@ impl<const D: usize> CellList<D> {
                                     shift[a] = lengths[a];
                                 }
                             } else if k < 0 || k >= n {
-                                continue 'cells;
+                                continue 'runs;
                             }
-                            cell = cell * self.counts[a] + k as usize;
+                            row = row * self.counts[a] + k as usize;
                         }
-                        let (lo2, hi2) = (self.cell_start[cell], self.cell_start[cell + 1]);
-                        if lo2 == hi2 {
-                            continue;
+                        // Along the last axis: the pieces of the run with one periodic image
+                        // each (segment −1, 0 or +1 of the box), or the part inside an open axis.
+                        let (mut k, k_end) = (coords[last] as i64 + k_lo, coords[last] as i64 + k_hi);
+                        if !self.periodic[last] {
+                            k = k.max(0);
                         }
-                        let others = &self.sorted[lo2..hi2];
-                        let xs2: [&[f64]; D] = std::array::from_fn(|a| &axes[a][lo2..hi2]);
-                        for (&i, xi) in members.iter().zip(xs) {
-                            // The image of a member of `cell` nearest to xᵢ is xⱼ + shift.
-                            scan(&mut pairs, i, &(xi - shift), others, xs2, cutoff2);
+                        while k <= k_end {
+                            let segment = k.div_euclid(n_last);
+                            if !self.periodic[last] && segment != 0 {
+                                break;
+                            }
+                            let piece_end = k_end.min((segment + 1) * n_last - 1);
+                            shift[last] = segment as f64 * lengths[last];
+                            let first = row * self.counts[last] + (k - segment * n_last) as usize;
+                            let end = row * self.counts[last] + (piece_end - segment * n_last) as usize;
+                            let (lo2, hi2) = (self.cell_start[first], self.cell_start[end + 1]);
+                            k = piece_end + 1;
+                            if lo2 == hi2 {
+                                continue;
+                            }
+                            let others = &self.sorted[lo2..hi2];
+                            let xs2: [&[f64]; D] = std::array::from_fn(|a| &axes[a][lo2..hi2]);
+                            for (&i, xi) in members.iter().zip(xs) {
+                                // The image of a member of the run nearest to xᵢ is xⱼ + shift.
+                                scan(&mut pairs, i, &(xi - shift), others, xs2, cutoff2);
+                            }
                         }
                     }
                 }
