@@ -121,9 +121,12 @@ impl<const D: usize> CellList<D> {
     fn coords(&self, x: &Vector<D>) -> [usize; D] {
         let mut c = [0usize; D];
         for a in 0..D {
-            let k = ((x[a] - self.origin[a]) * self.inv_width[a]).floor();
+            let v = (x[a] - self.origin[a]) * self.inv_width[a];
+            // floor(v) = trunc(v) for v ≥ 0 (every position inside the box): the cast alone,
+            // where the portable x86-64 build would otherwise call libm's floor for each
+            // coordinate (measured: ~2% of a coupled step's instructions, issue 12).
+            let k = if v >= 0.0 { v as i64 } else { v.floor() as i64 };
             let n = self.counts[a] as i64;
-            let k = k as i64;
             c[a] = if (0..n).contains(&k) {
                 k as usize
             } else if self.periodic[a] {
