@@ -3,8 +3,9 @@
 //! Every case prints one line (or one JSON object with `--json`) with its rate
 //! (`particle_steps_per_second`, or `per_second` for cases without particles), the worker
 //! `threads` and the peak resident memory of the case (`peak_rss_bytes`: the kernel's peak
-//! is reset before each case where `/proc/self/clear_refs` allows it, so a case of
-//! `bench all` does not inherit the peak of the one before; `peak_rss_scope` says which).
+//! is reset to the current resident set before each case where `/proc/self/clear_refs`
+//! allows it, `peak_rss_scope` says whether it was; memory the allocator kept from an
+//! earlier case of `bench all` still counts, so run a case alone for its own peak).
 
 use crate::train_cmd::{training_setup, TrainConfig};
 use anyhow::{bail, Context, Result};
