@@ -119,6 +119,10 @@ pub struct SweepArgs {
     /// Fewer points (2, 5, 8 cm/s) for a smoke test.
     #[arg(long)]
     quick: bool,
+    /// Plateau window, s: plateau values over the last this many seconds of each point
+    /// (default: the second half of the run).
+    #[arg(long)]
+    plateau: Option<f64>,
 }
 
 /// Runs the fixed-wave sweep (paper Fig. 2).
@@ -127,20 +131,24 @@ pub fn sweep_cmd(args: &SweepArgs) -> Result<bool> {
     if let Some(d) = args.duration {
         base.duration = d;
     }
+    if let Some(w) = args.plateau {
+        base.outputs.plateau = Some(w);
+    }
     let (mut speeds, viscosities) = paper_axes();
     if args.quick {
         speeds = vec![0.02, 0.05, 0.08];
     }
     let result = sweep(&base, &speeds, &viscosities, &args.out, true)?;
-    println!("{:<12} {:>10} {:>12} {:>12} {:>10}", "μ [Pa·s]", "v [cm/s]", "v_COM [cm/s]", "rel. [cm/s]", "ε [%]");
+    println!("{:<12} {:>10} {:>12} {:>12} {:>10} {:>10}", "μ [Pa·s]", "v [cm/s]", "v_COM [cm/s]", "rel. [cm/s]", "ε [%]", "leak max");
     for p in &result.points {
         println!(
-            "{:<12.3e} {:>10.1} {:>12.4} {:>12.4} {:>10.2}{}",
+            "{:<12.3e} {:>10.1} {:>12.4} {:>12.4} {:>10.2} {:>9.1}%{}",
             p.viscosity,
             100.0 * p.wave_speed,
             100.0 * p.v_com,
             100.0 * p.v_com_relative,
             100.0 * p.strain,
+            100.0 * p.leaked_fraction_max,
             if p.completed { "" } else { "  (stopped early)" }
         );
     }

@@ -47,6 +47,17 @@ pub struct GuardParameters {
     /// its speeds overflow to infinity; range (0, ∞).
     #[serde(default = "default_max_speed")]
     pub max_speed: f64,
+    /// Whether a leaked fraction above `max_leak_fraction` stops the run. Default true (a
+    /// wall meant to seal); false for the paper's model, whose wall leaks by design
+    /// (model-spec 1.4, LAMMPS leaks the same way): the leak is then measured
+    /// ([`StepStats::leaked_fraction`]) and reported, never a stop. Non-finite and runaway
+    /// states stop a run either way.
+    #[serde(default = "default_stop_on_leak")]
+    pub stop_on_leak: bool,
+}
+
+fn default_stop_on_leak() -> bool {
+    true
 }
 
 fn default_max_speed() -> f64 {
@@ -55,7 +66,7 @@ fn default_max_speed() -> f64 {
 
 impl Default for GuardParameters {
     fn default() -> Self {
-        Self { max_density_error: 5.0, max_leak_fraction: 0.15, max_speed: default_max_speed() }
+        Self { max_density_error: 5.0, max_leak_fraction: 0.15, max_speed: default_max_speed(), stop_on_leak: default_stop_on_leak() }
     }
 }
 
@@ -197,6 +208,8 @@ pub struct StepStats {
     pub density_error_mean: f64,
     /// Luminal particles outside the local deformed wall.
     pub leaks: usize,
+    /// `leaks` over the luminal particle count (0 without luminal liquid).
+    pub leaked_fraction: f64,
     /// Rings whose lumen is closed (cross-section below 10% of πR²; channel gap below 10%).
     pub closed_rings: usize,
     /// Whether the receiving segment holds a ring that is closed and was propulsive on an
@@ -548,8 +561,8 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
                 limit: self.params.guard.max_density_error,
             });
         }
-        if self.luminal_count > 0 {
-            let fraction = stats.leaks as f64 / self.luminal_count as f64;
+        if self.params.guard.stop_on_leak {
+            let fraction = stats.leaked_fraction;
             if fraction > self.params.guard.max_leak_fraction {
                 let particle = self.leaked_particles().first().copied().unwrap_or(0);
                 return Err(StepError::Leak { step, leaked: stats.leaks, fraction, limit: self.params.guard.max_leak_fraction, particle });
@@ -670,6 +683,8 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
             closed[r] && self.visited[r]
         });
         let fluid_ke = self.fluid_mass_factor() * self.fluid.fluid_kinetic_energy();
+        let leaks = self.leaked_particles().len();
+        let leaked_fraction = if self.luminal_count > 0 { leaks as f64 / self.luminal_count as f64 } else { 0.0 };
         StepStats {
             step: self.step,
             time: self.time,
@@ -685,7 +700,8 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
             tension_max,
             density_error_max: sph.density_error_max,
             density_error_mean: sph.density_error_mean,
-            leaks: self.leaked_particles().len(),
+            leaks,
+            leaked_fraction,
             closed_rings: closed.iter().filter(|&&c| c).count(),
             receiving_reached_closed,
             kinetic_energy: fluid_ke + self.membrane.kinetic_energy(),

@@ -120,6 +120,7 @@ pub fn execute(scenario: &Scenario, out: &Path, options: &ExecuteOptions) -> Res
         plots: scenario.outputs.plots,
         scenario: serde_json::to_value(&scenario)?,
         progress: options.progress,
+        plateau_window: scenario.outputs.plateau,
     };
     Ok(run(spec, out)?)
 }
@@ -141,6 +142,8 @@ pub struct SweepPoint {
     pub strain_settled: f64,
     /// Whether the point ran to its end (no guard trip).
     pub completed: bool,
+    /// Largest leaked fraction of the luminal liquid during the run.
+    pub leaked_fraction_max: f64,
     /// Wall seconds of the point.
     pub wall_seconds: f64,
 }
@@ -190,6 +193,7 @@ pub fn sweep(base: &Scenario, speeds: &[f64], viscosities: &[f64], out: &Path, p
                     strain: summary.plateau.strain,
                     strain_settled: summary.plateau.strain_settled,
                     completed: summary.error.is_none(),
+                    leaked_fraction_max: summary.leaked_fraction_max,
                     wall_seconds: summary.wall_seconds,
                 })
             };
@@ -227,6 +231,7 @@ fn read_point(path: &Path, mu: f64, v: f64) -> Option<SweepPoint> {
         strain: f("strain")?,
         strain_settled: f("strain_settled")?,
         completed: json.get("error").is_none_or(serde_json::Value::is_null),
+        leaked_fraction_max: json.get("leaked_fraction_max").and_then(serde_json::Value::as_f64).unwrap_or(f64::NAN),
         wall_seconds: json.get("wall_seconds").and_then(serde_json::Value::as_f64).unwrap_or(0.0),
     })
 }
@@ -234,7 +239,7 @@ fn read_point(path: &Path, mu: f64, v: f64) -> Option<SweepPoint> {
 fn write_sweep(result: &SweepResult, viscosities: &[f64], out: &Path) -> Result<(), ExecuteError> {
     let mut csv = TimeSeriesWriter::create(
         out.join("sweep.csv"),
-        &["viscosity", "v_wave", "v_com", "v_com_relative", "strain", "strain_settled", "completed", "wall_seconds"],
+        &["viscosity", "v_wave", "v_com", "v_com_relative", "strain", "strain_settled", "completed", "leaked_fraction_max", "wall_seconds"],
     )?;
     for p in &result.points {
         csv.push_row(&[
@@ -245,6 +250,7 @@ fn write_sweep(result: &SweepResult, viscosities: &[f64], out: &Path) -> Result<
             p.strain,
             p.strain_settled,
             f64::from(u8::from(p.completed)),
+            p.leaked_fraction_max,
             p.wall_seconds,
         ])?;
     }

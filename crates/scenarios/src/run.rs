@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// The columns of `timeseries.csv`.
-pub const COLUMNS: [&str; 16] = [
+pub const COLUMNS: [&str; 17] = [
     "t",
     "v_wave",
     "x_wave",
@@ -32,6 +32,7 @@ pub const COLUMNS: [&str; 16] = [
     "density_error_max",
     "density_error_mean",
     "leaks",
+    "leaked_fraction",
     "closed_rings",
     "kinetic_energy",
 ];
@@ -56,9 +57,12 @@ pub struct RunSpec {
     pub scenario: serde_json::Value,
     /// Show a progress bar.
     pub progress: bool,
+    /// Plateau window: the last this many seconds of the run; `None` = its second half.
+    pub plateau_window: Option<f64>,
 }
 
-/// Plateau values: means over the second half of the run.
+/// Plateau values: means over the plateau window (the second half of the run unless the
+/// scenario's `outputs.plateau` names the last seconds).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct Plateau {
     /// Luminal COM displacement over the second half divided by its duration, m/s.
@@ -98,6 +102,9 @@ pub struct RunSummary {
     pub v_com_run: f64,
     /// Most luminal particles outside the wall at any row.
     pub leaks_max: usize,
+    /// Largest leaked fraction of the luminal liquid at any row (model-spec 1.4: the
+    /// paper's wall leaks by design; measured, and in `lammps-compatible` mode never a stop).
+    pub leaked_fraction_max: f64,
     /// Whether the receiving segment reached rings the wave closed on an earlier pass.
     pub receiving_reached_closed: bool,
     /// Wall seconds (settling included).
@@ -128,7 +135,7 @@ pub enum RunError {
 }
 
 /// One `timeseries.csv` row ([`COLUMNS`]) of a step's observables.
-pub fn row(s: &StepStats) -> [f64; 16] {
+pub fn row(s: &StepStats) -> [f64; 17] {
     [
         s.time,
         s.wave_speed,
@@ -144,6 +151,7 @@ pub fn row(s: &StepStats) -> [f64; 16] {
         s.density_error_max,
         s.density_error_mean,
         s.leaks as f64,
+        s.leaked_fraction,
         s.closed_rings as f64,
         s.kinetic_energy,
     ]
@@ -233,7 +241,10 @@ pub fn run(mut spec: RunSpec, out: &Path) -> Result<RunSummary, RunError> {
     if !snapshot_files.is_empty() {
         vtk::write_pvd(snap_dir.join("particles.pvd"), &snapshot_files)?;
     }
-    let plateau = plateau(&rows);
+    let plateau = match spec.plateau_window {
+        Some(window) => plateau_over(&rows, window),
+        None => plateau(&rows),
+    };
     let simulated = steps as f64 * dt;
     let wall = started.elapsed().as_secs_f64();
     let settle_steps = (spec.settle / dt).round() as u64;
@@ -247,6 +258,7 @@ pub fn run(mut spec: RunSpec, out: &Path) -> Result<RunSummary, RunError> {
         mean_wave_speed: if steps > 0 { wave_sum / steps as f64 } else { 0.0 },
         v_com_run: if simulated > 0.0 { (sim.luminal_com() - com0) / simulated } else { 0.0 },
         leaks_max: rows.iter().map(|r| r.leaks).max().unwrap_or(0),
+        leaked_fraction_max: rows.iter().map(|r| r.leaked_fraction).fold(0.0, f64::max),
         receiving_reached_closed: rows.iter().any(|r| r.receiving_reached_closed),
         wall_seconds: wall,
         particle_steps_per_second: sim.particle_count() as f64 * (steps + settle_steps) as f64 / wall.max(1e-9),
@@ -264,7 +276,21 @@ pub fn plateau(rows: &[StepStats]) -> Plateau {
     if rows.len() < 2 {
         return Plateau::default();
     }
-    let half = &rows[rows.len() / 2..];
+    window_plateau(&rows[rows.len() / 2..])
+}
+
+/// Plateau values over the rows of the last `window` seconds (all rows if the run is
+/// shorter).
+pub fn plateau_over(rows: &[StepStats], window: f64) -> Plateau {
+    let Some(end) = rows.last().map(|r| r.time) else { return Plateau::default() };
+    let first = rows.iter().position(|r| r.time >= end - window - 1e-9).unwrap_or(0);
+    if rows.len() - first < 2 {
+        return Plateau::default();
+    }
+    window_plateau(&rows[first..])
+}
+
+fn window_plateau(half: &[StepStats]) -> Plateau {
     let (first, last) = (half[0], half[half.len() - 1]);
     let span = last.time - first.time;
     let n = half.len() as f64;

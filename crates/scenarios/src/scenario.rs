@@ -320,7 +320,8 @@ pub struct MembraneSpec {
     /// Hookean spring stiffness k (F = k(r − r₀)), N/m. Default 0.5 (model-spec 1.2); range (0, 1000].
     pub stiffness: f64,
     /// Membrane–membrane cosine repulsion of non-bonded particles (model-spec 1.3), same form
-    /// as the fluid contact. Default true.
+    /// as the fluid contact. Default false: the paper's model has none (model-spec 1.3; what
+    /// it changes is measured in docs/decisions.md).
     pub repulsion: bool,
     /// Axial anchor spring per particle (the mesentery), N/m. Default 0 (off, as the paper);
     /// range [0, 1000].
@@ -329,7 +330,7 @@ pub struct MembraneSpec {
 
 impl Default for MembraneSpec {
     fn default() -> Self {
-        Self { stiffness: 0.5, repulsion: true, anchor_stiffness: 0.0 }
+        Self { stiffness: 0.5, repulsion: false, anchor_stiffness: 0.0 }
     }
 }
 
@@ -505,11 +506,15 @@ pub struct OutputSpec {
     pub snapshots: u64,
     /// Draw the plots at the end of the run. Default true.
     pub plots: bool,
+    /// Plateau window, s: the summary's plateau values are means over the last this many
+    /// seconds of the run. Default none = the second half of the run; range (0, duration].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plateau: Option<f64>,
 }
 
 impl Default for OutputSpec {
     fn default() -> Self {
-        Self { every: 10, snapshots: 0, plots: true }
+        Self { every: 10, snapshots: 0, plots: true, plateau: None }
     }
 }
 
@@ -779,6 +784,10 @@ impl Scenario {
         if self.outputs.snapshots > MAX_COUNT {
             return Err(invalid("outputs.snapshots", self.outputs.snapshots, "steps", "[0, 1e9] steps (0 = none)"));
         }
+        if let Some(window) = self.outputs.plateau {
+            let duration = self.duration;
+            check("outputs.plateau", window, "s", &format!("(0, duration = {duration}] s"), |v| v > 0.0 && v <= duration)?;
+        }
         Ok(())
     }
 
@@ -801,6 +810,9 @@ impl Scenario {
         };
         p.world.membrane_repulsion = self.membrane.repulsion.then(CosineContact::default);
         p.world.anchor_stiffness = self.membrane.anchor_stiffness;
+        // The paper's wall leaks by design (model-spec 1.4; LAMMPS leaks the same way): in its
+        // model the leak is measured and reported, never a stop.
+        p.world.guard.stop_on_leak = self.liquid.model != LiquidModel::LammpsCompatible;
         p.actuator.section_rings = self.actuator.section_rings;
         p.actuator.force = self.actuator.force;
         p.actuator.wave_speed = self.wave.initial_speed();

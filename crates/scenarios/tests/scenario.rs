@@ -37,9 +37,9 @@ fn minimal_file_gets_the_documented_defaults() {
     assert_eq!(s.seed, 0);
     assert_eq!(s.time_step, TimeStep::Auto);
     assert_eq!(s.liquid.model, LiquidModel::LammpsCompatible);
-    assert_eq!((s.membrane.stiffness, s.membrane.repulsion, s.membrane.anchor_stiffness), (0.5, true, 0.0));
+    assert_eq!((s.membrane.stiffness, s.membrane.repulsion, s.membrane.anchor_stiffness), (0.5, false, 0.0));
     assert_eq!((s.actuator.section_rings, s.actuator.force), (10, 1e-3));
-    assert_eq!((s.outputs.every, s.outputs.snapshots, s.outputs.plots), (10, 0, true));
+    assert_eq!((s.outputs.every, s.outputs.snapshots, s.outputs.plots, s.outputs.plateau), (10, 0, true, None));
     assert!(s.inflammation.is_none());
     assert_eq!(s.particles_per_ring(), 25);
     assert_eq!(s.ring_count(), 100);
