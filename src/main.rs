@@ -4,6 +4,7 @@
 //! measures the SPH step. See the README.
 
 mod bench;
+mod lammps_cmd;
 mod reproduce;
 mod scenario_cmd;
 mod study_cmd;
@@ -42,6 +43,8 @@ enum Command {
     Train(train_cmd::TrainArgs),
     /// Run a scenario steered by a trained policy.
     Evaluate(train_cmd::EvaluateArgs),
+    /// Write a scenario (3D tube, lammps-compatible, fixed wave) as a LAMMPS deck: data.<name> and in.<name>.
+    ExportLammps(lammps_cmd::ExportArgs),
     /// Studies of the methods: `study stability` maps where the explicit time stepping fails.
     Study(study_cmd::StudyArgs),
 }
@@ -58,6 +61,7 @@ fn main() -> ExitCode {
         Command::Train(args) => train_cmd::train_cmd(&args),
         Command::Evaluate(args) => train_cmd::evaluate_cmd(&args),
         Command::Study(args) => study_cmd::study_cmd(&args),
+        Command::ExportLammps(args) => lammps_cmd::export_cmd(&args),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

@@ -26,6 +26,13 @@ pub struct Args {
     /// channel at 0.4 and 0.6, the tube at 0.4).
     #[arg(long)]
     amplitude: Option<f64>,
+    /// `lammps-paper-scene` only: steps compared (default 500 = 1 s).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    steps: Option<u64>,
+    /// `lammps-paper-scene` only: keep the decks and LAMMPS outputs in this directory
+    /// (default: a temporary directory, removed afterwards).
+    #[arg(long)]
+    out: Option<std::path::PathBuf>,
 }
 
 /// What a case may be asked for besides its name.
@@ -33,6 +40,8 @@ pub struct CaseOptions {
     resolution: Option<usize>,
     geometry: Option<String>,
     amplitude: Option<f64>,
+    steps: Option<u64>,
+    out: Option<std::path::PathBuf>,
 }
 
 type CaseFn = fn(&CaseOptions) -> Result<ValidationReport>;
@@ -89,7 +98,28 @@ fn cases() -> Vec<Case> {
             run: |o| Ok(peristalsis_lsm::validation::ring_breathing(o.resolution)?),
             in_all: true,
         },
+        Case {
+            name: "lammps-paper-scene",
+            about: "paper scene vs LAMMPS at c0 = 0.005/0.05/0.5 m/s: step 1 to round-off (1e-12), observables over --steps (500) within 1% of their range; needs lmp",
+            run: lammps_paper_scene,
+            in_all: false,
+        },
     ]
+}
+
+/// The LAMMPS cross-check of the paper scene (finds `lmp` from PERISTALSIS_LAMMPS or PATH).
+fn lammps_paper_scene(o: &CaseOptions) -> Result<ValidationReport> {
+    use peristalsis_scenarios::lammps::{find_lammps, paper_scene_validation};
+    let lmp = find_lammps()?;
+    let (dir, temporary) = match &o.out {
+        Some(d) => (d.clone(), false),
+        None => (std::env::temp_dir().join(format!("peristalsis-lammps-{}", std::process::id())), true),
+    };
+    let result = paper_scene_validation(o.steps.unwrap_or(500), &lmp, &dir);
+    if temporary {
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    Ok(result?.0)
 }
 
 /// The pumping case: one geometry and amplitude, or by default both channel amplitudes
@@ -171,8 +201,13 @@ pub fn run(args: &Args) -> Result<bool> {
             }
         }
     };
-    let options =
-        CaseOptions { resolution: args.resolution.map(|r| r as usize), geometry: args.geometry.clone(), amplitude: args.amplitude };
+    let options = CaseOptions {
+        resolution: args.resolution.map(|r| r as usize),
+        geometry: args.geometry.clone(),
+        amplitude: args.amplitude,
+        steps: args.steps,
+        out: args.out.clone(),
+    };
     if let Some(phi) = args.amplitude {
         if !(0.0..=0.9).contains(&phi) {
             bail!("--amplitude {phi} is outside [0, 0.9]");

@@ -4,6 +4,7 @@
 
 pub mod control;
 pub mod environment;
+pub mod lammps;
 pub mod execute;
 pub mod output;
 pub mod presets;

@@ -41,8 +41,8 @@
 use peristalsis_coupling::scenes::{self, Liquid, SceneParameters, ViscosityModel, PAPER_PARTICLES_PER_RING, PAPER_RADIUS};
 use peristalsis_coupling::{CosineContact, CouplingError, Simulation, StabilityLimits, StepError, World};
 use peristalsis_enteric_nn::Inflammation;
-use peristalsis_sph::kernel::Kernel;
-use peristalsis_sph::viscosity::Viscosity;
+use peristalsis_sph::kernel::{AnyKernel, Kernel};
+use peristalsis_sph::viscosity::{AnyViscosity, Viscosity};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -837,6 +837,19 @@ impl Scenario {
             Some(liquid) => Box::new(self.set_time_step(scenes::tube(&params, liquid)?)?),
             None => Box::new(self.set_time_step(scenes::channel(&params)?)?),
         })
+    }
+
+    /// The 3D tube world of a `paper-3d`, `lumen-3d` or `coarse-3d` scenario as its concrete
+    /// type (what [`Scenario::build`] boxes), for code that needs the particle arrays, e.g.
+    /// the LAMMPS export. A 2D scene is an error naming `scene.kind`.
+    pub fn build_tube(&self) -> Result<World<3, AnyKernel, AnyViscosity>, ScenarioError> {
+        self.validate()?;
+        let Some(liquid) = self.scene.kind.liquid() else {
+            return Err(invalid("scene.kind", self.scene.kind.name(), "", "a 3D tube scene (paper-3d, lumen-3d, coarse-3d)"));
+        };
+        let mut params = self.scene_parameters();
+        params.world.allow_unstable_time_step = true;
+        self.set_time_step(scenes::tube(&params, liquid)?)
     }
 
     /// [`Scenario::build`], then [`Simulation::settle`] for `settle` s, then the wave put
