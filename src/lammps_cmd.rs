@@ -30,6 +30,10 @@ pub fn export_cmd(args: &ExportArgs) -> Result<bool> {
         deck.data.display(),
         deck.input.display()
     );
-    println!("run it with: cd {} && lmp -in {}", deck.dir.display(), deck.input.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned()));
+    println!(
+        "run it with: cd {} && lmp -in {}",
+        deck.dir.display(),
+        deck.input.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned())
+    );
     Ok(true)
 }

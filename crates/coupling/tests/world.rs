@@ -249,3 +249,27 @@ fn coarse_scene_runs_at_each_sound_speed() {
         }
     }
 }
+
+/// A luminal particle moved far outside the wall is a leak: with `stop_on_leak` (a wall meant
+/// to seal) the guard stops the step; without it (the paper's model, model-spec 1.4) the step
+/// succeeds and reports the leaked fraction (1 of the luminal count, exactly).
+#[test]
+fn leak_stops_a_run_only_when_asked() {
+    for stop_on_leak in [true, false] {
+        let mut p = coarse();
+        p.actuator.enabled = false;
+        p.world.guard.max_leak_fraction = 0.0;
+        p.world.guard.stop_on_leak = stop_on_leak;
+        let mut world = tube(&p, Liquid::LumenOnly).unwrap();
+        let i = (0..world.fluid.len()).find(|&i| world.is_luminal(i)).unwrap();
+        world.fluid.positions[i][1] = 2.0 * world.membrane.reference_radius;
+        let step = world.step();
+        if stop_on_leak {
+            assert!(matches!(step, Err(StepError::Leak { .. })), "{step:?}");
+        } else {
+            let s = step.unwrap();
+            assert!(s.leaks >= 1);
+            assert_eq!(s.leaked_fraction, s.leaks as f64 / world.luminal_count() as f64);
+        }
+    }
+}

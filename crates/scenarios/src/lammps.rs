@@ -199,7 +199,10 @@ pub struct Deck {
 /// Refuses, by name, scenario settings LAMMPS has no equivalent for in this deck.
 pub fn check_scenario(scenario: &Scenario) -> Result<(), LammpsError> {
     if scenario.scene.kind == SceneKind::Channel2d {
-        return Err(unsupported("the 2D channel (scene.kind = channel-2d)", "the deck is for the 3D tube scenes (paper-3d, lumen-3d, coarse-3d)"));
+        return Err(unsupported(
+            "the 2D channel (scene.kind = channel-2d)",
+            "the deck is for the 3D tube scenes (paper-3d, lumen-3d, coarse-3d)",
+        ));
     }
     if scenario.liquid.model == LiquidModel::Physical {
         return Err(unsupported(
@@ -208,15 +211,23 @@ pub fn check_scenario(scenario: &Scenario) -> Result<(), LammpsError> {
         ));
     }
     if scenario.membrane.repulsion {
-        return Err(unsupported("membrane self-repulsion (membrane.repulsion = true)", "the paper's model has none; set membrane.repulsion = false"));
+        return Err(unsupported(
+            "membrane self-repulsion (membrane.repulsion = true)",
+            "the paper's model has none; set membrane.repulsion = false",
+        ));
     }
     if scenario.membrane.anchor_stiffness > 0.0 {
         return Err(unsupported("the axial anchor (membrane.anchor_stiffness > 0)", "the paper's wall is not anchored; set it to 0"));
     }
     match scenario.wave {
         WaveSpec::Fixed { .. } => Ok(()),
-        WaveSpec::Ramp { .. } => Err(unsupported("a ramp wave (wave.control = ramp)", "the deck drives a fixed wave speed; use wave.control = fixed")),
-        _ => Err(unsupported("a policy-controlled wave (wave.control = policy)", "the network steers the wave from our solver only; use wave.control = fixed")),
+        WaveSpec::Ramp { .. } => {
+            Err(unsupported("a ramp wave (wave.control = ramp)", "the deck drives a fixed wave speed; use wave.control = fixed"))
+        }
+        _ => Err(unsupported(
+            "a policy-controlled wave (wave.control = policy)",
+            "the network steers the wave from our solver only; use wave.control = fixed",
+        )),
     }
 }
 
@@ -416,8 +427,17 @@ fn input_file(world: &TubeWorld, spec: &DeckSpec) -> String {
          # The paper's model (Alexiadis et al. 2021) term by term as our lammps-compatible mode\n\
          # computes it; run with `lmp -in in.{name}` in this directory.\n"
     );
-    let _ = writeln!(s, "units si\ndimension 3\nboundary {} {} {}\natom_style hybrid bond sph\natom_modify map array", boundary(0), boundary(1), boundary(2));
-    let _ = writeln!(s, "# Hookean springs F = k(r - r0): LAMMPS K = k/2 (Bond Coeffs in the data file)\nbond_style harmonic\nspecial_bonds lj 0 0 0");
+    let _ = writeln!(
+        s,
+        "units si\ndimension 3\nboundary {} {} {}\natom_style hybrid bond sph\natom_modify map array",
+        boundary(0),
+        boundary(1),
+        boundary(2)
+    );
+    let _ = writeln!(
+        s,
+        "# Hookean springs F = k(r - r0): LAMMPS K = k/2 (Bond Coeffs in the data file)\nbond_style harmonic\nspecial_bonds lj 0 0 0"
+    );
     let _ = writeln!(s, "read_data data.{name}\n");
     let _ = writeln!(s, "# types: 1 luminal liquid, 2 other liquid, 3 membrane (molecule ID = ring + 1)");
     let _ = writeln!(s, "group liquid type 1 2\ngroup luminal type 1\ngroup membrane type 3\n");
@@ -630,11 +650,15 @@ pub fn compare_state(world: &TubeWorld, ids: AtomIds, frame: &Frame) -> StateDif
     let domain = world.sph.domain;
     let h = world.sph.kernel.support_radius();
     let rho0 = world.sph.eos.rest_density;
-    let vscale = frame.velocities.iter().map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+    let vscale =
+        frame.velocities.iter().map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
     let (mut px, mut p2, mut vx, mut v2, mut dx, mut d2) = (0.0f64, 0.0, 0.0f64, 0.0, 0.0f64, 0.0);
     let mut count = 0usize;
     let mut liquid_count = 0usize;
-    let bodies = [(Body::Liquid, &world.fluid.positions, &world.fluid.velocities), (Body::Membrane, &world.membrane.positions, &world.membrane.velocities)];
+    let bodies = [
+        (Body::Liquid, &world.fluid.positions, &world.fluid.velocities),
+        (Body::Membrane, &world.membrane.positions, &world.membrane.velocities),
+    ];
     for (body, positions, velocities) in bodies {
         for i in 0..positions.len() {
             let k = (ids.id(body, i) - 1) as usize;
@@ -701,12 +725,14 @@ pub struct CrossCheck {
 }
 
 /// Exports `scenario`'s settled world to `dir`, runs LAMMPS on it for `steps` steps, runs our
-/// world from the same state, and compares (state at steps 0, 1, 10, 100 and `steps`;
+/// world from the same state, and compares (state at steps 0, 1, 10, every 100 and `steps`;
 /// observables every step).
 pub fn cross_check(scenario: &Scenario, steps: u64, lmp: &Path, dir: &Path) -> Result<CrossCheck, LammpsError> {
     check_scenario(scenario)?;
     let mut world = settled_world(scenario)?;
-    let dump_steps: Vec<u64> = [1, 10, 100, steps].into_iter().filter(|&k| k <= steps).collect();
+    // 1, 10, 100 and N as the issue asks, and every 100 steps between to show how round-off grows.
+    let dump_steps: Vec<u64> =
+        [1, 10].into_iter().chain((1..).map(|k| 100 * k).take_while(|&k| k < steps)).chain([steps]).filter(|&k| k <= steps).collect();
     let spec = DeckSpec { name: scenario.name.clone(), steps, dump: DumpSchedule::At(dump_steps), observables_every: 1 };
     let deck = export_world(&world, &spec, dir)?;
     let started = Instant::now();
@@ -817,7 +843,8 @@ pub fn export_scenario(scenario: &Scenario, dir: &Path, dump_every: u64) -> Resu
     check_scenario(scenario)?;
     let world = settled_world(scenario)?;
     let steps = (scenario.duration / world.params.time_step).round() as u64;
-    let spec = DeckSpec { name: scenario.name.clone(), steps, dump: DumpSchedule::Every(dump_every), observables_every: scenario.outputs.every };
+    let spec =
+        DeckSpec { name: scenario.name.clone(), steps, dump: DumpSchedule::Every(dump_every), observables_every: scenario.outputs.every };
     Ok((export_world(&world, &spec, dir)?, steps))
 }
 
@@ -838,7 +865,8 @@ pub const OBSERVABLE_TOLERANCE: f64 = 0.01;
 /// The paper scene (`fixed-wave-sweep`: paper-3d, 5 cm/s fixed wave) at one viscosity label,
 /// as the cross-check runs it.
 pub fn paper_scene(viscosity: f64) -> Result<Scenario, LammpsError> {
-    let mut s = crate::presets::get("fixed-wave-sweep").ok_or_else(|| unsupported("a missing preset", "fixed-wave-sweep is not shipped"))?;
+    let mut s =
+        crate::presets::get("fixed-wave-sweep").ok_or_else(|| unsupported("a missing preset", "fixed-wave-sweep is not shipped"))?;
     s.name = format!("paper-mu{viscosity:.2e}");
     s.liquid.viscosity = viscosity;
     s.wave = WaveSpec::Fixed { speed: 0.05 };
@@ -850,7 +878,11 @@ pub fn paper_scene(viscosity: f64) -> Result<Scenario, LammpsError> {
 /// speeds. Headline: the worst relative state difference after one step (tolerance
 /// [`STEP_ONE_TOLERANCE`]); checks: the observables over the run ([`OBSERVABLE_TOLERANCE`]
 /// of their range) per sound speed. Decks and LAMMPS outputs are left in `dir`.
-pub fn paper_scene_validation(steps: u64, lmp: &Path, dir: &Path) -> Result<(peristalsis_core::ValidationReport, Vec<CrossCheck>), LammpsError> {
+pub fn paper_scene_validation(
+    steps: u64,
+    lmp: &Path,
+    dir: &Path,
+) -> Result<(peristalsis_core::ValidationReport, Vec<CrossCheck>), LammpsError> {
     let clock = Instant::now();
     let mut checks = Vec::new();
     let mut details = Vec::new();

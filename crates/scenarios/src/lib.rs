@@ -4,8 +4,8 @@
 
 pub mod control;
 pub mod environment;
-pub mod lammps;
 pub mod execute;
+pub mod lammps;
 pub mod output;
 pub mod presets;
 pub mod run;

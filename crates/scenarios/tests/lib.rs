@@ -1,5 +1,6 @@
 //! Integration tests of the scenarios crate (one test binary).
 
+mod lammps;
 mod output;
 mod scenario;
 mod speed_accuracy;

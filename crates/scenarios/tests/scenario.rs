@@ -291,3 +291,31 @@ fn build_settled_starts_the_clock_with_the_wave_at_the_origin() {
     assert_eq!(sim.time(), 0.0);
     assert_eq!((sim.actuator().position, sim.actuator().wave_speed), (0.0, 0.05));
 }
+
+/// The paper's model (lammps-compatible) leaks by design: its guard measures the leak and
+/// never stops for it (model-spec 1.4); the physical mode's wall is meant to seal. The 3D
+/// presets of the paper's model have no membrane–membrane repulsion (the paper has none).
+#[test]
+fn the_paper_model_measures_its_leak_and_has_no_wall_repulsion() {
+    let s = Scenario::default();
+    assert!(!s.scene_parameters().world.guard.stop_on_leak);
+    assert!(s.scene_parameters().world.membrane_repulsion.is_none());
+    let mut physical = Scenario::default();
+    physical.liquid.model = LiquidModel::Physical;
+    assert!(physical.scene_parameters().world.guard.stop_on_leak);
+    for name in presets::names() {
+        let p = presets::get(name).unwrap();
+        if p.scene.kind != SceneKind::Channel2d && p.liquid.model == LiquidModel::LammpsCompatible {
+            assert!(!p.membrane.repulsion, "preset {name} has membrane repulsion");
+        }
+    }
+}
+
+#[test]
+fn plateau_window_is_checked_against_the_duration() {
+    let mut s = Scenario::default();
+    s.outputs.plateau = Some(3.0);
+    assert!(s.validate().is_ok());
+    s.outputs.plateau = Some(s.duration + 1.0);
+    assert_eq!(s.validate().unwrap_err().field(), Some("outputs.plateau"));
+}
