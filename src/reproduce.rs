@@ -120,6 +120,9 @@ struct Results {
 struct SweepOut {
     points: Vec<(f64, f64, f64, f64, bool)>,
     optimum: Vec<(f64, f64, f64)>,
+    /// Largest leaked fraction of the luminal liquid per point, in `points` order.
+    #[serde(default)]
+    leaked_fraction_max: Vec<f64>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -200,6 +203,7 @@ pub fn run(args: &Args) -> Result<bool> {
         let r: SweepResult = sweep(&base, &plan.sweep_speeds, &VISCOSITIES, &dir, true)?;
         results.sweep = Some(SweepOut {
             points: r.points.iter().map(|p| (p.viscosity, p.wave_speed, p.v_com, p.strain, p.completed)).collect(),
+            leaked_fraction_max: r.points.iter().map(|p| p.leaked_fraction_max).collect(),
             optimum: r.optimum.clone(),
         });
         record(&mut results, "sweep", t.elapsed().as_secs_f64());
@@ -621,6 +625,19 @@ fn report(r: &Results, plan: &Plan, wall: f64) -> String {
     }
     if let Some(q) = r.effective_viscosity_ratio_3d {
         let _ = writeln!(s, "- measured in this run (3D shear wave, `validate shear-wave`): the LAMMPS-compatible viscosity's effective value is the label / {q:.2}.");
+    }
+    if let Some(sw) = &r.sweep {
+        // The paper's wall leaks by design (model-spec 1.4): measured, never a stop in its model.
+        let worst = sw.points.iter().zip(&sw.leaked_fraction_max).max_by(|a, b| a.1.total_cmp(b.1));
+        if let Some((p, leak)) = worst {
+            let _ = writeln!(
+                s,
+                "\nLeak: the sweep's largest leaked fraction of the luminal liquid is {:.1}% (μ = {:.2e} Pa·s, v_WAVE = {}); per point in `sweep/sweep.csv` (`leaked_fraction_max`).",
+                100.0 * leak,
+                p.0,
+                cm(p.1)
+            );
+        }
     }
     let _ = writeln!(s, "\n## Training\n");
     if let Some(t) = &r.training {

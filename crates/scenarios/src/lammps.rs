@@ -816,7 +816,9 @@ fn compare_observables(ours: &[ObservableRow], theirs: &[ObservableRow]) -> Vec<
                     None => f64::NAN,
                 };
                 max_difference = if d.is_nan() { f64::NAN } else { max_difference.max(d) };
-                if first_divergent_step.is_none() && !(d <= 1e-12 * range.max(f64::MIN_POSITIVE)) {
+                // A NaN difference (a missing row) counts as divergent.
+                let agrees = d <= 1e-12 * range.max(f64::MIN_POSITIVE);
+                if first_divergent_step.is_none() && !agrees {
                     first_divergent_step = Some(step);
                 }
             }
