@@ -5,6 +5,7 @@
 pub mod control;
 pub mod environment;
 pub mod execute;
+pub mod lammps;
 pub mod output;
 pub mod policy_map;
 pub mod presets;

@@ -1,6 +1,7 @@
 //! Integration tests of the scenarios crate (one test binary).
 
 mod environment;
+mod lammps;
 mod output;
 mod scenario;
 mod speed_accuracy;

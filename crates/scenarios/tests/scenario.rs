@@ -37,9 +37,9 @@ fn minimal_file_gets_the_documented_defaults() {
     assert_eq!(s.seed, 0);
     assert_eq!(s.time_step, TimeStep::Auto);
     assert_eq!(s.liquid.model, LiquidModel::LammpsCompatible);
-    assert_eq!((s.membrane.stiffness, s.membrane.repulsion, s.membrane.anchor_stiffness), (0.5, true, 0.0));
+    assert_eq!((s.membrane.stiffness, s.membrane.repulsion, s.membrane.anchor_stiffness), (0.5, false, 0.0));
     assert_eq!((s.actuator.section_rings, s.actuator.force), (10, 1e-3));
-    assert_eq!((s.outputs.every, s.outputs.snapshots, s.outputs.plots), (10, 0, true));
+    assert_eq!((s.outputs.every, s.outputs.snapshots, s.outputs.plots, s.outputs.plateau), (10, 0, true, None));
     assert!(s.inflammation.is_none());
     assert_eq!(s.particles_per_ring(), 25);
     assert_eq!(s.ring_count(), 100);
@@ -320,4 +320,32 @@ fn bolus_scene_fills_only_the_bolus() {
     assert!((sim_bolus.luminal_com() - (section + 0.5 * b)).abs() < 0.5 * bolus.pitch(), "{}", sim_bolus.luminal_com());
     let text = presets::text("training-bolus-fast").unwrap().replace("bolus_length = 0.12566", "bolus_length = 1.0");
     expect_field(&text, "scene.bolus_length");
+}
+
+/// The paper's model (lammps-compatible) leaks by design: its guard measures the leak and
+/// never stops for it (model-spec 1.4); the physical mode's wall is meant to seal. The 3D
+/// presets of the paper's model have no membrane–membrane repulsion (the paper has none).
+#[test]
+fn the_paper_model_measures_its_leak_and_has_no_wall_repulsion() {
+    let s = Scenario::default();
+    assert!(!s.scene_parameters().world.guard.stop_on_leak);
+    assert!(s.scene_parameters().world.membrane_repulsion.is_none());
+    let mut physical = Scenario::default();
+    physical.liquid.model = LiquidModel::Physical;
+    assert!(physical.scene_parameters().world.guard.stop_on_leak);
+    for name in presets::names() {
+        let p = presets::get(name).unwrap();
+        if p.scene.kind != SceneKind::Channel2d && p.liquid.model == LiquidModel::LammpsCompatible {
+            assert!(!p.membrane.repulsion, "preset {name} has membrane repulsion");
+        }
+    }
+}
+
+#[test]
+fn plateau_window_is_checked_against_the_duration() {
+    let mut s = Scenario::default();
+    s.outputs.plateau = Some(3.0);
+    assert!(s.validate().is_ok());
+    s.outputs.plateau = Some(s.duration + 1.0);
+    assert_eq!(s.validate().unwrap_err().field(), Some("outputs.plateau"));
 }
