@@ -68,6 +68,12 @@ pub struct Args {
     /// Print one JSON object per case.
     #[arg(long)]
     json: bool,
+    /// `paper`: right after each of our runs, run the same scene (the same world, exported
+    /// by `export-lammps`'s writer) for the same steps in LAMMPS, serially, and report its
+    /// loop time, its rate and ours over it. Needs LAMMPS (`PERISTALSIS_LAMMPS` or `lmp` on
+    /// PATH; `scripts/install-lammps.sh` installs it).
+    #[arg(long)]
+    lammps: bool,
 }
 
 /// Runs the benchmark.
@@ -86,10 +92,18 @@ pub fn run(args: &Args) -> Result<()> {
             bail!("--fast-episode-duration {d}: must be positive (s)");
         }
     }
+    let lmp = if args.lammps {
+        if !matches!(args.target.as_str(), "paper" | "all") {
+            bail!("--lammps compares the `paper` case only (bench paper --lammps)");
+        }
+        Some(peristalsis_scenarios::lammps::find_lammps()?)
+    } else {
+        None
+    };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().context("building the thread pool")?;
     let cases: Vec<&str> = if args.target == "all" { CASES.to_vec() } else { vec![args.target.as_str()] };
     for case in cases {
-        let results = pool.install(|| run_case(case, args))?;
+        let results = pool.install(|| run_case(case, args, lmp.as_deref()))?;
         for mut r in results {
             r["threads"] = json!(threads);
             if args.json {
@@ -102,7 +116,7 @@ pub fn run(args: &Args) -> Result<()> {
     Ok(())
 }
 
-fn run_case(case: &str, args: &Args) -> Result<Vec<Value>> {
+fn run_case(case: &str, args: &Args, lmp: Option<&std::path::Path>) -> Result<Vec<Value>> {
     Ok(match case {
         "sph" => vec![measured(|| sph(args))?],
         "springs" => vec![measured(|| springs(args))?],
@@ -111,7 +125,11 @@ fn run_case(case: &str, args: &Args) -> Result<Vec<Value>> {
             let mut out = Vec::new();
             for &(c0, preset) in &PAPER_PRESETS {
                 if args.sound_speed.is_none_or(|c| c == c0) {
-                    out.push(measured(|| paper(args, c0, preset))?);
+                    let mut ours = measured(|| paper(args, c0, preset))?;
+                    if let Some(lmp) = lmp {
+                        lammps_paper(args, preset, lmp, &mut ours)?;
+                    }
+                    out.push(ours);
                 }
             }
             out
@@ -150,14 +168,19 @@ fn human(v: &Value) -> String {
         .unwrap_or_default();
     let rss = v["peak_rss_bytes"].as_f64().map(|b| format!(", peak RSS {:.1} MiB", b / 1048576.0)).unwrap_or_default();
     let detail = match target {
-        "paper" => format!(
-            " (c0 = {} m/s, {} steps of {} particles, {:.2} ms per step, {} neighbour builds)",
-            v["sound_speed"],
-            v["steps"],
-            v["particles"],
-            v["step_seconds"].as_f64().unwrap_or(0.0) * 1e3,
-            v["neighbour_builds"]
-        ),
+        "paper" => {
+            format!(
+                " (c0 = {} m/s, {} steps of {} particles, {:.2} ms per step, {} neighbour builds)",
+                v["sound_speed"],
+                v["steps"],
+                v["particles"],
+                v["step_seconds"].as_f64().unwrap_or(0.0) * 1e3,
+                v["neighbour_builds"]
+            ) + &v["lammps_particle_steps_per_second"]
+                .as_f64()
+                .map(|l| format!("; LAMMPS {l:.3e} particle-steps/s, ours {:.2}x", v["ratio_to_lammps"].as_f64().unwrap_or(f64::NAN)))
+                .unwrap_or_default()
+        }
         "cem-fast" | "cem-paper" => format!(
             " ({} episodes of {} s + {} s settling, {:.2} s per iteration)",
             v["episodes"],
@@ -227,6 +250,38 @@ fn paper(args: &Args, sound_speed: f64, preset: &str) -> Result<Value> {
               "wall_seconds": secs, "step_seconds": secs / steps as f64,
               "neighbour_builds": world.sph.neighbour_rebuilds() - builds_before,
               "neighbour_skin": world.sph.cutoff() / world.sph.kernel_support() - 1.0, "leaks_at_end": leaks}))
+}
+
+/// The same world as [`paper`] builds, from the same lattice, run in LAMMPS for the same
+/// steps (no dump but the initial frame, observables once at the end); LAMMPS's own "Loop
+/// time" of the run (without start-up and reading the data file) against our stepping
+/// time. Adds `lammps_loop_seconds`, `lammps_particle_steps_per_second` and
+/// `ratio_to_lammps` (our rate over LAMMPS's) to `ours`.
+fn lammps_paper(args: &Args, preset: &str, lmp: &std::path::Path, ours: &mut Value) -> Result<()> {
+    use peristalsis_scenarios::lammps::{export_world, run_lammps, DeckSpec, DumpSchedule};
+    let steps = args.steps.unwrap_or(500);
+    let world = paper_world(preset, args.neighbour_skin)?;
+    let dir = std::env::temp_dir().join(format!("peristalsis-bench-lammps-{}-{preset}", std::process::id()));
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let spec = DeckSpec { name: format!("bench-{preset}"), steps, dump: DumpSchedule::At(Vec::new()), observables_every: steps };
+    let deck = export_world(&world, &spec, &dir)?;
+    run_lammps(lmp, &deck)?;
+    let log = std::fs::read_to_string(&deck.log).with_context(|| format!("reading {}", deck.log.display()))?;
+    // The last run's "Loop time of T on P procs for N steps with A atoms".
+    let loop_seconds = log
+        .lines()
+        .rev()
+        .find_map(|l| l.strip_prefix("Loop time of ")?.split_whitespace().next()?.parse::<f64>().ok())
+        .with_context(|| format!("no `Loop time` line in {}", deck.log.display()))?;
+    let _ = std::fs::remove_dir_all(&dir);
+    let n = world.particle_count() as f64;
+    let lammps_rate = n * steps as f64 / loop_seconds;
+    let our_rate = ours["particle_steps_per_second"].as_f64().unwrap_or(f64::NAN);
+    ours["lammps_loop_seconds"] = json!(loop_seconds);
+    ours["lammps_particle_steps_per_second"] = json!(lammps_rate);
+    ours["ratio_to_lammps"] = json!(our_rate / lammps_rate);
+    ours["lammps"] = json!(lmp.display().to_string());
+    Ok(())
 }
 
 fn springs(args: &Args) -> Result<Value> {

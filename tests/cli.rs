@@ -105,3 +105,34 @@ fn bench_paper_and_network_print_the_documented_json() {
     assert!(!out.status.success(), "a sound speed the paper does not use is refused");
     assert!(String::from_utf8_lossy(&out.stderr).contains("--sound-speed"));
 }
+
+/// `bench paper --lammps` needs LAMMPS: without one it says how to install it before
+/// timing anything; the flag belongs to the `paper` case only. With LAMMPS installed
+/// (`scripts/install-lammps.sh`, as CI does before this binary's LAMMPS cross-check) it adds
+/// LAMMPS's rate and the ratio to the paper case's JSON.
+#[test]
+fn bench_paper_lammps_names_what_it_needs() {
+    let out = Command::new(env!("CARGO_BIN_EXE_peristalsis"))
+        .args(["bench", "paper", "--lammps", "--steps", "2"])
+        .env("PERISTALSIS_LAMMPS", "/nonexistent/lmp")
+        .output()
+        .expect("the binary runs");
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("LAMMPS not found") && err.contains("install-lammps.sh"), "{err}");
+    let out = peristalsis(&["bench", "sph", "--lammps"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("`paper` case only"));
+    let lmp = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/lmp");
+    if lmp.is_file() {
+        let out = Command::new(env!("CARGO_BIN_EXE_peristalsis"))
+            .args(["bench", "paper", "--lammps", "--sound-speed", "0.5", "--steps", "3", "--threads", "1", "--json"])
+            .env("PERISTALSIS_LAMMPS", &lmp)
+            .output()
+            .expect("the binary runs");
+        assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+        let v = &json_lines(&out)[0];
+        assert!(v["lammps_particle_steps_per_second"].as_f64().unwrap() > 0.0, "{v}");
+        assert!(v["ratio_to_lammps"].as_f64().unwrap() > 0.0, "{v}");
+    }
+}
