@@ -7,12 +7,11 @@
 //! allows it, `peak_rss_scope` says whether it was; memory the allocator kept from an
 //! earlier case of `bench all` still counts, so run a case alone for its own peak).
 
-use crate::train_cmd::{training_setup, TrainConfig};
+use crate::train_cmd::{new_trainer, training_setup, TrainConfig};
 use anyhow::{bail, Context, Result};
 use peristalsis_coupling::scenes::{tube, Liquid};
 use peristalsis_coupling::World;
-use peristalsis_enteric_nn::{AdamParams, FitOptions, Network, NetworkConfig};
-use peristalsis_rl::{CemConfig, CemTrainer, EntericPolicy};
+use peristalsis_enteric_nn::{Network, NetworkConfig};
 use peristalsis_scenarios::scenario::Scenario;
 use peristalsis_sph::kernel::AnyKernel;
 use peristalsis_sph::viscosity::AnyViscosity;
@@ -349,19 +348,7 @@ fn cem(scenario: &str, episode_duration: Option<f64>) -> Result<Value> {
         cfg.episode_duration = d;
     }
     let (scenario, factory) = training_setup(&cfg)?;
-    let mut probe = Vec::new();
-    scenario.build()?.receiving_strains(&mut probe);
-    let policy = EntericPolicy::new(NetworkConfig::ens(probe.len()), AdamParams::default(), cfg.seed)?;
-    let config = CemConfig {
-        seed: cfg.seed,
-        episodes_per_iteration: cfg.episodes,
-        elite_percentile: cfg.percentile,
-        max_iterations: 1,
-        max_steps: ((scenario.duration / factory.settings.decision_interval).round() as usize).max(1) + 1,
-        fit: FitOptions { epochs: cfg.epochs, batch_size: 10, shuffle: true },
-        ..CemConfig::default()
-    };
-    let mut trainer = CemTrainer::new(config, policy)?;
+    let mut trainer = new_trainer(&cfg, &scenario)?;
     let start = Instant::now();
     trainer.run_iteration(&factory)?;
     let secs = start.elapsed().as_secs_f64();

@@ -358,26 +358,7 @@ where
         }
         t
     } else {
-        let mut probe = Vec::new();
-        scenario.build()?.receiving_strains(&mut probe);
-        let inputs = cfg.perception.inputs(probe.len());
-        let shape = match cfg.perception {
-            Perception::Stretch => NetworkConfig::ens(inputs),
-            Perception::Omniscient | Perception::OmniscientMotion => NetworkConfig::omniscient(inputs),
-        };
-        let network = Network::new(shape, cfg.seed)?.with_normalisation(cfg.perception.normalisation())?;
-        let policy = EntericPolicy::from_network(network, AdamParams::default())?;
-        let config = CemConfig {
-            seed: cfg.seed,
-            episodes_per_iteration: cfg.episodes,
-            elite_percentile: cfg.percentile,
-            max_iterations: cfg.iterations,
-            max_steps: ((cfg.episode_duration / cfg.decision_interval).round() as usize).max(1) + 1,
-            fit: FitOptions { epochs: cfg.epochs, batch_size: 10, shuffle: true },
-            plateau: (cfg.patience > 0).then_some(PlateauStop { patience: cfg.patience, min_delta: 0.0 }),
-            ..CemConfig::default()
-        };
-        CemTrainer::new(config, policy)?
+        new_trainer(cfg, scenario)?
     };
     let perception = Perception::of_network(&trainer.policy().network);
     let bar = if progress { indicatif::ProgressBar::new(cfg.iterations as u64) } else { indicatif::ProgressBar::hidden() };
@@ -429,6 +410,33 @@ where
         best_mean_reward: curve.iter().map(|r| r.reward_mean).fold(f64::NEG_INFINITY, f64::max),
         policy: out.join("policy.json"),
     })
+}
+
+/// A fresh trainer for a training config: the network its perception asks for (seeded, with
+/// the input scales), the CEM settings of the config (episodes, elite, epochs, the decision
+/// count of one episode, the plateau stop). `scenario` is the config's episode scenario
+/// ([`training_scenario`]), built once to count the sensors.
+pub fn new_trainer(cfg: &TrainConfig, scenario: &Scenario) -> Result<CemTrainer<EntericPolicy>> {
+    let mut probe = Vec::new();
+    scenario.build()?.receiving_strains(&mut probe);
+    let inputs = cfg.perception.inputs(probe.len());
+    let shape = match cfg.perception {
+        Perception::Stretch => NetworkConfig::ens(inputs),
+        Perception::Omniscient | Perception::OmniscientMotion => NetworkConfig::omniscient(inputs),
+    };
+    let network = Network::new(shape, cfg.seed)?.with_normalisation(cfg.perception.normalisation())?;
+    let policy = EntericPolicy::from_network(network, AdamParams::default())?;
+    let config = CemConfig {
+        seed: cfg.seed,
+        episodes_per_iteration: cfg.episodes,
+        elite_percentile: cfg.percentile,
+        max_iterations: cfg.iterations,
+        max_steps: ((cfg.episode_duration / cfg.decision_interval).round() as usize).max(1) + 1,
+        fit: FitOptions { epochs: cfg.epochs, batch_size: 10, shuffle: true },
+        plateau: (cfg.patience > 0).then_some(PlateauStop { patience: cfg.patience, min_delta: 0.0 }),
+        ..CemConfig::default()
+    };
+    Ok(CemTrainer::new(config, policy)?)
 }
 
 /// Arguments of `peristalsis evaluate`.

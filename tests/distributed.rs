@@ -5,6 +5,7 @@
 //! Needs `mpirun` (Open MPI or MPICH) on the PATH. Each rank runs one rayon thread, so that
 //! the ranks of this 2-core CI machine do not oversubscribe it further.
 
+use crate::scenarios::ok;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -48,16 +49,6 @@ fn mpirun(ranks: usize, config: &Path, out: &Path, extra: &[&str]) -> Output {
         .args(extra)
         .output()
         .expect("`mpirun` runs (install Open MPI: apt-get install openmpi-bin libopenmpi-dev)")
-}
-
-fn ok(out: &Output) {
-    assert!(
-        out.status.success(),
-        "exit {:?}\nstdout: {}\nstderr: {}",
-        out.status.code(),
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
 }
 
 /// The checkpoint without the wall times (the only field that differs between identical

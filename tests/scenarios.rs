@@ -7,7 +7,9 @@ fn peristalsis(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_peristalsis")).args(args).output().expect("the binary runs")
 }
 
-fn ok(out: &Output) {
+/// Asserts the command succeeded, showing its exit code and output otherwise (shared by the
+/// other CLI test modules).
+pub(crate) fn ok(out: &Output) {
     assert!(
         out.status.success(),
         "exit {:?}\nstdout: {}\nstderr: {}",
