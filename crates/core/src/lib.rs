@@ -19,6 +19,10 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod io;
+pub mod paper;
+pub mod table;
+
 /// A vector in `D` dimensions (metres, metres per second, ... as the field says).
 pub type Vector<const D: usize> = nalgebra::SVector<f64, D>;
 
