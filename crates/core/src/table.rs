@@ -30,7 +30,8 @@ impl Table {
     pub fn to_csv(&self) -> String {
         let mut s = String::new();
         for row in std::iter::once(&self.header).chain(&self.rows) {
-            let cells: Vec<String> = (0..self.header.len().max(row.len())).map(|i| csv_field(row.get(i).map_or("", |c| c.as_str()))).collect();
+            let cells: Vec<String> =
+                (0..self.header.len().max(row.len())).map(|i| csv_field(row.get(i).map_or("", |c| c.as_str()))).collect();
             let _ = writeln!(s, "{}", cells.join(","));
         }
         s
@@ -40,7 +41,8 @@ impl Table {
     pub fn to_markdown(&self) -> String {
         let n = self.header.len();
         let line = |row: &[String]| {
-            let cells: Vec<String> = (0..n).map(|i| row.get(i).map_or(String::new(), |c| c.replace('|', "\\|").replace('\n', " "))).collect();
+            let cells: Vec<String> =
+                (0..n).map(|i| row.get(i).map_or(String::new(), |c| c.replace('|', "\\|").replace('\n', " "))).collect();
             format!("| {} |\n", cells.join(" | "))
         };
         let mut s = line(&self.header);
