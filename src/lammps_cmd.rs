@@ -1,7 +1,7 @@
 //! `peristalsis export-lammps`: a scenario as a LAMMPS deck (library: `peristalsis_scenarios::lammps`).
 
-use crate::scenario_cmd::load_scenario;
 use anyhow::{Context, Result};
+use peristalsis_studies::load_scenario;
 use std::path::PathBuf;
 
 /// Arguments of `peristalsis export-lammps`.

@@ -1,17 +1,20 @@
-//! The `peristalsis` command-line program.
+//! The `peristalsis` command-line program: argument parsing and printing; the work is done
+//! by the library crates (`peristalsis_studies`, `peristalsis_scenarios`).
 //!
-//! `peristalsis validate <case>` runs the analytic validation cases; `peristalsis bench sph`
-//! measures the SPH step. See the README.
+//! Commands: `reproduce` (the paper end to end, with a report), `validate` (analytic
+//! validation cases), `bench` (throughput of the solvers, the network and training),
+//! `presets`, `run` (a scenario file or preset), `sweep` (the fixed-wave sweep), `train`
+//! (the ENS-shaped policy by the cross-entropy method, `--mpi` across ranks), `evaluate` (a
+//! run steered by a trained policy), `export-lammps` (a scenario as a LAMMPS deck) and
+//! `study` (`stability`, `speed-accuracy`). See the README.
 
-mod bench;
-#[cfg(feature = "mpi")]
-mod distributed;
+mod bench_cmd;
 mod lammps_cmd;
-mod reproduce;
+mod reproduce_cmd;
 mod scenario_cmd;
 mod study_cmd;
 mod train_cmd;
-mod validate;
+mod validate_cmd;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -30,11 +33,11 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Reproduce the paper end to end (sweep, training, healthy and inflamed runs, report).
-    Reproduce(reproduce::Args),
+    Reproduce(reproduce_cmd::Args),
     /// Run validation cases against analytic solutions.
-    Validate(validate::Args),
+    Validate(validate_cmd::Args),
     /// Measure the speed of a solver.
-    Bench(bench::Args),
+    Bench(bench_cmd::Args),
     /// List the shipped scenario presets, or print one (`presets show NAME`).
     Presets(scenario_cmd::PresetsArgs),
     /// Run a scenario file or preset: time series, summary, plots, snapshots.
@@ -54,9 +57,9 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Reproduce(args) => reproduce::run(&args),
-        Command::Validate(args) => validate::run(&args),
-        Command::Bench(args) => bench::run(&args).map(|()| true),
+        Command::Reproduce(args) => reproduce_cmd::reproduce_cmd(&args),
+        Command::Validate(args) => validate_cmd::validate_cmd(&args),
+        Command::Bench(args) => bench_cmd::bench_cmd(&args).map(|()| true),
         Command::Presets(args) => scenario_cmd::presets_cmd(&args).map(|()| true),
         Command::Run(args) => scenario_cmd::run_cmd(&args),
         Command::Sweep(args) => scenario_cmd::sweep_cmd(&args),
@@ -69,7 +72,7 @@ fn main() -> ExitCode {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::from(1),
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", peristalsis_studies::error_chain(&e));
             ExitCode::from(2)
         }
     }

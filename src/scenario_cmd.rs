@@ -3,21 +3,8 @@
 use anyhow::{bail, Context, Result};
 use peristalsis_scenarios::execute::{execute, paper_axes, sweep, ExecuteOptions};
 use peristalsis_scenarios::presets;
-use peristalsis_scenarios::scenario::Scenario;
-use std::path::{Path, PathBuf};
-
-/// Loads a scenario from a file path or a preset name.
-pub fn load_scenario(spec: &str) -> Result<Scenario> {
-    let path = Path::new(spec);
-    if path.exists() {
-        return Scenario::load(path).with_context(|| format!("loading scenario file {}", path.display()));
-    }
-    if let Some(s) = presets::get(spec) {
-        return Ok(s);
-    }
-    let names: Vec<&str> = presets::names().collect();
-    bail!("`{spec}` is neither a scenario file nor a preset; presets: {}", names.join(", "))
-}
+use peristalsis_studies::load_scenario;
+use std::path::PathBuf;
 
 /// Arguments of `peristalsis presets`.
 #[derive(clap::Args)]

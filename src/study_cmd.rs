@@ -1,8 +1,9 @@
-//! `peristalsis study`: studies of the methods themselves (where they fail, what they cost).
+//! `peristalsis study`: studies of the methods themselves (where they fail, what they cost);
+//! arguments and printing (library: `peristalsis_studies::{stability, speed_accuracy}`).
 
 use anyhow::{Context, Result};
-use peristalsis_scenarios::study_speed_accuracy::{self as speed_accuracy, SpeedAccuracyConfig};
-use peristalsis_scenarios::study_stability::{boundaries, run_study, write_outputs, StabilityConfig};
+use peristalsis_studies::speed_accuracy::{self, SpeedAccuracyConfig};
+use peristalsis_studies::stability::{boundaries, run_study, write_outputs, StabilityConfig};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -17,7 +18,7 @@ pub struct StudyArgs {
 #[derive(clap::Subcommand)]
 enum Study {
     /// The stability map: short runs over (dt, c₀) and (dt, k) for both viscosity models,
-    /// classified stable / inaccurate / unstable, against the predicted limits (model-spec 6).
+    /// classified stable / inaccurate / unstable, against the predicted limits (docs/model.md §6).
     Stability {
         /// A handful of points (≤ 1 min on 2 cores; for CI).
         #[arg(long)]

@@ -11,5 +11,3 @@ pub mod policy_map;
 pub mod presets;
 pub mod run;
 pub mod scenario;
-pub mod study_speed_accuracy;
-pub mod study_stability;

@@ -4,5 +4,3 @@ mod environment;
 mod lammps;
 mod output;
 mod scenario;
-mod speed_accuracy;
-mod stability;

@@ -2,7 +2,7 @@
 //! writes every output with the documented columns, and its Pareto-front and
 //! convergence-order helpers.
 
-use peristalsis_scenarios::study_speed_accuracy::{
+use peristalsis_studies::speed_accuracy::{
     convergence_order, pareto_front, run_study, write_outputs, SpeedAccuracyConfig, ANALYTIC_COLUMNS, FIDELITY_COLUMNS, POINT_COLUMNS,
 };
 
@@ -64,8 +64,7 @@ fn quick_study_writes_every_output_with_the_documented_columns() {
     // A rerun reuses the points (no new runs: fast, same values).
     let again = run_study(&config, dir.path(), false).unwrap();
     for (a, b) in results.fidelities.iter().zip(&again.fidelities) {
-        let v =
-            |r: &peristalsis_scenarios::study_speed_accuracy::FidelityResult| r.points.iter().map(|p| p.point.v_com).collect::<Vec<_>>();
+        let v = |r: &peristalsis_studies::speed_accuracy::FidelityResult| r.points.iter().map(|p| p.point.v_com).collect::<Vec<_>>();
         assert_eq!(v(a), v(b), "{}: rerun changed the points", a.fidelity.label);
     }
 }

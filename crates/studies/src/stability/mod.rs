@@ -7,28 +7,29 @@
 //! * (time step, sound speed c₀) at the default spring stiffness;
 //! * (time step, spring stiffness k) at c₀ = 0.5 m/s;
 //!
-//! for the LAMMPS-compatible Monaghan viscosity (ν = αHc₀/8, model-spec 2.2) and the physical
-//! Morris viscosity at the paper's three viscosities (model-spec 2.3). Each point settles a few
+//! for the LAMMPS-compatible Monaghan viscosity (ν = αHc₀/8, docs/model.md §2.2) and the physical
+//! Morris viscosity at the paper's three viscosities (docs/model.md §2.3). Each point settles a few
 //! steps with the actuator off, then runs a fixed wave; the time step is a multiple of the
-//! predicted binding limit of model-spec 6 ([`World::stability_limits`] of the rest state, the
+//! predicted binding limit of docs/model.md §6 ([`World::stability_limits`] of the rest state, the
 //! limit the up-front check [`World::check_time_step`] applies). The up-front check is bypassed
 //! (`allow_unstable_time_step = true`) so that the runs measure where the methods really fail.
 //!
 //! A point is
 //! * [`Class::Unstable`] if the world's guard stopped it (any [`StepError`]);
 //! * [`Class::Inaccurate`] if it ran but its max |ρ/ρ₀ − 1| exceeded 1% or its Mach number
-//!   max|v|/c₀ exceeded 0.1 (weakly compressible SPH out of its valid range, model-spec 2.3);
+//!   max|v|/c₀ exceeded 0.1 (weakly compressible SPH out of its valid range, docs/model.md §2.3);
 //! * [`Class::Stable`] otherwise.
 
-use crate::output::plot::{multi_panel, Chart, Series, SeriesStyle};
-use crate::output::{write_atomic, OutputError};
+mod output;
+
+pub use output::{csv_text, map_charts, summary_markdown, write_outputs};
+
 use peristalsis_coupling::scenes::{tube, Liquid, SceneParameters, ViscosityModel};
 use peristalsis_coupling::{CouplingError, StabilityLimits, StepError, StepStats};
+use peristalsis_scenarios::output::OutputError;
 use peristalsis_sph::ParticleKind;
 use rayon::prelude::*;
 use serde::Serialize;
-use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Which map a point belongs to.
@@ -122,7 +123,7 @@ pub struct StabilityConfig {
     pub dt_factors: Vec<f64>,
     /// Sound speeds of the (dt, c₀) map, m/s. Default 0.005, 0.05, 0.5, 2.
     pub sound_speeds: Vec<f64>,
-    /// Spring stiffness of the (dt, c₀) map, N/m. Default 0.5 (model-spec 1.2).
+    /// Spring stiffness of the (dt, c₀) map, N/m. Default 0.5 (docs/model.md §1.2).
     pub sound_speed_map_stiffness: f64,
     /// Stiffnesses of the (dt, k) map, N/m. Default 0.1, 0.5, 2, 10, 50.
     pub stiffnesses: Vec<f64>,
@@ -275,7 +276,7 @@ pub struct PointResult {
 #[derive(Debug, thiserror::Error)]
 pub enum StabilityError {
     /// A scene could not be built.
-    #[error("building the scene ({map} map, {model}, c0 = {sound_speed} m/s, k = {stiffness} N/m): {source}")]
+    #[error("building the scene ({map} map, {model}, c0 = {sound_speed} m/s, k = {stiffness} N/m)")]
     Scene {
         /// The map's name.
         map: &'static str,
@@ -292,7 +293,7 @@ pub enum StabilityError {
     #[error(transparent)]
     Output(#[from] OutputError),
     /// JSON serialisation.
-    #[error("serialising: {0}")]
+    #[error("serialising the stability map")]
     Json(#[from] serde_json::Error),
 }
 
@@ -312,7 +313,7 @@ pub fn step_error_cause(e: &StepError) -> &'static str {
 
 /// Whether every floating-point field of `s` is finite.
 pub fn stats_are_finite(s: &StepStats) -> bool {
-    crate::run::row(s).iter().all(|v| v.is_finite())
+    peristalsis_scenarios::run::row(s).iter().all(|v| v.is_finite())
 }
 
 /// The predicted limits of a scene's rest state (what the up-front check uses).
@@ -500,189 +501,4 @@ pub fn boundaries(results: &[PointResult]) -> Vec<Boundary> {
         }
     }
     out
-}
-
-/// A CSV field: quoted if it holds a comma, quote or line break.
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
-/// `stability.csv`: one row per point.
-pub fn csv_text(results: &[PointResult]) -> String {
-    let mut s = String::from(
-        "map,model,dynamic_viscosity,dt,dt_factor,c0,k,predicted_limit,predicted_binding,cfl,viscous,body_force,spring,contact,\
-         flagged_up_front,class,cause,steps_completed,steps_planned,max_density_error,mach,max_speed,min_limit_during_run,\
-         outputs_finite,wall_seconds,error\n",
-    );
-    for r in results {
-        let p = &r.point;
-        let l = &r.limits;
-        let _ = writeln!(
-            s,
-            "{},{},{:e},{:e},{},{},{},{:e},{},{:e},{:e},{:e},{:e},{:e},{},{},{},{},{},{:e},{:e},{:e},{:e},{},{:.3},{}",
-            p.map.name(),
-            p.model.label,
-            p.model.dynamic_viscosity(),
-            r.time_step,
-            p.dt_factor,
-            p.sound_speed,
-            p.stiffness,
-            r.binding_limit,
-            r.binding,
-            l.cfl,
-            l.viscous,
-            l.body_force,
-            l.springs,
-            l.contact,
-            u8::from(r.flagged_up_front),
-            r.class.name(),
-            r.cause,
-            r.steps_completed,
-            r.steps_planned,
-            r.max_density_error,
-            r.mach,
-            r.max_speed,
-            r.min_limit_during_run,
-            u8::from(r.outputs_finite),
-            r.wall_seconds,
-            csv_field(r.error.as_deref().unwrap_or("")),
-        );
-    }
-    s
-}
-
-/// `stability.md`: one table row per (map, model, y).
-pub fn summary_markdown(config: &StabilityConfig, results: &[PointResult], wall_seconds: f64) -> String {
-    let mut s = String::new();
-    let _ = writeln!(s, "# Stability map\n");
-    let _ = writeln!(
-        s,
-        "Coarse lumen tube ({} particles per ring), wave {} cm/s after {} settling steps with the actuator off, then {} \
-         steps with the wave; dt = f × the predicted binding limit, f = {:?}. {} points in {:.1} s wall.\n",
-        config.particles_per_ring,
-        100.0 * config.wave_speed,
-        config.settle_steps,
-        config.run_steps,
-        config.dt_factors.iter().map(|f| (f * 1000.0).round() / 1000.0).collect::<Vec<_>>(),
-        results.len(),
-        wall_seconds
-    );
-    let _ = writeln!(
-        s,
-        "Classes in dt order: s = stable, i = inaccurate (max |ρ/ρ₀−1| > {}% or Mach > {}), U = unstable (guard tripped). \
-         \"Runs to\" is the largest dt factor that ran to the end, \"fails from\" the smallest one the guard stopped.\n",
-        100.0 * config.density_tolerance,
-        config.mach_tolerance
-    );
-    let _ = writeln!(s, "| map | model | c₀ or k | binding limit | limit [s] | classes | runs to | fails from | cause |");
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
-    let fmt = |x: f64| if x.is_nan() { "–".to_string() } else { format!("{x:.2}x") };
-    for b in boundaries(results) {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {:.2e} | `{}` | {} | {} | {} |",
-            b.map.name(),
-            b.model,
-            b.y,
-            b.binding,
-            b.binding_limit,
-            b.pattern,
-            fmt(b.largest_running),
-            fmt(b.smallest_unstable),
-            if b.causes.is_empty() { "–".to_string() } else { b.causes.join(", ") }
-        );
-    }
-    let bad: Vec<&PointResult> = results.iter().filter(|r| !r.outputs_finite).collect();
-    if !bad.is_empty() {
-        let _ = writeln!(s, "\n**{} point(s) returned non-finite StepStats before the guard tripped.**", bad.len());
-    }
-    s
-}
-
-/// The charts of one map: a panel per model, x = log10 dt, y = log10 c₀ or k, one point series
-/// per class and the predicted limits as curves (the plot module has linear axes only).
-pub fn map_charts(config: &StabilityConfig, results: &[PointResult], map: MapKind) -> Vec<Chart> {
-    let y_label = match map {
-        MapKind::SoundSpeed => "log10 c₀ [m/s]",
-        MapKind::Stiffness => "log10 k [N/m]",
-    };
-    config
-        .models
-        .iter()
-        .filter_map(|model| {
-            let rows: Vec<&PointResult> = results.iter().filter(|r| r.point.map == map && r.point.model.label == model.label).collect();
-            if rows.is_empty() {
-                return None;
-            }
-            let pts =
-                |c: Class| rows.iter().filter(|r| r.class == c).map(|r| (r.time_step.log10(), r.point.y().log10())).collect::<Vec<_>>();
-            // One limit value per row of the map (the first point of each y).
-            let mut ys: Vec<(f64, StabilityLimits)> = Vec::new();
-            for r in &rows {
-                if !ys.iter().any(|(y, _)| *y == r.point.y()) {
-                    ys.push((r.point.y(), r.limits));
-                }
-            }
-            ys.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let curve = |name: &str, f: fn(&StabilityLimits) -> f64| {
-                Series::line(name, ys.iter().map(|(y, l)| (f(l).log10(), y.log10())).collect())
-            };
-            let dts = rows.iter().map(|r| r.time_step.log10());
-            let (lo, hi) = dts.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
-            // Palette order (plot module): blue, orange, green, red, purple, brown, pink.
-            let series = vec![
-                curve("CFL limit", |l| l.cfl),
-                Series { name: "inaccurate".into(), points: pts(Class::Inaccurate), style: SeriesStyle::Points },
-                Series { name: "stable".into(), points: pts(Class::Stable), style: SeriesStyle::Points },
-                Series { name: "unstable".into(), points: pts(Class::Unstable), style: SeriesStyle::Points },
-                curve("viscous limit", |l| l.viscous),
-                curve("spring limit", |l| l.springs),
-                curve("contact limit", |l| l.contact),
-            ];
-            let (ylo, yhi) = ys.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (y, _)| (a.min(y.log10()), b.max(y.log10())));
-            let ypad = 0.1 * (yhi - ylo).max(1.0);
-            Some(Chart {
-                title: format!("{} map, {}", map.name(), model.label),
-                x_label: "log10 dt [s]".into(),
-                y_label: y_label.into(),
-                series,
-                reference_lines: Vec::new(),
-                x_range: Some((lo - 0.4, hi + 0.4)),
-                y_range: Some((ylo - ypad, yhi + 2.0 * ypad)),
-            })
-        })
-        .collect()
-}
-
-/// Writes `stability.csv`, `stability.json`, `stability.md` and the charts
-/// `stability_c0.{png,svg}` and `stability_k.{png,svg}` into `out` (created). Returns the paths.
-pub fn write_outputs(
-    config: &StabilityConfig,
-    results: &[PointResult],
-    wall_seconds: f64,
-    out: &Path,
-) -> Result<Vec<PathBuf>, StabilityError> {
-    std::fs::create_dir_all(out).map_err(|e| OutputError::Io { path: out.to_path_buf(), op: "create directory", source: e })?;
-    let mut paths = Vec::new();
-    let csv = out.join("stability.csv");
-    write_atomic(&csv, csv_text(results).as_bytes())?;
-    paths.push(csv);
-    let json = out.join("stability.json");
-    write_atomic(&json, serde_json::to_string_pretty(&serde_json::json!({ "config": config, "points": results }))?.as_bytes())?;
-    paths.push(json);
-    let md = out.join("stability.md");
-    write_atomic(&md, summary_markdown(config, results, wall_seconds).as_bytes())?;
-    paths.push(md);
-    for map in [MapKind::SoundSpeed, MapKind::Stiffness] {
-        let charts = map_charts(config, results, map);
-        if !charts.is_empty() {
-            let columns = charts.len().min(2);
-            paths.extend(multi_panel(out.join(format!("stability_{}", map.name())), &charts, columns)?);
-        }
-    }
-    Ok(paths)
 }

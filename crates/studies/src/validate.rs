@@ -1,60 +1,47 @@
-//! `peristalsis validate`: every analytic validation case behind one JSON contract.
+//! The validation cases (`peristalsis validate`): every analytic case behind one JSON contract
+//! (docs/model.md §8).
 
 use anyhow::{bail, Result};
 use peristalsis_core::ValidationReport;
 use serde_json::{json, Map, Value};
 
-/// Arguments of `peristalsis validate`.
-#[derive(clap::Args)]
-pub struct Args {
-    /// Case to run (`all` runs every case marked for it); see `--list`.
-    #[arg(default_value = "all")]
-    case: String,
-    /// Print one JSON object per line per case instead of a table.
-    #[arg(long)]
-    json: bool,
-    /// Resolution (particles across the gap / column height / ring size; case-specific).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100_000))]
-    resolution: Option<u64>,
-    /// List the cases and exit.
-    #[arg(long)]
-    list: bool,
-    /// `peristaltic-pumping` only: the geometry (default channel).
-    #[arg(long, value_parser = ["channel", "tube"])]
-    geometry: Option<String>,
-    /// `peristaltic-pumping` only: the wall amplitude ratio φ in [0, 0.9] (default: the
-    /// channel at 0.4 and 0.6, the tube at 0.4).
-    #[arg(long)]
-    amplitude: Option<f64>,
-    /// `lammps-paper-scene` only: steps compared (default 500 = 1 s).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
-    steps: Option<u64>,
-    /// `lammps-paper-scene` only: keep the decks and LAMMPS outputs in this directory
-    /// (default: a temporary directory, removed afterwards).
-    #[arg(long)]
-    out: Option<std::path::PathBuf>,
-}
-
 /// What a case may be asked for besides its name.
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct CaseOptions {
-    resolution: Option<usize>,
-    geometry: Option<String>,
-    amplitude: Option<f64>,
-    steps: Option<u64>,
-    out: Option<std::path::PathBuf>,
+    /// Resolution (particles across the gap / column height / ring size; case-specific).
+    pub resolution: Option<usize>,
+    /// `peristaltic-pumping` only: `channel` (default) or `tube`.
+    pub geometry: Option<String>,
+    /// `peristaltic-pumping` only: the wall amplitude ratio φ in [0, 0.9].
+    pub amplitude: Option<f64>,
+    /// `lammps-paper-scene` only: steps compared (default 500).
+    pub steps: Option<u64>,
+    /// `lammps-paper-scene` only: where to keep the decks (default: a temporary directory).
+    pub out: Option<std::path::PathBuf>,
 }
 
 type CaseFn = fn(&CaseOptions) -> Result<ValidationReport>;
 
 /// A validation case: name, what it checks, runner, whether `all` includes it.
-struct Case {
-    name: &'static str,
-    about: &'static str,
+pub struct Case {
+    /// Its name on the command line.
+    pub name: &'static str,
+    /// What it checks, with its tolerance.
+    pub about: &'static str,
     run: CaseFn,
-    in_all: bool,
+    /// Whether `all` runs it.
+    pub in_all: bool,
 }
 
-fn cases() -> Vec<Case> {
+impl Case {
+    /// Runs the case; the error names it.
+    pub fn run(&self, options: &CaseOptions) -> Result<ValidationReport> {
+        (self.run)(options).map_err(|e| e.context(format!("validation case `{}`", self.name)))
+    }
+}
+
+/// Every case, in `--list` order.
+pub fn cases() -> Vec<Case> {
     vec![
         Case {
             name: "poiseuille",
@@ -151,7 +138,8 @@ fn pumping(o: &CaseOptions) -> Result<ValidationReport> {
     Ok(head)
 }
 
-fn to_json(r: &ValidationReport) -> Value {
+/// One case's report as the JSON object of `validate --json`.
+pub fn to_json(r: &ValidationReport) -> Value {
     let mut m = Map::new();
     m.insert("case".into(), json!(r.case));
     m.insert("error".into(), json_number(r.error));
@@ -181,65 +169,16 @@ fn json_number(x: f64) -> Value {
     }
 }
 
-/// Runs the requested cases; `Ok(false)` if any failed.
-pub fn run(args: &Args) -> Result<bool> {
+/// The cases `name` asks for: `all` (every case marked for it) or one case by name.
+pub fn select(name: &str) -> Result<Vec<Case>> {
     let all = cases();
-    if args.list {
-        for c in &all {
-            println!("{:<22} {}{}", c.name, c.about, if c.in_all { "" } else { " (not in `all`)" });
-        }
-        return Ok(true);
+    if name == "all" {
+        return Ok(all.into_iter().filter(|c| c.in_all).collect());
     }
-    let selected: Vec<&Case> = if args.case == "all" {
-        all.iter().filter(|c| c.in_all).collect()
-    } else {
-        match all.iter().find(|c| c.name == args.case) {
-            Some(c) => vec![c],
-            None => {
-                let names: Vec<&str> = all.iter().map(|c| c.name).collect();
-                bail!("unknown validation case `{}`; valid cases: all, {}", args.case, names.join(", "));
-            }
-        }
-    };
-    let options = CaseOptions {
-        resolution: args.resolution.map(|r| r as usize),
-        geometry: args.geometry.clone(),
-        amplitude: args.amplitude,
-        steps: args.steps,
-        out: args.out.clone(),
-    };
-    if let Some(phi) = args.amplitude {
-        if !(0.0..=0.9).contains(&phi) {
-            bail!("--amplitude {phi} is outside [0, 0.9]");
-        }
+    let names: Vec<&str> = all.iter().map(|c| c.name).collect();
+    let joined = names.join(", ");
+    match all.into_iter().find(|c| c.name == name) {
+        Some(c) => Ok(vec![c]),
+        None => bail!("unknown validation case `{name}`; valid cases: all, {joined}"),
     }
-    let mut ok = true;
-    if !args.json {
-        println!("{:<20} {:>11} {:>10} {:>7} {:>10} {:>8} {:>9}", "case", "error", "tolerance", "passed", "particles", "steps", "wall [s]");
-    }
-    for case in selected {
-        let report = (case.run)(&options).map_err(|e| e.context(format!("validation case `{}`", case.name)))?;
-        ok &= report.passed();
-        if args.json {
-            println!("{}", to_json(&report));
-        } else {
-            println!(
-                "{:<20} {:>11.3e} {:>10.3e} {:>7} {:>10} {:>8} {:>9.2}",
-                report.case,
-                report.error,
-                report.tolerance,
-                if report.passed() { "yes" } else { "NO" },
-                report.particles,
-                report.steps,
-                report.wall_seconds
-            );
-            for c in &report.checks {
-                println!("  {:<18} {:>11.3e} {:>10.3e} {:>7}", c.name, c.error, c.tolerance, if c.passed() { "yes" } else { "NO" });
-            }
-            for (k, v) in &report.details {
-                println!("  {k:<32} {v:.4e}");
-            }
-        }
-    }
-    Ok(ok)
 }

@@ -1,9 +1,9 @@
-//! The stability guard against the predicted time-step limits (model-spec 6, issue 7), on the
+//! The stability guard against the predicted time-step limits (docs/model.md §6, issue 7), on the
 //! coarse lumen tube of `peristalsis study stability`.
 
 use peristalsis_coupling::scenes::{tube, Liquid};
 use peristalsis_coupling::StepError;
-use peristalsis_scenarios::study_stability::{predicted_limits, stats_are_finite, step_error_cause, ModelSpec, StabilityConfig};
+use peristalsis_studies::stability::{predicted_limits, stats_are_finite, step_error_cause, ModelSpec, StabilityConfig};
 use proptest::prelude::*;
 
 /// Runs the coarse tube (the study's scene: 12 particles per ring, lumen only, wave 5 cm/s) at

@@ -1,4 +1,4 @@
-//! `peristalsis train --mpi`: the episodes of every CEM iteration spread over MPI ranks
+//! Distributed training (`peristalsis train --mpi`): the episodes of every CEM iteration spread over MPI ranks
 //! (docs/distributed.md).
 //!
 //! Rank 0 reads the configuration, owns the trainer, the checkpoint and every output; it
@@ -16,7 +16,7 @@
 //! detected by the MPI runtime, which ends the job. Either way the last checkpoint is the
 //! last completed iteration, and `--resume` continues from it.
 
-use crate::train_cmd::{train_config, train_with, training_factory, training_setup, TrainArgs, TrainConfig, TrainOutcome};
+use crate::train::{train_with, training_factory, training_setup, TrainConfig, TrainOutcome};
 use anyhow::{anyhow, bail, Context, Result};
 use mpi::datatype::PartitionMut;
 use mpi::topology::{Process, SimpleCommunicator};
@@ -27,6 +27,7 @@ use peristalsis_scenarios::environment::{PeristalsisFactory, Viscosity};
 use peristalsis_scenarios::scenario::Scenario;
 use serde::{Deserialize, Serialize};
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::Path;
 
 /// Rank 0's messages to every rank, broadcast. Generic so that rank 0 sends borrowed data
 /// ([`Sent`]) and the others receive owned data ([`Received`]).
@@ -82,16 +83,28 @@ fn parse_fault(text: &str) -> Result<Fault> {
     Ok(Fault { rank, iteration: iteration.parse().map_err(|_| bad())?, exit })
 }
 
-/// `train --mpi` on this rank: rank 0 trains and returns the outcome, the others serve
-/// episodes until rank 0 stops them and return `None`.
-pub fn train_mpi(args: &TrainArgs) -> Result<Option<TrainOutcome>> {
-    let fault = args.mpi_fault.as_deref().map(parse_fault).transpose()?;
+/// Where and how rank 0 trains.
+pub struct MpiTraining<'a> {
+    /// Output directory (rank 0 only): as [`crate::train::train`]'s.
+    pub out: &'a Path,
+    /// Continue the run in `out` from its last checkpoint.
+    pub resume: bool,
+    /// Testing the failure paths: `RANK:ITERATION:exit` makes that rank exit abruptly when
+    /// asked to run that iteration, `RANK:ITERATION:error` makes it report an error instead.
+    pub fault: Option<&'a str>,
+}
+
+/// `train --mpi` on this rank: rank 0 reads its config with `config` (only rank 0 does,
+/// after MPI is up, so a bad config stops every rank cleanly), trains and returns the
+/// outcome; the others serve episodes until rank 0 stops them and return `None`.
+pub fn train_mpi(config: impl FnOnce() -> Result<TrainConfig>, run: &MpiTraining<'_>) -> Result<Option<TrainOutcome>> {
+    let fault = run.fault.map(parse_fault).transpose()?;
     // Funneled: rayon's threads run episodes, only this thread calls MPI.
     let (universe, _) = mpi::initialize_with_threading(Threading::Funneled).context("initialising MPI (already initialised?)")?;
     let world = universe.world();
     let result = catch_unwind(AssertUnwindSafe(|| {
         if world.rank() == 0 {
-            leader(&world, args).map(Some)
+            leader(&world, config, run).map(Some)
         } else {
             worker(&world, fault).map(|()| None)
         }
@@ -105,13 +118,13 @@ pub fn train_mpi(args: &TrainArgs) -> Result<Option<TrainOutcome>> {
 }
 
 /// Rank 0: set up, send the set-up, train with the MPI executor, and always stop the others.
-fn leader(world: &SimpleCommunicator, args: &TrainArgs) -> Result<TrainOutcome> {
+fn leader(world: &SimpleCommunicator, config: impl FnOnce() -> Result<TrainConfig>, run: &MpiTraining<'_>) -> Result<TrainOutcome> {
     let mut executor = MpiExecutor { world };
     let result = (|| {
-        let cfg = train_config(args)?;
-        let (scenario, factory) = training_setup(&cfg)?;
-        executor.send(&Sent::Setup { scenario: &scenario, config: &cfg })?;
-        train_with(&cfg, &scenario, &factory, &args.out, args.resume, true, &mut executor)
+        let cfg = config()?;
+        let setup = training_setup(&cfg)?;
+        executor.send(&Sent::Setup { scenario: &setup.scenario, config: &cfg })?;
+        train_with(&cfg, &setup, run.out, run.resume, true, &mut executor)
     })();
     let stopped = executor.send(&Sent::Stop);
     let outcome = result?;

@@ -1,4 +1,4 @@
-//! `peristalsis bench`: throughput of the solvers, the network and the training loop.
+//! Benchmarks (`peristalsis bench`): throughput of the solvers, the network and the training loop.
 //!
 //! Every case prints one line (or one JSON object with `--json`) with its rate
 //! (`particle_steps_per_second`, or `per_second` for cases without particles), the worker
@@ -7,7 +7,7 @@
 //! allows it, `peak_rss_scope` says whether it was; memory the allocator kept from an
 //! earlier case of `bench all` still counts, so run a case alone for its own peak).
 
-use crate::train_cmd::{new_trainer, training_setup, TrainConfig};
+use crate::train::{new_trainer, training_setup, TrainConfig, TrainingSetup};
 use anyhow::{bail, Context, Result};
 use peristalsis_coupling::scenes::{tube, Liquid};
 use peristalsis_coupling::World;
@@ -19,64 +19,54 @@ use serde_json::{json, Value};
 use std::time::Instant;
 
 /// The cases of `bench all`, in order.
-const CASES: [&str; 7] = ["sph", "springs", "contact", "paper", "network", "cem-fast", "cem-paper"];
+pub const CASES: [&str; 7] = ["sph", "springs", "contact", "paper", "network", "cem-fast", "cem-paper"];
 
-/// The three sound speeds of the paper (model-spec 2.2), m/s, and the presets that run them.
+/// The three sound speeds of the paper (docs/model.md §2.2), m/s, and the presets that run them.
 const PAPER_PRESETS: [(f64, &str); 3] = [(0.005, "healthy-low"), (0.05, "healthy-mid"), (0.5, "healthy-high")];
 
-/// Arguments of `peristalsis bench`.
-#[derive(clap::Args)]
-pub struct Args {
-    /// What to measure: `sph` (one 3D SPH step of a periodic liquid box at the paper's
-    /// pitch), `springs` (the spring forces of the paper's tube), `contact` (the wall's
-    /// forces: springs, actuator, membrane repulsion and fluid–membrane contact, as one
-    /// coupled step evaluates them), `paper` (the coupled step of the paper's scene from its
-    /// lattice, as `peristalsis run` steps it, observables and guard included, at each of
-    /// the three sound speeds), `network` (forward and backward pass of the ENS network on
-    /// a minibatch of 10), `cem-fast` (one CEM iteration of 10 episodes on the 2D channel),
-    /// `cem-paper` (one CEM iteration of 10 shortened episodes of the paper's scene), or
-    /// `all` (every case, in that order).
-    #[arg(value_parser = ["sph", "springs", "contact", "paper", "network", "cem-fast", "cem-paper", "all"])]
-    target: String,
-    /// Number of particles (rounded to a whole cube; `sph` only).
-    #[arg(long, default_value_t = 12_000, value_parser = clap::value_parser!(u64).range(125..=20_000_000))]
-    particles: u64,
-    /// Timed steps (repetitions for `springs`, `contact` and `network`). Default: 50 for
-    /// `sph`, 500 for `paper` (the issue's case: 1 s of the paper's scene), 2000 for
-    /// `springs`, 200 for `contact`, 1000 for `network`.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
-    steps: Option<u64>,
-    /// `paper` only: one sound speed, m/s (0.005, 0.05 or 0.5); default all three.
-    #[arg(long)]
-    sound_speed: Option<f64>,
-    /// `cem-paper`: simulated seconds per episode after settling (the paper's 5 s costs
-    /// minutes per iteration on this machine's class). Default 0.1, at least the
-    /// 0.1 s decision interval.
-    #[arg(long, default_value_t = 0.1)]
-    episode_duration: f64,
-    /// `cem-fast`: simulated seconds per episode. Default: the `training-fast` scenario's 5 s.
-    #[arg(long)]
-    fast_episode_duration: Option<f64>,
-    /// `paper`, `contact`: the liquid's Verlet skin as a fraction of the SPH support
-    /// (default: the scene's; a performance knob, the interacting pairs are the same).
-    #[arg(long)]
-    neighbour_skin: Option<f64>,
-    /// Worker threads (default: all cores).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
-    threads: Option<u64>,
-    /// Print one JSON object per case.
-    #[arg(long)]
-    json: bool,
-    /// `paper`: right after each of our runs, run the same scene (the same world, exported
-    /// by `export-lammps`'s writer) for the same steps in LAMMPS, serially, and report its
-    /// loop time, its rate and ours over it. Needs LAMMPS (`PERISTALSIS_LAMMPS` or `lmp` on
-    /// PATH; `scripts/install-lammps.sh` installs it).
-    #[arg(long)]
-    lammps: bool,
+/// What to measure and how (the options of `peristalsis bench`, whose help details each).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BenchOptions {
+    /// A case of [`CASES`], or `all`.
+    pub target: String,
+    /// `sph`: particles of the liquid box (rounded to a whole cube).
+    pub particles: u64,
+    /// Timed steps or repetitions (`None`: the case's default).
+    pub steps: Option<u64>,
+    /// `paper`: one of the three sound speeds, m/s (`None`: all three).
+    pub sound_speed: Option<f64>,
+    /// `cem-paper`: simulated seconds per episode after settling.
+    pub episode_duration: f64,
+    /// `cem-fast`: simulated seconds per episode (`None`: the scenario's).
+    pub fast_episode_duration: Option<f64>,
+    /// `paper`, `contact`: the Verlet skin as a fraction of the SPH support (`None`: the scene's).
+    pub neighbour_skin: Option<f64>,
+    /// Worker threads (`None`: all cores).
+    pub threads: Option<u64>,
+    /// `paper`: the same world in LAMMPS after each of our runs, and the ratio of the rates.
+    pub lammps: bool,
 }
 
-/// Runs the benchmark.
-pub fn run(args: &Args) -> Result<()> {
+impl BenchOptions {
+    /// `target` with the command line's defaults.
+    pub fn new(target: &str) -> Self {
+        Self {
+            target: target.into(),
+            particles: 12_000,
+            steps: None,
+            sound_speed: None,
+            episode_duration: 0.1,
+            fast_episode_duration: None,
+            neighbour_skin: None,
+            threads: None,
+            lammps: false,
+        }
+    }
+}
+
+/// Runs the benchmark: every result (one JSON object per case and sound speed, with its
+/// `threads`) goes to `emit` as soon as it is measured ([`describe`] puts it in words).
+pub fn run(args: &BenchOptions, mut emit: impl FnMut(&Value)) -> Result<()> {
     let threads = args.threads.map(|t| t as usize).unwrap_or_else(rayon::current_num_threads);
     if let Some(c) = args.sound_speed {
         if !PAPER_PRESETS.iter().any(|&(c0, _)| c0 == c) {
@@ -105,17 +95,13 @@ pub fn run(args: &Args) -> Result<()> {
         let results = pool.install(|| run_case(case, args, lmp.as_deref()))?;
         for mut r in results {
             r["threads"] = json!(threads);
-            if args.json {
-                println!("{r}");
-            } else {
-                println!("{}", human(&r));
-            }
+            emit(&r);
         }
     }
     Ok(())
 }
 
-fn run_case(case: &str, args: &Args, lmp: Option<&std::path::Path>) -> Result<Vec<Value>> {
+fn run_case(case: &str, args: &BenchOptions, lmp: Option<&std::path::Path>) -> Result<Vec<Value>> {
     Ok(match case {
         "sph" => vec![measured(|| sph(args))?],
         "springs" => vec![measured(|| springs(args))?],
@@ -158,7 +144,8 @@ fn peak_rss_bytes() -> Option<u64> {
     Some(kb * 1024)
 }
 
-fn human(v: &Value) -> String {
+/// One result of [`run`] as a line of text.
+pub fn describe(v: &Value) -> String {
     let target = v["target"].as_str().unwrap_or("?");
     let rate = v["particle_steps_per_second"]
         .as_f64()
@@ -192,7 +179,7 @@ fn human(v: &Value) -> String {
     format!("{target}: {rate} on {} thread(s){detail}{rss}", v["threads"])
 }
 
-fn sph(args: &Args) -> Result<Value> {
+fn sph(args: &BenchOptions) -> Result<Value> {
     let steps = args.steps.unwrap_or(50);
     let (mut particles, mut solver) = peristalsis_sph::scenes::paper_fluid_box(args.particles as usize, 1)?;
     let dt = 1e-3;
@@ -232,7 +219,7 @@ fn paper_world(preset: &str, skin: Option<f64>) -> Result<World<3, AnyKernel, An
 /// The coupled step from the lattice (no settling, no warm-up: the first steps, with their
 /// start-up burst, are part of what a run costs), observables and guard included as
 /// `World::step` returns them to `peristalsis run`.
-fn paper(args: &Args, sound_speed: f64, preset: &str) -> Result<Value> {
+fn paper(args: &BenchOptions, sound_speed: f64, preset: &str) -> Result<Value> {
     let steps = args.steps.unwrap_or(500);
     let mut world = paper_world(preset, args.neighbour_skin)?;
     let builds_before = world.sph.neighbour_rebuilds();
@@ -256,7 +243,7 @@ fn paper(args: &Args, sound_speed: f64, preset: &str) -> Result<Value> {
 /// time" of the run (without start-up and reading the data file) against our stepping
 /// time. Adds `lammps_loop_seconds`, `lammps_particle_steps_per_second` and
 /// `ratio_to_lammps` (our rate over LAMMPS's) to `ours`.
-fn lammps_paper(args: &Args, preset: &str, lmp: &std::path::Path, ours: &mut Value) -> Result<()> {
+fn lammps_paper(args: &BenchOptions, preset: &str, lmp: &std::path::Path, ours: &mut Value) -> Result<()> {
     use peristalsis_scenarios::lammps::{export_world, run_lammps, DeckSpec, DumpSchedule};
     let steps = args.steps.unwrap_or(500);
     let world = paper_world(preset, args.neighbour_skin)?;
@@ -283,7 +270,7 @@ fn lammps_paper(args: &Args, preset: &str, lmp: &std::path::Path, ours: &mut Val
     Ok(())
 }
 
-fn springs(args: &Args) -> Result<Value> {
+fn springs(args: &BenchOptions) -> Result<Value> {
     use peristalsis_core::ForceTerm;
     let reps = args.steps.unwrap_or(2000);
     let world = paper_world("healthy-low", None)?;
@@ -299,7 +286,7 @@ fn springs(args: &Args) -> Result<Value> {
               "checksum": acc.iter().map(|a| a.norm()).sum::<f64>()}))
 }
 
-fn contact(args: &Args) -> Result<Value> {
+fn contact(args: &BenchOptions) -> Result<Value> {
     let reps = args.steps.unwrap_or(200);
     let mut world = paper_world("healthy-low", args.neighbour_skin)?;
     // A state with the wall in motion and the section closing: 100 steps from the lattice.
@@ -316,10 +303,10 @@ fn contact(args: &Args) -> Result<Value> {
               "liquid_particles": world.fluid.len(), "steps": reps, "wall_seconds": secs, "step_seconds": secs / reps as f64}))
 }
 
-fn network(args: &Args) -> Result<Value> {
+fn network(args: &BenchOptions) -> Result<Value> {
     let reps = args.steps.unwrap_or(1000);
     let net = Network::new(NetworkConfig::ens(250), 1)?;
-    // A minibatch of 10 (model-spec 5) of strains around a few per cent.
+    // A minibatch of 10 (docs/model.md §5) of strains around a few per cent.
     let samples: Vec<Vec<f64>> = (0..10).map(|s| (0..250).map(|k| 0.01 * ((s * 250 + k) as f64 * 0.37).sin()).collect()).collect();
     let targets: Vec<usize> = (0..10).map(|s| s % 3).collect();
     let inputs = net.batch_matrix(&samples)?;
@@ -347,7 +334,7 @@ fn cem(scenario: &str, episode_duration: Option<f64>) -> Result<Value> {
     if let Some(d) = episode_duration {
         cfg.episode_duration = d;
     }
-    let (scenario, factory) = training_setup(&cfg)?;
+    let TrainingSetup { scenario, factory } = training_setup(&cfg)?;
     let mut trainer = new_trainer(&cfg, &scenario)?;
     let start = Instant::now();
     trainer.run_iteration(&factory)?;

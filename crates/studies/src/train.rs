@@ -1,0 +1,396 @@
+//! Training the ENS-shaped network by the cross-entropy method (docs/model.md §5), and
+//! evaluating a trained policy: what `peristalsis train` and `peristalsis evaluate` run.
+//!
+//! [`training_scenario`] and [`training_factory`] turn a [`TrainConfig`] into the episode set-up,
+//! [`new_trainer`] makes the network and the CEM trainer, [`train_with`] runs the iterations
+//! through any [`RolloutExecutor`] (this process's threads, or MPI ranks) with a progress bar,
+//! checkpoints, the learning curve (CSV and chart) and the policy map.
+
+use crate::load_scenario;
+use anyhow::{bail, Context, Result};
+use peristalsis_enteric_nn::file::write_atomic;
+use peristalsis_enteric_nn::{AdamParams, FitOptions, Network, NetworkConfig};
+use peristalsis_rl::{CemConfig, CemTrainer, EntericPolicy, Episode, LocalExecutor, PlateauStop, RlError, RolloutBatch, RolloutExecutor};
+use peristalsis_scenarios::control::{Perception, Sensors, SpeedRule};
+use peristalsis_scenarios::environment::{EpisodeSettings, InitialSpeed, PeristalsisFactory, WorldBuilder};
+use peristalsis_scenarios::execute::{execute, ExecuteOptions};
+use peristalsis_scenarios::output::plot::{line_chart, Chart, Series, SeriesStyle};
+use peristalsis_scenarios::output::read_csv;
+use peristalsis_scenarios::policy_map::{write_policy_map, InputRanges};
+use peristalsis_scenarios::run::RunSummary;
+use peristalsis_scenarios::scenario::{Scenario, SceneKind, WaveSpec};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// The training configuration file (`--config`, TOML). Serialisable so that `train --mpi`
+/// sends it to the other ranks.
+///
+/// The episode settings (`episode_duration`, `decision_interval`, `delta_v`,
+/// `initial_speed`) default to the paper's protocol (docs/model.md §5: 5 s from rest, ±0.1 cm/s
+/// every 0.1 s) and replace the scenario's `duration` and `wave.decision_interval` /
+/// `wave.delta_v`; the speed range [`wave.speed_min`, `wave.speed_max`] stays the scenario's.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrainConfig {
+    /// Scenario (file or preset) of one episode. Default `training-fast`.
+    pub scenario: String,
+    /// Scene override (`channel-2d`, `coarse-3d`, `lumen-3d`, `paper-3d`).
+    pub scene: Option<SceneKind>,
+    /// Total CEM iterations. Default 20.
+    pub iterations: usize,
+    /// Episodes per iteration M. Default 10 (docs/model.md §5).
+    pub episodes: usize,
+    /// Elite percentile. Default 70 (the elite 30%).
+    pub percentile: f64,
+    /// Run seed. Default 1.
+    pub seed: u64,
+    /// Fit epochs per iteration. Default 5.
+    pub epochs: usize,
+    /// What the network perceives: `stretch` (ENS), `omniscient` (content position relative
+    /// to the wave; for a bolus scene) or `omniscient-motion` (position and the content's
+    /// v_COM over the last decision interval; for a lumen full of liquid). Default stretch.
+    pub perception: Perception,
+    /// Episode duration after settling, s. Default 5 (the paper); range (0, 1e6], at least
+    /// one decision interval.
+    pub episode_duration: f64,
+    /// Time between decisions, s. Default 0.1 (the paper); range (0, episode_duration].
+    pub decision_interval: f64,
+    /// Speed change of one increase/decrease action, m/s. Default 1e-3 (0.1 cm/s, the
+    /// paper); range (0, 1].
+    pub delta_v: f64,
+    /// Wave speed at the start of each episode, m/s: a number, or `{ min = …, max = … }`
+    /// drawn uniformly per episode (seeded by the run seed, iteration and episode index).
+    /// Default 0 (from rest, the paper); range [wave.speed_min, wave.speed_max].
+    pub initial_speed: InitialSpeed,
+    /// Stop after this many iterations without improvement of the mean reward (0 = never).
+    pub patience: usize,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self {
+            scenario: "training-fast".into(),
+            scene: None,
+            iterations: 20,
+            episodes: 10,
+            percentile: 70.0,
+            seed: 1,
+            epochs: 5,
+            perception: Perception::Stretch,
+            episode_duration: 5.0,
+            decision_interval: 0.1,
+            delta_v: 1e-3,
+            initial_speed: InitialSpeed::Fixed(0.0),
+            patience: 0,
+        }
+    }
+}
+
+impl TrainConfig {
+    /// Reads a training configuration file (TOML; missing fields take their defaults).
+    pub fn from_file(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        toml::from_str(&text).with_context(|| format!("parsing training config {}", path.display()))
+    }
+
+    /// Checks the episode settings; the error names the field and its limit.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.episode_duration.is_finite() && self.episode_duration > 0.0 && self.episode_duration <= 1e6) {
+            bail!("training config: episode_duration = {} s: must lie in (0, 1e6] s", self.episode_duration);
+        }
+        if !(self.decision_interval.is_finite() && self.decision_interval > 0.0 && self.decision_interval <= self.episode_duration) {
+            bail!(
+                "training config: decision_interval = {} s: must lie in (0, episode_duration = {}] s",
+                self.decision_interval,
+                self.episode_duration
+            );
+        }
+        if !(self.delta_v.is_finite() && self.delta_v > 0.0 && self.delta_v <= 1.0) {
+            bail!("training config: delta_v = {} m/s: must lie in (0, 1] m/s", self.delta_v);
+        }
+        if self.iterations == 0 || self.episodes < 2 {
+            bail!("training config: need iterations ≥ 1 and episodes ≥ 2 (found {} and {})", self.iterations, self.episodes);
+        }
+        Ok(())
+    }
+}
+
+/// The episode set-up of a training config.
+pub struct TrainingSetup {
+    /// The episode scenario ([`training_scenario`]).
+    pub scenario: Scenario,
+    /// The environment factory: world builder and episode settings ([`training_factory`]).
+    pub factory: PeristalsisFactory,
+}
+
+/// The episode scenario, the world builder and the episode settings of a training config.
+pub fn training_setup(cfg: &TrainConfig) -> Result<TrainingSetup> {
+    let scenario = training_scenario(cfg)?;
+    let factory = training_factory(&scenario, cfg)?;
+    Ok(TrainingSetup { scenario, factory })
+}
+
+/// The episode scenario of a training config: loaded, with the config's scene and episode
+/// settings (duration, decision interval, Δv), checked.
+pub fn training_scenario(cfg: &TrainConfig) -> Result<Scenario> {
+    cfg.validate()?;
+    let mut scenario = load_scenario(&cfg.scenario)?;
+    if let Some(scene) = cfg.scene {
+        scenario.scene.kind = scene;
+        scenario.scene.particles_per_ring = None;
+    }
+    scenario.duration = cfg.episode_duration;
+    match &mut scenario.wave {
+        WaveSpec::Policy { decision_interval, delta_v, .. } => {
+            *decision_interval = cfg.decision_interval;
+            *delta_v = cfg.delta_v;
+        }
+        _ => bail!("scenario `{}` is not a policy scenario (wave.control must be \"policy\")", scenario.name),
+    }
+    scenario.validate()?;
+    Ok(scenario)
+}
+
+/// The environment factory of a training scenario and config (no files read: the MPI ranks
+/// build theirs from the scenario and config rank 0 sends).
+pub fn training_factory(scenario: &Scenario, cfg: &TrainConfig) -> Result<PeristalsisFactory> {
+    let rule = match &scenario.wave {
+        WaveSpec::Policy { delta_v, speed_min, speed_max, .. } => {
+            SpeedRule { delta_v: *delta_v, speed_min: *speed_min, speed_max: *speed_max }
+        }
+        _ => bail!("scenario `{}` is not a policy scenario (wave.control must be \"policy\")", scenario.name),
+    };
+    cfg.initial_speed.validate("initial_speed", rule.speed_min, rule.speed_max).map_err(|e| anyhow::anyhow!("training config: {e}"))?;
+    let template = scenario.clone();
+    let builder: WorldBuilder = Arc::new(move |viscosity| {
+        let mut s = template.clone();
+        s.liquid.viscosity = viscosity;
+        s.build().map_err(|e| Box::new(e) as Box<dyn std::error::Error + Send + Sync>)
+    });
+    let settings = EpisodeSettings {
+        duration: scenario.duration,
+        settle: scenario.settle,
+        decision_interval: cfg.decision_interval,
+        initial_speed: cfg.initial_speed,
+        rule,
+        sensors: Sensors::new(cfg.perception, None),
+    };
+    Ok(PeristalsisFactory { builder, settings, viscosity_range: (7.8e-3, 7.8e-1) })
+}
+
+/// The number of processes of the MPI job this process belongs to, when it is more than one
+/// (read from what Open MPI, MPICH and Slurm's PMI put in the environment).
+pub fn mpi_processes() -> Option<usize> {
+    ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"].iter().filter_map(|v| std::env::var(v).ok()?.parse::<usize>().ok()).find(|&n| n > 1)
+}
+
+/// What a training run produced.
+#[derive(Debug, Clone)]
+pub struct TrainOutcome {
+    /// Iterations completed.
+    pub iterations: usize,
+    /// Why it stopped.
+    pub stop: String,
+    /// Mean episode reward (v_COM, m/s) of the last iteration.
+    pub last_mean_reward: f64,
+    /// Best mean episode reward of any iteration, m/s.
+    pub best_mean_reward: f64,
+    /// The policy file.
+    pub policy: PathBuf,
+}
+
+/// The file (in the training directory) holding the range of every pooled input the
+/// training episodes saw, for the policy map; rewritten after every iteration.
+const INPUT_RANGES_FILE: &str = "input_ranges.json";
+
+/// Trains (or resumes) a policy into `out`: checkpoint after every iteration, learning
+/// curve CSV and plot, `policy.json`, and the policy map over the inputs the episodes saw.
+pub fn train(cfg: &TrainConfig, out: &Path, resume: bool, progress: bool) -> Result<TrainOutcome> {
+    train_with(cfg, &training_setup(cfg)?, out, resume, progress, &mut LocalExecutor)
+}
+
+/// [`train`] from a set-up made by [`training_setup`], with the rollouts of every iteration
+/// run by `executor` (this process's threads, or MPI ranks).
+pub fn train_with<X>(
+    cfg: &TrainConfig,
+    setup: &TrainingSetup,
+    out: &Path,
+    resume: bool,
+    progress: bool,
+    executor: &mut X,
+) -> Result<TrainOutcome>
+where
+    X: RolloutExecutor<EntericPolicy, PeristalsisFactory>,
+{
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let checkpoint = out.join("checkpoint.json");
+    let ranges_path = out.join(INPUT_RANGES_FILE);
+    let mut ranges = InputRanges::default();
+    let mut trainer = if resume {
+        let mut t: CemTrainer<EntericPolicy> =
+            CemTrainer::resume(&checkpoint).with_context(|| format!("resuming from {}", checkpoint.display()))?;
+        t.set_max_iterations(cfg.iterations)?;
+        if let Ok(text) = std::fs::read_to_string(&ranges_path) {
+            ranges = serde_json::from_str(&text).with_context(|| format!("parsing {}", ranges_path.display()))?;
+        }
+        t
+    } else {
+        new_trainer(cfg, &setup.scenario)?
+    };
+    let perception = Perception::of_network(&trainer.policy().network);
+    let bar = if progress { indicatif::ProgressBar::new(cfg.iterations as u64) } else { indicatif::ProgressBar::hidden() };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("train [{bar:40}] iteration {pos}/{len}  {msg}  elapsed {elapsed}  ETA {eta}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar.set_position(trainer.completed_iterations() as u64);
+    while trainer.completed_iterations() < cfg.iterations && trainer.stop_reason().is_none() {
+        let mut recording = Recording { inner: &mut *executor, ranges: &mut ranges, perception };
+        let rec = trainer.run_iteration_with(&setup.factory, &mut recording)?.clone();
+        trainer.save_checkpoint(&checkpoint)?;
+        write_atomic(&ranges_path, serde_json::to_string_pretty(&ranges)?.as_bytes())?;
+        trainer.write_curve_csv(out.join("learning_curve.csv"))?;
+        bar.set_position(trainer.completed_iterations() as u64);
+        bar.set_message(format!(
+            "reward {:.3} cm/s (max {:.3}), {} trips, μ = {}",
+            100.0 * rec.reward_mean,
+            100.0 * rec.reward_max,
+            rec.guard_trips,
+            rec.context
+        ));
+    }
+    bar.finish_and_clear();
+    trainer.policy().network.save(out.join("policy.json"))?;
+    if !ranges.ranges.is_empty() {
+        write_policy_map(&trainer.policy().network, perception, &ranges, out)?;
+    }
+    let curve = trainer.curve();
+    let pts = |f: fn(&peristalsis_rl::IterationRecord) -> f64| curve.iter().map(|r| (r.iteration as f64, 100.0 * f(r))).collect::<Vec<_>>();
+    line_chart(
+        out.join("learning_curve"),
+        &Chart {
+            title: "cross-entropy training".into(),
+            x_label: "iteration".into(),
+            y_label: "episode v_COM [cm/s]".into(),
+            series: vec![
+                Series { name: "mean".into(), points: pts(|r| r.reward_mean), style: SeriesStyle::Line },
+                Series { name: "max".into(), points: pts(|r| r.reward_max), style: SeriesStyle::Line },
+                Series { name: "elite bound".into(), points: pts(|r| r.elite_bound), style: SeriesStyle::Line },
+            ],
+            ..Chart::default()
+        },
+    )?;
+    Ok(TrainOutcome {
+        iterations: trainer.completed_iterations(),
+        stop: trainer.stop_reason().map_or("iteration limit".to_string(), |r| r.to_string()),
+        last_mean_reward: curve.last().map_or(f64::NAN, |r| r.reward_mean),
+        best_mean_reward: curve.iter().map(|r| r.reward_mean).fold(f64::NEG_INFINITY, f64::max),
+        policy: out.join("policy.json"),
+    })
+}
+
+/// A fresh trainer for a training config: the network its perception asks for (seeded, with
+/// the input scales), the CEM settings of the config (episodes, elite, epochs, the decision
+/// count of one episode, the plateau stop). `scenario` is the config's episode scenario
+/// ([`training_scenario`]), built once to count the sensors.
+pub fn new_trainer(cfg: &TrainConfig, scenario: &Scenario) -> Result<CemTrainer<EntericPolicy>> {
+    let mut probe = Vec::new();
+    scenario.build()?.receiving_strains(&mut probe);
+    let inputs = cfg.perception.inputs(probe.len());
+    let shape = match cfg.perception {
+        Perception::Stretch => NetworkConfig::ens(inputs),
+        Perception::Omniscient | Perception::OmniscientMotion => NetworkConfig::omniscient(inputs),
+    };
+    let network = Network::new(shape, cfg.seed)?.with_normalisation(cfg.perception.normalisation())?;
+    let policy = EntericPolicy::from_network(network, AdamParams::default())?;
+    let config = CemConfig {
+        seed: cfg.seed,
+        episodes_per_iteration: cfg.episodes,
+        elite_percentile: cfg.percentile,
+        max_iterations: cfg.iterations,
+        max_steps: ((cfg.episode_duration / cfg.decision_interval).round() as usize).max(1) + 1,
+        fit: FitOptions { epochs: cfg.epochs, batch_size: 10, shuffle: true },
+        plateau: (cfg.patience > 0).then_some(PlateauStop { patience: cfg.patience, min_delta: 0.0 }),
+        ..CemConfig::default()
+    };
+    Ok(CemTrainer::new(config, policy)?)
+}
+
+/// What to evaluate a policy on: a scenario (file or preset, policy control), or a scene
+/// with the `training-fast` episode set-up (then greedy).
+#[derive(Debug, Clone, PartialEq)]
+pub enum EvaluationTarget {
+    /// A scenario file or preset.
+    Scenario(String),
+    /// A scene.
+    Scene(SceneKind),
+}
+
+/// What an evaluation run produced.
+#[derive(Debug, Clone)]
+pub struct EvaluationOutcome {
+    /// The scenario run.
+    pub scenario: Scenario,
+    /// Its summary.
+    pub summary: RunSummary,
+}
+
+/// Runs a scenario steered by the policy at `policy` into `out`: the run outputs plus
+/// `decisions.csv` and the policy map over the inputs the decisions saw.
+pub fn evaluate(target: &EvaluationTarget, policy: &Path, out: &Path, duration: Option<f64>) -> Result<EvaluationOutcome> {
+    let mut scenario = match target {
+        EvaluationTarget::Scenario(s) => load_scenario(s)?,
+        EvaluationTarget::Scene(scene) => {
+            let mut s = load_scenario("training-fast")?;
+            s.scene.kind = *scene;
+            s.scene.particles_per_ring = None;
+            s
+        }
+    };
+    if let WaveSpec::Policy { greedy, .. } = &mut scenario.wave {
+        // Evaluation is greedy unless the scenario file says otherwise explicitly.
+        if matches!(target, EvaluationTarget::Scene(_)) {
+            *greedy = true;
+        }
+    } else {
+        bail!("scenario `{}` does not use wave.control = \"policy\"", scenario.name);
+    }
+    let network = Network::load(policy).with_context(|| format!("loading policy {}", policy.display()))?;
+    let opts = ExecuteOptions { duration, policy: Some(policy.to_path_buf()), snapshots: None, progress: true };
+    let summary = execute(&scenario, out, &opts)?;
+    // The policy map over the inputs this run's decisions saw (decisions.csv columns 3..).
+    let (_, rows) = read_csv(out.join("decisions.csv")).with_context(|| format!("reading {}/decisions.csv", out.display()))?;
+    let mut ranges = InputRanges::default();
+    for row in &rows {
+        ranges.add_features(&row[3..]);
+    }
+    if !ranges.ranges.is_empty() {
+        write_policy_map(&network, Perception::of_network(&network), &ranges, out)?;
+    }
+    Ok(EvaluationOutcome { scenario, summary })
+}
+
+/// An executor that passes the rollouts through and records the range of every input the
+/// episodes saw (for the policy map).
+struct Recording<'a, X> {
+    inner: &'a mut X,
+    ranges: &'a mut InputRanges,
+    perception: Perception,
+}
+
+impl<X: RolloutExecutor<EntericPolicy, PeristalsisFactory>> RolloutExecutor<EntericPolicy, PeristalsisFactory> for Recording<'_, X> {
+    fn run(
+        &mut self,
+        policy: &EntericPolicy,
+        factory: &PeristalsisFactory,
+        context: &<PeristalsisFactory as peristalsis_rl::EnvironmentFactory>::Context,
+        batch: &RolloutBatch,
+    ) -> std::result::Result<Vec<Episode>, RlError> {
+        let episodes = self.inner.run(policy, factory, context, batch)?;
+        for obs in episodes.iter().flat_map(|e| &e.observations) {
+            self.ranges.add(self.perception, obs);
+        }
+        Ok(episodes)
+    }
+}

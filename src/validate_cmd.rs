@@ -1,0 +1,88 @@
+//! `peristalsis validate`: arguments and printing (library: `peristalsis_studies::validate`).
+
+use anyhow::{bail, Result};
+use peristalsis_studies::validate::{cases, select, to_json, CaseOptions};
+
+/// Arguments of `peristalsis validate`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Case to run (`all` runs every case marked for it); see `--list`.
+    #[arg(default_value = "all")]
+    case: String,
+    /// Print one JSON object per line per case instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Resolution (particles across the gap / column height / ring size; case-specific).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    resolution: Option<u64>,
+    /// List the cases and exit.
+    #[arg(long)]
+    list: bool,
+    /// `peristaltic-pumping` only: the geometry (default channel).
+    #[arg(long, value_parser = ["channel", "tube"])]
+    geometry: Option<String>,
+    /// `peristaltic-pumping` only: the wall amplitude ratio φ in [0, 0.9] (default: the
+    /// channel at 0.4 and 0.6, the tube at 0.4).
+    #[arg(long)]
+    amplitude: Option<f64>,
+    /// `lammps-paper-scene` only: steps compared (default 500 = 1 s).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    steps: Option<u64>,
+    /// `lammps-paper-scene` only: keep the decks and LAMMPS outputs in this directory
+    /// (default: a temporary directory, removed afterwards).
+    #[arg(long)]
+    out: Option<std::path::PathBuf>,
+}
+
+/// Runs the requested cases; `Ok(false)` if any failed.
+pub fn validate_cmd(args: &Args) -> Result<bool> {
+    if args.list {
+        for c in cases() {
+            println!("{:<22} {}{}", c.name, c.about, if c.in_all { "" } else { " (not in `all`)" });
+        }
+        return Ok(true);
+    }
+    let selected = select(&args.case)?;
+    let options = CaseOptions {
+        resolution: args.resolution.map(|r| r as usize),
+        geometry: args.geometry.clone(),
+        amplitude: args.amplitude,
+        steps: args.steps,
+        out: args.out.clone(),
+    };
+    if let Some(phi) = args.amplitude {
+        if !(0.0..=0.9).contains(&phi) {
+            bail!("--amplitude {phi} is outside [0, 0.9]");
+        }
+    }
+    let mut ok = true;
+    if !args.json {
+        println!("{:<20} {:>11} {:>10} {:>7} {:>10} {:>8} {:>9}", "case", "error", "tolerance", "passed", "particles", "steps", "wall [s]");
+    }
+    let yes = |passed: bool| if passed { "yes" } else { "NO" };
+    for case in selected {
+        let report = case.run(&options)?;
+        ok &= report.passed();
+        if args.json {
+            println!("{}", to_json(&report));
+            continue;
+        }
+        println!(
+            "{:<20} {:>11.3e} {:>10.3e} {:>7} {:>10} {:>8} {:>9.2}",
+            report.case,
+            report.error,
+            report.tolerance,
+            yes(report.passed()),
+            report.particles,
+            report.steps,
+            report.wall_seconds
+        );
+        for c in &report.checks {
+            println!("  {:<18} {:>11.3e} {:>10.3e} {:>7}", c.name, c.error, c.tolerance, yes(c.passed()));
+        }
+        for (k, v) in &report.details {
+            println!("  {k:<32} {v:.4e}");
+        }
+    }
+    Ok(ok)
+}
