@@ -3,7 +3,7 @@
 
 use anyhow::{Context, Result};
 use peristalsis_studies::speed_accuracy::{self, SpeedAccuracyConfig};
-use peristalsis_studies::stability::{boundaries, run_study, write_outputs, StabilityConfig};
+use peristalsis_studies::stability::{boundaries_text, run_study, write_outputs, StabilityConfig};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -51,25 +51,7 @@ pub fn study_cmd(args: &StudyArgs) -> Result<bool> {
             let results = run_study(&config, true).context("running the stability map")?;
             let wall = start.elapsed().as_secs_f64();
             write_outputs(&config, &results, wall, out).context("writing the stability map")?;
-            println!(
-                "{:<4} {:<16} {:>8} {:<8} {:>10} {:<10} {:>8} {:>10}  cause",
-                "map", "model", "c0|k", "binding", "limit [s]", "classes", "runs to", "fails from"
-            );
-            for b in boundaries(&results) {
-                let fmt = |x: f64| if x.is_nan() { "-".to_string() } else { format!("{x:.2}x") };
-                println!(
-                    "{:<4} {:<16} {:>8} {:<8} {:>10.3e} {:<10} {:>8} {:>10}  {}",
-                    b.map.name(),
-                    b.model,
-                    b.y,
-                    b.binding,
-                    b.binding_limit,
-                    b.pattern,
-                    fmt(b.largest_running),
-                    fmt(b.smallest_unstable),
-                    b.causes.join(", ")
-                );
-            }
+            print!("{}", boundaries_text(&results));
             let non_finite = results.iter().filter(|r| !r.outputs_finite).count();
             println!("{} points in {wall:.1} s wall -> {}", results.len(), out.display());
             if non_finite > 0 {
@@ -84,8 +66,7 @@ pub fn study_cmd(args: &StudyArgs) -> Result<bool> {
             let results = speed_accuracy::run_study(&config, out, true).context("running the speed-accuracy study")?;
             let wall = start.elapsed().as_secs_f64();
             speed_accuracy::write_outputs(&config, &results, wall, out).context("writing the speed-accuracy study")?;
-            let text = std::fs::read_to_string(out.join("speed_accuracy.md")).context("reading speed_accuracy.md back")?;
-            println!("{text}");
+            println!("{}", speed_accuracy::summary_markdown(&config, &results, wall));
             println!("{wall:.1} s wall -> {}", out.display());
             Ok(results.fidelities.iter().all(|r| r.error.is_none()))
         }

@@ -96,12 +96,7 @@ fn train_mpi(args: &TrainArgs) -> Result<Option<TrainOutcome>> {
 /// Without the `mpi` feature: the error saying how to get it.
 #[cfg(not(feature = "mpi"))]
 fn train_mpi(_: &TrainArgs) -> Result<Option<TrainOutcome>> {
-    bail!(
-        "this peristalsis binary was built without MPI, so `train --mpi` is not available; \
-rebuild it with `cargo build --release --features mpi` (needs an MPI library and libclang, on Debian: \
-`apt-get install libopenmpi-dev openmpi-bin libclang-dev`) and start it with `mpirun -np N peristalsis train --mpi ...` \
-(docs/distributed.md)"
-    )
+    bail!(peristalsis_studies::train::NO_MPI)
 }
 
 /// Trains a policy.

@@ -1,7 +1,7 @@
 //! `peristalsis validate`: arguments and printing (library: `peristalsis_studies::validate`).
 
 use anyhow::{bail, Result};
-use peristalsis_studies::validate::{cases, select, to_json, CaseOptions};
+use peristalsis_studies::validate::{cases, describe, select, table_header, to_json, CaseOptions};
 
 /// Arguments of `peristalsis validate`.
 #[derive(clap::Args)]
@@ -57,31 +57,15 @@ pub fn validate_cmd(args: &Args) -> Result<bool> {
     }
     let mut ok = true;
     if !args.json {
-        println!("{:<20} {:>11} {:>10} {:>7} {:>10} {:>8} {:>9}", "case", "error", "tolerance", "passed", "particles", "steps", "wall [s]");
+        println!("{}", table_header());
     }
-    let yes = |passed: bool| if passed { "yes" } else { "NO" };
     for case in selected {
         let report = case.run(&options)?;
         ok &= report.passed();
         if args.json {
             println!("{}", to_json(&report));
-            continue;
-        }
-        println!(
-            "{:<20} {:>11.3e} {:>10.3e} {:>7} {:>10} {:>8} {:>9.2}",
-            report.case,
-            report.error,
-            report.tolerance,
-            yes(report.passed()),
-            report.particles,
-            report.steps,
-            report.wall_seconds
-        );
-        for c in &report.checks {
-            println!("  {:<18} {:>11.3e} {:>10.3e} {:>7}", c.name, c.error, c.tolerance, yes(c.passed()));
-        }
-        for (k, v) in &report.details {
-            println!("  {k:<32} {v:.4e}");
+        } else {
+            print!("{}", describe(&report));
         }
     }
     Ok(ok)

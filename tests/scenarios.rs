@@ -82,6 +82,22 @@ fn invalid_scenarios_exit_nonzero_naming_the_field() {
     }
 }
 
+/// Regression: a scenario file with `viscosity = nan` printed its cause twice
+/// (`... valid range (0, 100] Pa·s: invalid liquid.viscosity = NaN Pa·s: valid range ...`),
+/// because the file error interpolates its source and the chain printed the source again.
+#[test]
+fn an_invalid_field_is_named_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = String::from_utf8(peristalsis(&["presets", "show", "healthy-low-fast"]).stdout).unwrap();
+    let path = dir.path().join("nan.toml");
+    std::fs::write(&path, base.replace("viscosity = 7.85e-3", "viscosity = nan")).unwrap();
+    let out = peristalsis(&["run", path.to_str().unwrap(), "--out", dir.path().join("o").to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.matches("invalid liquid.viscosity = NaN Pa·s: valid range (0, 100] Pa·s").count(), 1, "{err}");
+    assert_eq!(err.matches(path.to_str().unwrap()).count(), 1, "the file is named once: {err}");
+}
+
 /// Training is reproducible and resumable: 1 iteration + resume to 2 equals 2 at once (with
 /// a random initial speed per episode), both write the policy map, and the trained policy
 /// steers an evaluation run, which writes its own map over the inputs its decisions saw.

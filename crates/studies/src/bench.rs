@@ -47,23 +47,6 @@ pub struct BenchOptions {
     pub lammps: bool,
 }
 
-impl BenchOptions {
-    /// `target` with the command line's defaults.
-    pub fn new(target: &str) -> Self {
-        Self {
-            target: target.into(),
-            particles: 12_000,
-            steps: None,
-            sound_speed: None,
-            episode_duration: 0.1,
-            fast_episode_duration: None,
-            neighbour_skin: None,
-            threads: None,
-            lammps: false,
-        }
-    }
-}
-
 /// Runs the benchmark: every result (one JSON object per case and sound speed, with its
 /// `threads`) goes to `emit` as soon as it is measured ([`describe`] puts it in words).
 pub fn run(args: &BenchOptions, mut emit: impl FnMut(&Value)) -> Result<()> {

@@ -179,6 +179,12 @@ pub fn training_factory(scenario: &Scenario, cfg: &TrainConfig) -> Result<Perist
     Ok(PeristalsisFactory { builder, settings, viscosity_range: (7.8e-3, 7.8e-1) })
 }
 
+/// Why a build without the `mpi` feature refuses distributed training, and how to get it.
+pub const NO_MPI: &str = "this peristalsis binary was built without MPI, so `train --mpi` is not available; \
+rebuild it with `cargo build --release --features mpi` (needs an MPI library and libclang, on Debian: \
+`apt-get install libopenmpi-dev openmpi-bin libclang-dev`) and start it with `mpirun -np N peristalsis train --mpi ...` \
+(docs/distributed.md)";
+
 /// The number of processes of the MPI job this process belongs to, when it is more than one
 /// (read from what Open MPI, MPICH and Slurm's PMI put in the environment).
 pub fn mpi_processes() -> Option<usize> {

@@ -169,6 +169,35 @@ fn json_number(x: f64) -> Value {
     }
 }
 
+/// The header of [`describe`]'s table.
+pub fn table_header() -> String {
+    format!("{:<20} {:>11} {:>10} {:>7} {:>10} {:>8} {:>9}", "case", "error", "tolerance", "passed", "particles", "steps", "wall [s]")
+}
+
+/// One case's report as lines of text under [`table_header`]: the headline, its checks and
+/// its details.
+pub fn describe(report: &ValidationReport) -> String {
+    use std::fmt::Write as _;
+    let yes = |passed: bool| if passed { "yes" } else { "NO" };
+    let mut s = format!(
+        "{:<20} {:>11.3e} {:>10.3e} {:>7} {:>10} {:>8} {:>9.2}\n",
+        report.case,
+        report.error,
+        report.tolerance,
+        yes(report.passed()),
+        report.particles,
+        report.steps,
+        report.wall_seconds
+    );
+    for c in &report.checks {
+        let _ = writeln!(s, "  {:<18} {:>11.3e} {:>10.3e} {:>7}", c.name, c.error, c.tolerance, yes(c.passed()));
+    }
+    for (k, v) in &report.details {
+        let _ = writeln!(s, "  {k:<32} {v:.4e}");
+    }
+    s
+}
+
 /// The cases `name` asks for: `all` (every case marked for it) or one case by name.
 pub fn select(name: &str) -> Result<Vec<Case>> {
     let all = cases();

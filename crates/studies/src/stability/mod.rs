@@ -22,7 +22,7 @@
 
 mod output;
 
-pub use output::{csv_text, map_charts, summary_markdown, write_outputs};
+pub use output::{boundaries_text, csv_text, map_charts, summary_markdown, write_outputs, COLUMNS};
 
 use peristalsis_coupling::scenes::{tube, Liquid, SceneParameters, ViscosityModel};
 use peristalsis_coupling::{CouplingError, StabilityLimits, StepError, StepStats};

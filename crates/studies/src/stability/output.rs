@@ -76,6 +76,32 @@ pub fn csv_text(results: &[PointResult]) -> String {
     t.to_csv()
 }
 
+/// The boundaries of the map as a plain-text table for a terminal (what `peristalsis study
+/// stability` prints): one line per (map, model, y).
+pub fn boundaries_text(results: &[PointResult]) -> String {
+    let mut s = format!(
+        "{:<4} {:<16} {:>8} {:<8} {:>10} {:<10} {:>8} {:>10}  cause\n",
+        "map", "model", "c0|k", "binding", "limit [s]", "classes", "runs to", "fails from"
+    );
+    let fmt = |x: f64| if x.is_nan() { "-".to_string() } else { format!("{x:.2}x") };
+    for b in boundaries(results) {
+        let _ = writeln!(
+            s,
+            "{:<4} {:<16} {:>8} {:<8} {:>10.3e} {:<10} {:>8} {:>10}  {}",
+            b.map.name(),
+            b.model,
+            b.y,
+            b.binding,
+            b.binding_limit,
+            b.pattern,
+            fmt(b.largest_running),
+            fmt(b.smallest_unstable),
+            b.causes.join(", ")
+        );
+    }
+    s
+}
+
 /// `stability.md`: one table row per (map, model, y).
 pub fn summary_markdown(config: &StabilityConfig, results: &[PointResult], wall_seconds: f64) -> String {
     let mut s = String::new();
