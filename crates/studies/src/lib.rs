@@ -29,6 +29,7 @@ pub mod bench;
 pub mod distributed;
 mod errors;
 mod load;
+mod progress;
 pub mod reproduce;
 pub mod speed_accuracy;
 pub mod stability;

@@ -245,10 +245,10 @@ where
         new_trainer(cfg, &setup.scenario)?
     };
     let perception = Perception::of_network(&trainer.policy().network);
-    let bar = if progress { indicatif::ProgressBar::new(cfg.iterations as u64) } else { indicatif::ProgressBar::hidden() };
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("train [{bar:40}] iteration {pos}/{len}  {msg}  elapsed {elapsed}  ETA {eta}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    let bar = crate::progress::bar(
+        progress,
+        cfg.iterations as u64,
+        "train [{bar:40}] iteration {pos}/{len}  {msg}  elapsed {elapsed}  ETA {eta}",
     );
     bar.set_position(trainer.completed_iterations() as u64);
     while trainer.completed_iterations() < cfg.iterations && trainer.stop_reason().is_none() {

@@ -2,7 +2,8 @@
 
 use super::compare::{fidelity_rows, find};
 use super::{
-    analytic_orders, choose_fast, choose_per_viscosity, compare, compare_at, time_order, Group, SpeedAccuracyConfig, SpeedAccuracyResults,
+    analytic_orders, choose_fast, choose_per_viscosity, compare, compare_at, time_order, FidelityResult, Group, SpeedAccuracyConfig,
+    SpeedAccuracyResults,
 };
 use peristalsis_core::table::Table;
 use peristalsis_scenarios::scenario::SceneKind;
@@ -176,6 +177,16 @@ fn plateau_table(s: &mut String, config: &SpeedAccuracyConfig, results: &SpeedAc
     s.push_str(&table.to_markdown());
 }
 
+/// The ladder rung with the same scene and resolution as `r` (its default time step and
+/// viscosity model).
+fn ladder_twin<'a>(results: &'a SpeedAccuracyResults, r: &FidelityResult) -> Option<&'a FidelityResult> {
+    results.fidelities.iter().find(|l| {
+        l.fidelity.group == Group::Ladder
+            && l.fidelity.kind == r.fidelity.kind
+            && l.fidelity.particles_per_ring == r.fidelity.particles_per_ring
+    })
+}
+
 /// Bath against lumen, the viscosity models, the time steps and the order in time.
 fn comparisons(s: &mut String, results: &SpeedAccuracyResults) {
     if let (Some(bath), Some(lumen)) = (find(results, "paper-3d"), find(results, "lumen-3d")) {
@@ -191,11 +202,7 @@ fn comparisons(s: &mut String, results: &SpeedAccuracyResults) {
         );
     }
     for phys in results.fidelities.iter().filter(|r| r.fidelity.group == Group::Model) {
-        if let Some(lammps) = results.fidelities.iter().find(|r| {
-            r.fidelity.group == Group::Ladder
-                && r.fidelity.kind == phys.fidelity.kind
-                && r.fidelity.particles_per_ring == phys.fidelity.particles_per_ring
-        }) {
+        if let Some(lammps) = ladder_twin(results, phys) {
             let c = compare(phys, lammps);
             let _ = writeln!(
                 s,
@@ -217,11 +224,7 @@ fn comparisons(s: &mut String, results: &SpeedAccuracyResults) {
         }
     }
     for ts in results.fidelities.iter().filter(|r| r.fidelity.group == Group::TimeStep) {
-        if let Some(base) = results.fidelities.iter().find(|r| {
-            r.fidelity.group == Group::Ladder
-                && r.fidelity.kind == ts.fidelity.kind
-                && r.fidelity.particles_per_ring == ts.fidelity.particles_per_ring
-        }) {
+        if let Some(base) = ladder_twin(results, ts) {
             let c = compare(base, ts);
             let _ = writeln!(
                 s,

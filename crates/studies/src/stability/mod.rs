@@ -416,11 +416,7 @@ pub fn run_point(config: &StabilityConfig, point: &Point) -> Result<PointResult,
 /// Runs every point of `config` in parallel (rayon).
 pub fn run_study(config: &StabilityConfig, progress: bool) -> Result<Vec<PointResult>, StabilityError> {
     let points = config.points();
-    let bar = if progress { indicatif::ProgressBar::new(points.len() as u64) } else { indicatif::ProgressBar::hidden() };
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("stability [{bar:40}] {pos}/{len} points  elapsed {elapsed}  ETA {eta}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    let bar = crate::progress::bar(progress, points.len() as u64, "stability [{bar:40}] {pos}/{len} points  elapsed {elapsed}  ETA {eta}");
     let results: Vec<Result<PointResult, StabilityError>> = points
         .par_iter()
         .map(|p| {
