@@ -8,14 +8,13 @@
 
 use crate::load_scenario;
 use anyhow::{bail, Context, Result};
-use peristalsis_enteric_nn::file::write_atomic;
 use peristalsis_enteric_nn::{AdamParams, FitOptions, Network, NetworkConfig};
 use peristalsis_rl::{CemConfig, CemTrainer, EntericPolicy, Episode, LocalExecutor, PlateauStop, RlError, RolloutBatch, RolloutExecutor};
 use peristalsis_scenarios::control::{Perception, Sensors, SpeedRule};
 use peristalsis_scenarios::environment::{EpisodeSettings, InitialSpeed, PeristalsisFactory, WorldBuilder};
 use peristalsis_scenarios::execute::{execute, ExecuteOptions};
 use peristalsis_scenarios::output::plot::{line_chart, Chart, Series, SeriesStyle};
-use peristalsis_scenarios::output::read_csv;
+use peristalsis_scenarios::output::{read_csv, write_atomic};
 use peristalsis_scenarios::policy_map::{write_policy_map, InputRanges};
 use peristalsis_scenarios::run::RunSummary;
 use peristalsis_scenarios::scenario::{Scenario, SceneKind, WaveSpec};

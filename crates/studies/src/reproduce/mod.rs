@@ -439,3 +439,25 @@ fn inflamed_stage(plan: &Plan, dir: &Path, ens_policy: &Path) -> Result<Vec<RunO
     figure5(&runs, dir, plan.inflamed_onset)?;
     Ok(runs)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The plan of each fidelity, and its `plan.json` spelling (unchanged from the string era).
+    #[test]
+    fn plan_sizes_and_spelling() {
+        let fast = Plan::new(Fidelity::Fast, false);
+        let paper = Plan::new(Fidelity::Paper, false);
+        assert_eq!((fast.train_iterations, paper.train_iterations), (15, 200));
+        assert_eq!(fast.sweep_speeds.len(), 10);
+        assert_eq!((fast.suffix(), paper.suffix()), ("-fast", ""));
+        let quick = Plan::new(Fidelity::Paper, true);
+        assert_eq!((quick.train_iterations, quick.train_seeds.clone()), (2, vec![1]));
+        let json = serde_json::to_value(&quick).unwrap();
+        assert_eq!(json["fidelity"], "paper");
+        assert_eq!(serde_json::from_value::<Plan>(json).unwrap(), quick);
+        assert_eq!("fast".parse::<Fidelity>(), Ok(Fidelity::Fast));
+        assert!("slow".parse::<Fidelity>().is_err());
+    }
+}
