@@ -8,7 +8,7 @@
 //! axial interval [x₀ + r·pitch, x₀ + (r + 1)·pitch) of the undeformed tube.
 
 use crate::CouplingError;
-use peristalsis_core::Vector;
+use peristalsis_core::{paper, ForceTerm, Vector};
 use peristalsis_lsm::Membrane;
 use serde::{Deserialize, Serialize};
 
@@ -31,7 +31,7 @@ pub struct PeristalticActuator {
 
 impl Default for PeristalticActuator {
     fn default() -> Self {
-        Self { section_rings: 10, force: 1e-3, wave_speed: 0.0, position: 0.0, enabled: true }
+        Self { section_rings: paper::SECTION_RINGS, force: paper::CONTRACTION_FORCE, wave_speed: 0.0, position: 0.0, enabled: true }
     }
 }
 
@@ -83,9 +83,16 @@ impl PeristalticActuator {
         let length = l.rings as f64 * l.axial_pitch;
         self.position = l.axial_origin + (self.position + self.wave_speed * dt - l.axial_origin).rem_euclid(length);
     }
+}
 
-    /// Adds the contraction's accelerations (f/m toward the axis) into `acc`.
-    pub fn add_accelerations<const D: usize>(&self, membrane: &Membrane<D>, acc: &mut [Vector<D>]) {
+/// The contraction as a force term of the wall: a_p −= f r̂_p/m_p for every particle p of the
+/// propulsive segment (r̂_p its unit radial vector), nothing while disabled.
+impl<const D: usize> ForceTerm<D, Membrane<D>> for PeristalticActuator {
+    fn name(&self) -> &str {
+        "peristaltic-actuator"
+    }
+
+    fn add_accelerations(&self, membrane: &Membrane<D>, acc: &mut [Vector<D>]) {
         if !self.enabled || self.force == 0.0 {
             return;
         }

@@ -6,6 +6,7 @@
 //! Its largest stiffness |dF/dr| = Aπ²/r_c² (at r = 0) sets the contact time-step limit.
 
 use crate::CouplingError;
+use peristalsis_core::paper;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -21,7 +22,7 @@ pub struct CosineContact {
 
 impl Default for CosineContact {
     fn default() -> Self {
-        Self { strength: 2e-6, cutoff: 6e-3 }
+        Self { strength: paper::CONTACT_ENERGY, cutoff: paper::CONTACT_CUTOFF }
     }
 }
 

@@ -29,10 +29,10 @@ use peristalsis_sph::viscosity::{AnyViscosity, Monaghan, Morris1997};
 use peristalsis_sph::{ParticleKind, Particles, Solver, Tait};
 use serde::{Deserialize, Serialize};
 
-/// The paper's tube radius, m.
-pub const PAPER_RADIUS: f64 = 0.025;
-/// The paper's particles per ring.
-pub const PAPER_PARTICLES_PER_RING: usize = 25;
+/// The paper's particles per ring ([`peristalsis_core::paper::PARTICLES_PER_RING`]).
+pub use peristalsis_core::paper::PARTICLES_PER_RING as PAPER_PARTICLES_PER_RING;
+/// The paper's tube radius, m ([`peristalsis_core::paper::RADIUS`]).
+pub use peristalsis_core::paper::RADIUS as PAPER_RADIUS;
 
 /// Which viscosity model the liquid uses (model-spec 2).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

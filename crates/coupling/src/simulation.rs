@@ -5,6 +5,43 @@ use crate::{PeristalticActuator, StabilityLimits, StepError, StepStats, World};
 use peristalsis_sph::kernel::Kernel;
 use peristalsis_sph::viscosity::Viscosity;
 use peristalsis_sph::ParticleKind;
+use serde::{Deserialize, Serialize};
+
+/// What a [`Snapshot`] particle is. Output formats write it as its [`code`](SnapshotKind::code)
+/// (VTK `kinds`, LAMMPS atom type = code + 1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[repr(u8)]
+pub enum SnapshotKind {
+    /// SPH liquid (code 0).
+    #[default]
+    Liquid = 0,
+    /// SPH boundary particle (code 1).
+    Boundary = 1,
+    /// Membrane (wall) particle (code 2).
+    Membrane = 2,
+}
+
+impl SnapshotKind {
+    /// The integer the output formats write: 0 liquid, 1 boundary, 2 membrane.
+    pub fn code(self) -> u8 {
+        self as u8
+    }
+
+    /// The kind of an SPH particle.
+    pub fn of(kind: ParticleKind) -> Self {
+        match kind {
+            ParticleKind::Fluid => Self::Liquid,
+            ParticleKind::Boundary => Self::Boundary,
+        }
+    }
+}
+
+impl From<SnapshotKind> for u16 {
+    fn from(kind: SnapshotKind) -> Self {
+        kind.code().into()
+    }
+}
 
 /// Particle data for output (VTK, LAMMPS dump): liquid first, then membrane.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -15,8 +52,8 @@ pub struct Snapshot {
     pub positions: Vec<[f64; 3]>,
     /// Velocities, m/s (z = 0 in 2D).
     pub velocities: Vec<[f64; 3]>,
-    /// 0 = liquid, 1 = SPH boundary, 2 = membrane.
-    pub kinds: Vec<u8>,
+    /// What each particle is.
+    pub kinds: Vec<SnapshotKind>,
     /// Density, kg/m³ (0 for membrane particles).
     pub densities: Vec<f64>,
     /// Radial strain ε = (r − R)/R (0 for liquid particles).
@@ -54,8 +91,6 @@ pub trait Simulation: Send {
     fn tube_length(&self) -> f64;
     /// Axial distance between membrane rings, m.
     fn axial_pitch(&self) -> f64;
-    /// The radius the wall settled at, m.
-    fn settled_radius(&self) -> f64;
     /// Explicit stability limits.
     fn stability_limits(&self) -> StabilityLimits;
     /// Particle data for output.
@@ -118,9 +153,6 @@ impl<const D: usize, K: Kernel, V: Viscosity> Simulation for World<D, K, V> {
     fn axial_pitch(&self) -> f64 {
         self.membrane.layout.axial_pitch
     }
-    fn settled_radius(&self) -> f64 {
-        World::settled_radius(self)
-    }
     fn stability_limits(&self) -> StabilityLimits {
         World::stability_limits(self)
     }
@@ -131,14 +163,14 @@ impl<const D: usize, K: Kernel, V: Viscosity> Simulation for World<D, K, V> {
         for i in 0..f.len() {
             s.positions.push(pad(&f.positions[i]));
             s.velocities.push(pad(&f.velocities[i]));
-            s.kinds.push(if f.kinds[i] == ParticleKind::Fluid { 0 } else { 1 });
+            s.kinds.push(SnapshotKind::of(f.kinds[i]));
             s.densities.push(f.densities[i]);
             s.strains.push(0.0);
         }
         for p in 0..m.len() {
             s.positions.push(pad(&m.positions[p]));
             s.velocities.push(pad(&m.velocities[p]));
-            s.kinds.push(2);
+            s.kinds.push(SnapshotKind::Membrane);
             s.densities.push(0.0);
             s.strains.push(m.radial_strain(p));
         }

@@ -66,7 +66,7 @@ pub struct ImplicitParameters {
 impl Default for ImplicitParameters {
     fn default() -> Self {
         Self {
-            time_step: 2e-3,
+            time_step: peristalsis_core::paper::TIME_STEP,
             damping_rate: 0.0,
             newton_iterations: 1,
             newton_tolerance: 1e-10,

@@ -14,12 +14,12 @@ use serde::{Deserialize, Serialize};
 use crate::error::{at_least, finite, positive, LsmError};
 use crate::membrane::{Angle, Bond, BondKind, LatticeShape, Membrane, RadialAxis, RingLayout};
 
-/// Paper tube radius R, m (model-spec 1).
-pub const PAPER_RADIUS: f64 = 0.025;
-/// Paper particles per ring.
-pub const PAPER_PARTICLES_PER_RING: usize = 25;
-/// Paper number of rings.
-pub const PAPER_RINGS: usize = 100;
+/// Paper particles per ring ([`peristalsis_core::paper::PARTICLES_PER_RING`]).
+pub use peristalsis_core::paper::PARTICLES_PER_RING as PAPER_PARTICLES_PER_RING;
+/// Paper tube radius R, m ([`peristalsis_core::paper::RADIUS`]).
+pub use peristalsis_core::paper::RADIUS as PAPER_RADIUS;
+/// Paper number of rings ([`peristalsis_core::paper::RINGS`]).
+pub use peristalsis_core::paper::RINGS as PAPER_RINGS;
 /// Paper particle mass, kg.
 pub const PAPER_PARTICLE_MASS: f64 = 2.5e-4;
 /// Paper lattice pitch dL = 2πR/25, m.

@@ -42,7 +42,7 @@ pub struct Hookean {
 
 impl Default for Hookean {
     fn default() -> Self {
-        Self { stiffness: 0.5 }
+        Self { stiffness: peristalsis_core::paper::SPRING_CONSTANT }
     }
 }
 

@@ -42,7 +42,13 @@ pub struct VerletParameters {
 
 impl Default for VerletParameters {
     fn default() -> Self {
-        Self { time_step: 2e-3, damping_rate: 0.0, max_stretch: 10.0, check_interval: 1, enforce_stability_limit: true }
+        Self {
+            time_step: peristalsis_core::paper::TIME_STEP,
+            damping_rate: 0.0,
+            max_stretch: 10.0,
+            check_interval: 1,
+            enforce_stability_limit: true,
+        }
     }
 }
 

@@ -3,7 +3,7 @@
 use std::fs;
 use std::path::Path;
 
-use peristalsis_coupling::Snapshot;
+use peristalsis_coupling::{Snapshot, SnapshotKind};
 use peristalsis_scenarios::output::{
     self, lammps::write_lammps_dump, plot, read_csv, vtk, write_atomic, Chart, OutputError, Series, TimeSeriesWriter,
 };
@@ -22,7 +22,7 @@ fn snapshot(n: usize) -> Snapshot {
         time: 0.25,
         positions: (0..n).map(|i| [i as f64 * 1e-3, 2e-3 * (i % 3) as f64, 0.0]).collect(),
         velocities: (0..n).map(|i| [1e-4 * i as f64, -2.5e-5, 0.0]).collect(),
-        kinds: (0..n).map(|i| (i % 3) as u8).collect(),
+        kinds: (0..n).map(|i| [SnapshotKind::Liquid, SnapshotKind::Boundary, SnapshotKind::Membrane][i % 3]).collect(),
         densities: (0..n).map(|i| if i % 3 == 2 { 0.0 } else { 1000.0 + i as f64 }).collect(),
         strains: (0..n).map(|i| if i % 3 == 2 { 0.01 * i as f64 } else { 0.0 }).collect(),
     }
@@ -273,7 +273,7 @@ fn vtp_has_points_verts_and_four_point_arrays() {
 
     let (tag, kind) = data_array(&xml, "kind");
     assert!(tag.contains("UInt8"));
-    assert_eq!(kind, s.kinds.iter().map(|k| k.to_string()).collect::<Vec<_>>());
+    assert_eq!(kind, s.kinds.iter().map(|k| k.code().to_string()).collect::<Vec<_>>());
     let (tag, velocity) = data_array(&xml, "velocity");
     assert!(tag.contains("NumberOfComponents=\"3\""));
     assert_eq!(velocity.len(), 3 * n);
@@ -335,7 +335,7 @@ fn lammps_dump_has_the_atom_count_and_one_line_per_atom() {
         let f: Vec<&str> = a.split_whitespace().collect();
         assert_eq!(f.len(), 10);
         assert_eq!(f[0], (i + 1).to_string());
-        assert_eq!(f[1], (s.kinds[i] + 1).to_string());
+        assert_eq!(f[1], (s.kinds[i].code() + 1).to_string());
         assert_eq!(f[8].parse::<f64>().unwrap(), s.densities[i]);
     }
 }

@@ -305,13 +305,13 @@ fn bolus_scene_fills_only_the_bolus() {
     let b = bolus.scene.bolus_length.unwrap();
     let section = bolus.actuator.section_rings as f64 * bolus.pitch();
     let (sim_full, sim_bolus) = (full.build().unwrap(), bolus.build().unwrap());
-    let membrane = sim_full.snapshot().kinds.iter().filter(|&&k| k == 2).count();
+    let membrane = sim_full.snapshot().kinds.iter().filter(|&&k| k == peristalsis_coupling::SnapshotKind::Membrane).count();
     let liquid_full = sim_full.particle_count() - membrane;
     let liquid_bolus = sim_bolus.particle_count() - membrane;
     assert_eq!(liquid_bolus * 100, liquid_full * 20, "{liquid_bolus} of {liquid_full}");
     let snap = sim_bolus.snapshot();
     for (p, &k) in snap.positions.iter().zip(&snap.kinds) {
-        if k == 0 {
+        if k == peristalsis_coupling::SnapshotKind::Liquid {
             assert!((section..section + b).contains(&p[0]), "liquid at x = {}", p[0]);
         }
     }

@@ -26,7 +26,12 @@ pub struct Tait {
 
 impl Default for Tait {
     fn default() -> Self {
-        Self { rest_density: 1000.0, sound_speed: 0.5, gamma: 7.0, clamp_negative: false }
+        Self {
+            rest_density: peristalsis_core::paper::REST_DENSITY,
+            sound_speed: peristalsis_core::paper::SOUND_SPEEDS[2],
+            gamma: 7.0,
+            clamp_negative: false,
+        }
     }
 }
 

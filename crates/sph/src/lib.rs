@@ -42,6 +42,7 @@
 
 mod eos;
 mod error;
+pub mod finite;
 pub mod kernel;
 pub mod neighbour;
 mod particles;

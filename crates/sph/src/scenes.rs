@@ -5,8 +5,8 @@ use crate::viscosity::Monaghan;
 use crate::{lattice, ParticleKind, Particles, Solver, SphError, Tait};
 use peristalsis_core::{Domain, Vector};
 
-/// The paper's lattice pitch dL = 2π·0.025/25 m.
-pub const PAPER_SPACING: f64 = 2.0 * std::f64::consts::PI * 0.025 / 25.0;
+/// The paper's lattice pitch dL = 2πR/25 m ([`peristalsis_core::paper::LATTICE_PITCH`]).
+pub const PAPER_SPACING: f64 = peristalsis_core::paper::LATTICE_PITCH;
 
 /// A fully periodic cube of liquid on a simple-cubic lattice of the paper's pitch, about
 /// `particles` sites (rounded to a whole cube), with the paper's fluid model: Lucy kernel of
@@ -18,7 +18,7 @@ pub fn paper_fluid_box(particles: usize, seed: u64) -> Result<(Particles<3>, Sol
     let dx = PAPER_SPACING;
     let l = per_side as f64 * dx;
     let domain = Domain::<3>::new(Vector::<3>::zeros(), Vector::<3>::repeat(l), [true; 3])?;
-    let rho0 = 1000.0;
+    let rho0 = peristalsis_core::paper::REST_DENSITY;
     let mut state = seed;
     let mut next = move || {
         // SplitMix64 (Steele, Lea & Flood 2014): a tiny, dependency-free deterministic stream.

@@ -611,23 +611,12 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
     }
 
     fn check_finite(&self, particles: &Particles<D>) -> Result<(), SphError> {
-        let bad = (0..particles.len()).into_par_iter().find_first(|&i| {
-            !(particles.positions[i].iter().all(|c| c.is_finite())
-                && particles.velocities[i].iter().all(|c| c.is_finite())
-                && particles.densities[i].is_finite())
-        });
+        let bad = crate::finite::first_non_finite(&particles.positions, &particles.velocities, &particles.densities);
         if let Some(i) = (0..particles.len()).into_par_iter().find_first(|&i| particles.densities[i] <= 0.0).filter(|_| bad.is_none()) {
             return Err(SphError::NonPositiveDensity { step: self.step, particle: i, density: particles.densities[i] });
         }
-        if let Some(i) = bad {
-            let quantity = if !particles.densities[i].is_finite() {
-                "density"
-            } else if !particles.velocities[i].iter().all(|c| c.is_finite()) {
-                "velocity"
-            } else {
-                "position"
-            };
-            return Err(SphError::NonFinite { step: self.step, particle: i, quantity });
+        if let Some(bad) = bad {
+            return Err(SphError::NonFinite { step: self.step, particle: bad.particle, quantity: bad.quantity });
         }
         Ok(())
     }

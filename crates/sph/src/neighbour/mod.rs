@@ -23,6 +23,9 @@ use crate::SphError;
 use peristalsis_core::{Domain, Vector};
 use rayon::prelude::*;
 
+mod close;
+pub use close::CloseSearch;
+
 /// Particles binned into cells of a regular grid.
 #[derive(Debug, Clone)]
 pub struct CellList<const D: usize> {

@@ -1,0 +1,66 @@
+//! The coupled world's interactions, each a [`ForceTerm`](peristalsis_core::ForceTerm).
+//!
+//! Two kinds of state are read:
+//!
+//! * the wall alone, [`Membrane<D>`]: the springs (`peristalsis_lsm::SpringNetwork`), the
+//!   [`PeristalticActuator`](crate::PeristalticActuator) and the [`AxialAnchor`] add into the
+//!   membrane's accelerations;
+//! * both bodies, [`CoupledState`]: the [`FluidMembraneContact`] (with its equal and opposite
+//!   reaction on the liquid) and the [`MembraneRepulsion`] add into one array laid out
+//!   **liquid first, then membrane** (`accelerations[i]` for liquid particle i,
+//!   `accelerations[fluid.len() + p]` for membrane particle p).
+//!
+//! Terms hold parameters only; the per-step scratch they need (cell lists of both bodies at
+//! the contact cutoffs, the contact-pair buffers) is owned by the [`World`](crate::World)
+//! and lent to them through the [`CoupledState`] view.
+
+mod anchor;
+mod contact;
+mod repulsion;
+
+pub use anchor::AxialAnchor;
+pub use contact::FluidMembraneContact;
+pub use repulsion::MembraneRepulsion;
+
+use peristalsis_core::{Domain, Vector};
+use peristalsis_lsm::Membrane;
+use peristalsis_sph::neighbour::CellList;
+use peristalsis_sph::Particles;
+use std::sync::Mutex;
+
+/// Per-step scratch of the two-body terms, owned by the world so that a step does not
+/// allocate and the terms stay `&self`.
+#[derive(Debug, Default)]
+pub struct ContactScratch<const D: usize> {
+    /// Liquid binned at the contact cutoff; `None` when no cell list could be built (a
+    /// periodic axis shorter than two cutoffs), and then no two-body term acts.
+    pub fluid_cells: Option<CellList<D>>,
+    /// Membrane binned at the repulsion cutoff (`None` without repulsion).
+    pub membrane_cells: Option<CellList<D>>,
+    /// Contact pairs (liquid particle, force on the membrane particle) of each chunk of
+    /// membrane particles, reused between steps.
+    pub contact_pairs: Mutex<Vec<Vec<(u32, Vector<D>)>>>,
+}
+
+/// Both bodies of the coupled world, borrowed for one force evaluation, with the scratch the
+/// two-body terms need. Their acceleration array is liquid first, then membrane.
+pub struct CoupledState<'a, const D: usize> {
+    /// The liquid (SPH particles; only [`ParticleKind::Fluid`](peristalsis_sph::ParticleKind)
+    /// particles feel the contact).
+    pub fluid: &'a Particles<D>,
+    /// The wall.
+    pub membrane: &'a Membrane<D>,
+    /// The box (the SPH solver's domain), for minimum-image separations.
+    pub domain: &'a Domain<D>,
+    /// Membrane particles bonded to each membrane particle (excluded from the repulsion).
+    pub bonded: &'a [Vec<u32>],
+    /// Cell lists and pair buffers of this evaluation.
+    pub scratch: &'a ContactScratch<D>,
+}
+
+impl<const D: usize> CoupledState<'_, D> {
+    /// Number of liquid particles: the membrane's entries of the acceleration array start here.
+    pub fn membrane_offset(&self) -> usize {
+        self.fluid.len()
+    }
+}
