@@ -12,7 +12,7 @@ use peristalsis_core::{Domain, Vector};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{at_least, finite, positive, LsmError};
-use crate::membrane::{Angle, Bond, BondKind, LatticeShape, Membrane, RadialAxis, RingLayout};
+use crate::membrane::{Angle, Bond, BondKind, LatticeShape, Membrane, MembraneFrame, RadialAxis, RingLayout};
 
 /// Paper particles per ring ([`peristalsis_core::paper::PARTICLES_PER_RING`]).
 pub use peristalsis_core::paper::PARTICLES_PER_RING as PAPER_PARTICLES_PER_RING;
@@ -176,8 +176,13 @@ impl TubeParameters {
             periodic: self.periodic,
         };
         let axis = RadialAxis::AlongX { point: Vector::<3>::new(0.0, self.axis[0], self.axis[1]) };
-        let mut membrane =
-            Membrane::from_parts(positions, vec![self.particle_mass; nr * nc], bonds, angles, domain, layout, axis, self.radius)?;
+        let mut membrane = Membrane::from_parts(
+            positions,
+            vec![self.particle_mass; nr * nc],
+            bonds,
+            angles,
+            MembraneFrame { domain, layout, axis, reference_radius: self.radius },
+        )?;
         set_rest_angles(&mut membrane);
         Ok(membrane)
     }
@@ -284,10 +289,7 @@ impl RingParameters {
             vec![self.particle_mass; n],
             bonds,
             angles,
-            domain,
-            layout,
-            RadialAxis::Point { centre: c },
-            self.radius,
+            MembraneFrame { domain, layout, axis: RadialAxis::Point { centre: c }, reference_radius: self.radius },
         )?;
         set_rest_angles(&mut membrane);
         Ok(membrane)
@@ -401,8 +403,13 @@ impl ChannelParameters {
             periodic: self.periodic,
         };
         let axis = RadialAxis::AlongX { point: Vector::<2>::new(0.0, self.centre_y) };
-        let mut membrane =
-            Membrane::from_parts(positions, vec![self.particle_mass; 2 * nr], bonds, angles, domain, layout, axis, self.half_width)?;
+        let mut membrane = Membrane::from_parts(
+            positions,
+            vec![self.particle_mass; 2 * nr],
+            bonds,
+            angles,
+            MembraneFrame { domain, layout, axis, reference_radius: self.half_width },
+        )?;
         set_rest_angles(&mut membrane);
         Ok(membrane)
     }

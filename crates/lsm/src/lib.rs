@@ -65,7 +65,7 @@ pub mod verlet;
 pub use error::{LsmError, StepError};
 pub use implicit::{BackwardEuler, ImplicitParameters, ImplicitStepStats, LinearSolver};
 pub use lattice::{ChannelParameters, RingParameters, TubeParameters};
-pub use membrane::{Angle, Bond, BondKind, LatticeShape, Membrane, RadialAxis, RingLayout, Statistics};
+pub use membrane::{Angle, Bond, BondKind, LatticeShape, Membrane, MembraneFrame, RadialAxis, RingLayout, Statistics};
 pub use network::{explicit_time_step_limit, SpringNetwork};
 pub use pressure::UniformPressure;
 pub use spring::{Hookean, SpringLaw};

@@ -179,6 +179,20 @@ pub struct Membrane<const D: usize> {
     pub steps: u64,
 }
 
+/// Where a membrane lives and how its particles are laid out: the part of
+/// [`Membrane::from_parts`] that is not per particle or per bond.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MembraneFrame<const D: usize> {
+    /// The simulation box.
+    pub domain: Domain<D>,
+    /// Ring layout of the particles.
+    pub layout: RingLayout,
+    /// The axis radial distances are measured from.
+    pub axis: RadialAxis<D>,
+    /// Undeformed radius R (half-width of a channel), m.
+    pub reference_radius: f64,
+}
+
 impl<const D: usize> Membrane<D> {
     /// A membrane from its parts, at rest, validated (one entry per particle, bond indices in
     /// range and distinct, positive masses and rest lengths, layout consistent).
@@ -187,11 +201,9 @@ impl<const D: usize> Membrane<D> {
         masses: Vec<f64>,
         bonds: Vec<Bond>,
         angles: Vec<Angle>,
-        domain: Domain<D>,
-        layout: RingLayout,
-        axis: RadialAxis<D>,
-        reference_radius: f64,
+        frame: MembraneFrame<D>,
     ) -> Result<Self, LsmError> {
+        let MembraneFrame { domain, layout, axis, reference_radius } = frame;
         let n = positions.len();
         let mut membrane = Self {
             velocities: vec![Vector::<D>::zeros(); n],

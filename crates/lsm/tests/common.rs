@@ -1,7 +1,7 @@
 //! Shared helpers of the integration tests.
 
 use peristalsis_core::{Domain, ForceTerm, Vector};
-use peristalsis_lsm::{Angle, Bond, BondKind, LatticeShape, Membrane, RadialAxis, RingLayout, SpringLaw, SpringNetwork};
+use peristalsis_lsm::{Angle, Bond, BondKind, LatticeShape, Membrane, MembraneFrame, RadialAxis, RingLayout, SpringLaw, SpringNetwork};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
@@ -25,7 +25,14 @@ pub fn free_membrane<const D: usize>(
     let masses = (0..n).map(|p| 1.0 + 0.1 * p as f64).collect();
     let bonds = bonds.into_iter().map(|(i, j, rest_length)| Bond { i, j, rest_length, kind: BondKind::Axial }).collect();
     let angles = angles.into_iter().map(|(i, j, k, rest_angle)| Angle { i, j, k, rest_angle }).collect();
-    Membrane::from_parts(positions, masses, bonds, angles, domain, layout, RadialAxis::Point { centre: Vector::<D>::zeros() }, 1.0).unwrap()
+    Membrane::from_parts(
+        positions,
+        masses,
+        bonds,
+        angles,
+        MembraneFrame { domain, layout, axis: RadialAxis::Point { centre: Vector::<D>::zeros() }, reference_radius: 1.0 },
+    )
+    .unwrap()
 }
 
 /// Forces (N) of the network on the membrane: accelerations × masses, through the ForceTerm.

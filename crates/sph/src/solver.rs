@@ -401,43 +401,67 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
         self.density_rates.resize(n, 0.0);
         self.scratch.resize(n, (0.0, 0.0));
 
-        let h = self.kernel.support_radius();
-        let h2 = h * h;
+        self.sum_densities(particles);
+        self.update_pressures(particles);
+        let mirror = self.mirror_wall_velocities(particles);
+        self.add_pair_terms(particles, mirror);
+        self.add_external_terms(particles);
+        self.forces_current = true;
+        Ok(())
+    }
+
+    /// Summation densities ρᵢ = Σⱼ mⱼWᵢⱼ + mᵢW(0) (all particles, or the fluid only), when
+    /// the density method sums.
+    fn sum_densities(&mut self, particles: &mut Particles<D>) {
+        let n = particles.len();
         let kernel = &self.kernel;
         let neighbours = &self.neighbours;
         let domain = self.domain;
-
-        if matches!(self.density_method, DensityMethod::Summation | DensityMethod::FluidSummation) {
-            let fluid_only = self.density_method == DensityMethod::FluidSummation;
-            let kinds = &particles.kinds;
-            let positions = &particles.positions;
-            let masses = &particles.masses;
-            let mut sums = vec![0.0; n];
-            let mut buffer = std::mem::take(&mut self.pair_weights);
-            neighbours.symmetric_sum(
-                &mut sums,
-                &mut buffer,
-                |i, j| kernel.value(domain.minimum_image(positions[i] - positions[j]).norm()),
-                |w, j| masses[j] * w,
-                |w, i| masses[i] * w,
-            );
-            self.pair_weights = buffer;
-            for (i, rho) in particles.densities.iter_mut().enumerate() {
-                if !fluid_only || kinds[i] == ParticleKind::Fluid {
-                    *rho = sums[i] + masses[i] * kernel.value(0.0);
-                }
+        if !matches!(self.density_method, DensityMethod::Summation | DensityMethod::FluidSummation) {
+            return;
+        }
+        let fluid_only = self.density_method == DensityMethod::FluidSummation;
+        let kinds = &particles.kinds;
+        let positions = &particles.positions;
+        let masses = &particles.masses;
+        let mut sums = vec![0.0; n];
+        let mut buffer = std::mem::take(&mut self.pair_weights);
+        neighbours.symmetric_sum(
+            &mut sums,
+            &mut buffer,
+            |i, j| kernel.value(domain.minimum_image(positions[i] - positions[j]).norm()),
+            |w, j| masses[j] * w,
+            |w, i| masses[i] * w,
+        );
+        self.pair_weights = buffer;
+        for (i, rho) in particles.densities.iter_mut().enumerate() {
+            if !fluid_only || kinds[i] == ParticleKind::Fluid {
+                *rho = sums[i] + masses[i] * kernel.value(0.0);
             }
         }
+    }
 
+    /// Per-particle pressure and P/ρ² once, not once per pair.
+    fn update_pressures(&mut self, particles: &mut Particles<D>) {
         let eos = self.eos;
-        // Per-particle pressure and P/ρ² once, not once per pair.
         particles.pressures.par_iter_mut().zip(self.scratch.par_iter_mut()).zip(particles.densities.par_iter()).for_each(
             |((p, s), &rho)| {
                 *p = eos.pressure(rho);
                 *s = (*p / (rho * rho), eos.sound_speed);
             },
         );
+    }
 
+    /// Adami et al. (2012) boundary velocities mirrored from the fluid around each boundary
+    /// particle, when that wall model is on and there are boundary particles; returns
+    /// whether it was.
+    fn mirror_wall_velocities(&mut self, particles: &Particles<D>) -> bool {
+        let n = particles.len();
+        let h = self.kernel.support_radius();
+        let h2 = h * h;
+        let kernel = &self.kernel;
+        let neighbours = &self.neighbours;
+        let domain = self.domain;
         let mirror = self.wall_velocity == WallVelocity::Adami2012 && particles.kinds.contains(&ParticleKind::Boundary);
         if mirror {
             let positions = &particles.positions;
@@ -465,6 +489,17 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
                 *out = if den > 0.0 { vest[b] * 2.0 - num / den } else { vest[b] };
             });
         }
+        mirror
+    }
+
+    /// The pair forces and density rates (one evaluation per pair), plus the body force:
+    /// overwrites the accelerations and density rates.
+    fn add_pair_terms(&mut self, particles: &Particles<D>, mirror: bool) {
+        let n = particles.len();
+        let h = self.kernel.support_radius();
+        let kernel = &self.kernel;
+        let neighbours = &self.neighbours;
+        let domain = self.domain;
         let positions = &particles.positions;
         let velocities = &self.velocity_estimates;
         let viscous_velocities = if mirror { &self.viscous_velocities } else { &self.velocity_estimates };
@@ -521,7 +556,10 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
             *drho = if continuity || (boundary_continuity && kinds[i] == ParticleKind::Boundary) { s.density_rate } else { 0.0 };
         });
         self.pair_sums = sums;
+    }
 
+    /// The external [`ForceTerm`]s, added in order; boundary particles stay unaccelerated.
+    fn add_external_terms(&mut self, particles: &Particles<D>) {
         if !self.external.is_empty() {
             for term in &self.external {
                 term.add_accelerations(particles, &mut self.accelerations);
@@ -532,8 +570,6 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
                 }
             }
         }
-        self.forces_current = true;
-        Ok(())
     }
 
     /// First half of the velocity-Verlet step: half kick, density half step, drift.

@@ -388,6 +388,53 @@ fn non_finite<const D: usize>(particles: &Particles<D>, step: usize) -> Option<S
     })
 }
 
+/// The time stepping of a run: equal steps no longer than the stability limit allows, the
+/// settling steps and the sampling interval of the Θ series.
+struct Schedule {
+    dt: f64,
+    steps: usize,
+    settle_steps: usize,
+    sample_every: usize,
+}
+
+impl Schedule {
+    fn new(p: &PumpingParameters, eos: &Tait, support: f64) -> Self {
+        let c = p.wave_speed();
+        // The largest flow speed is about the wave speed (the lab-frame centreline speed under a
+        // crest is ≈ c at φ = 0.6); the wall itself moves at ≤ 2πφac/λ < c.
+        // The compressed fluid is stiffer: take the local sound speed 5% of ρ₀c₀² above the
+        // background pressure.
+        let stiffness_pressure = eos.rest_density * eos.sound_speed * eos.sound_speed;
+        let sound_speed = eos.local_sound_speed(eos.density((p.background_pressure + 0.05) * stiffness_pressure));
+        let limits = TimeStepLimits::new(support, sound_speed, c, KINEMATIC_VISCOSITY, 0.0);
+        let max_dt = TIME_STEP_SAFETY * limits.max_time_step();
+        let period = p.period();
+        let settle_time = p.settling_periods * period;
+        let total_time = settle_time + p.averaging_periods * period;
+        let steps = (total_time / max_dt).ceil().max(1.0) as usize;
+        let dt = total_time / steps as f64;
+        let settle_steps = ((settle_time / dt).round() as usize).min(steps - 1);
+        Self { dt, steps, settle_steps, sample_every: (steps / SERIES_SAMPLES).max(1) }
+    }
+}
+
+/// Mean, standard deviation and the means of the two halves of the averaging window.
+fn window_statistics(window: &[f64]) -> (f64, f64, (f64, f64)) {
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let theta = mean(window);
+    let theta_std = (window.iter().map(|x| (x - theta).powi(2)).sum::<f64>() / window.len().max(1) as f64).sqrt();
+    let half = window.len() / 2;
+    (theta, theta_std, (mean(&window[..half]), mean(&window[half..])))
+}
+
+/// Smallest and largest fluid density over `density0`.
+fn density_range<const D: usize>(particles: &Particles<D>, density0: f64) -> (f64, f64) {
+    (0..particles.len())
+        .filter(|&i| particles.kinds[i] == ParticleKind::Fluid)
+        .map(|i| particles.densities[i] / density0)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| (lo.min(r), hi.max(r)))
+}
+
 fn run_dimension<const D: usize>(p: &PumpingParameters) -> Result<PumpingRun, PumpingError> {
     let started = Instant::now();
     let a = MEAN_RADIUS;
@@ -403,20 +450,8 @@ fn run_dimension<const D: usize>(p: &PumpingParameters) -> Result<PumpingRun, Pu
     let viscosity = Morris1997::new(REST_DENSITY * KINEMATIC_VISCOSITY)?;
     let mut solver = Solver::new(kernel, eos, viscosity, domain)?.with_skin(SKIN)?.with_density_method(p.fluid_density);
 
-    // The largest flow speed is about the wave speed (the lab-frame centreline speed under a
-    // crest is ≈ c at φ = 0.6); the wall itself moves at ≤ 2πφac/λ < c.
-    // The compressed fluid is stiffer: take the local sound speed 5% of ρ₀c₀² above the
-    // background pressure.
-    let sound_speed = eos.local_sound_speed(eos.density((p.background_pressure + 0.05) * stiffness_pressure));
-    let limits = TimeStepLimits::new(support, sound_speed, c, KINEMATIC_VISCOSITY, 0.0);
-    let max_dt = TIME_STEP_SAFETY * limits.max_time_step();
+    let Schedule { dt, steps, settle_steps, sample_every } = Schedule::new(p, &eos, support);
     let period = p.period();
-    let settle_time = p.settling_periods * period;
-    let total_time = settle_time + p.averaging_periods * period;
-    let steps = (total_time / max_dt).ceil().max(1.0) as usize;
-    let dt = total_time / steps as f64;
-    let settle_steps = ((settle_time / dt).round() as usize).min(steps - 1);
-    let sample_every = (steps / SERIES_SAMPLES).max(1);
 
     let fluid_indices: Vec<usize> = (0..particles.len()).filter(|&i| particles.kinds[i] == ParticleKind::Fluid).collect();
     // The fluid's volume Σ mᵢ/ρᵢ (per unit depth in 2D).
@@ -473,10 +508,7 @@ fn run_dimension<const D: usize>(p: &PumpingParameters) -> Result<PumpingRun, Pu
             series.push(((t + dt) / period, theta));
             let escaped_now = escaped_count(&particles, &wave, t + dt, spacing);
             escaped_peak = escaped_peak.max(escaped_now);
-            let (lo, hi) = (0..particles.len())
-                .filter(|&i| particles.kinds[i] == ParticleKind::Fluid)
-                .map(|i| particles.densities[i] / density0)
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| (lo.min(r), hi.max(r)));
+            let (lo, hi) = density_range(&particles, density0);
             let volume = volume_of(&particles);
             samples.push(PumpingSample {
                 periods: (t + dt) / period,
@@ -491,16 +523,11 @@ fn run_dimension<const D: usize>(p: &PumpingParameters) -> Result<PumpingRun, Pu
     if let Some(e) = non_finite(&particles, steps) {
         return Err(e.into());
     }
-    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
-    let theta = mean(&window);
-    let theta_std = (window.iter().map(|x| (x - theta).powi(2)).sum::<f64>() / window.len().max(1) as f64).sqrt();
-    let half = window.len() / 2;
-    let theta_halves = (mean(&window[..half]), mean(&window[half..]));
+    let (theta, theta_std, theta_halves) = window_statistics(&window);
     let t_end = steps as f64 * dt;
-    let density_error_max = (0..particles.len())
-        .filter(|&i| particles.kinds[i] == ParticleKind::Fluid)
-        .map(|i| (particles.densities[i] / density0 - 1.0).abs())
-        .fold(0.0f64, f64::max);
+    let (lo, hi) = density_range(&particles, density0);
+    // The largest |ρ/ρ_b − 1| is at the smallest or the largest ratio (0 without fluid).
+    let density_error_max = if lo <= hi { (lo - 1.0).abs().max((hi - 1.0).abs()) } else { 0.0 };
     let escaped = escaped_count(&particles, &wave, t_end, spacing);
     Ok(PumpingRun {
         theta,
