@@ -1,9 +1,12 @@
 //! The coupled intestine model: SPH chyme ([`peristalsis_sph`]), a lattice-spring wall
-//! ([`peristalsis_lsm`]), the cosine contact between them ([`CosineContact`]), the
-//! peristaltic actuator ([`PeristalticActuator`]), the [`World`] that advances them with one
-//! velocity-Verlet integrator, its observables ([`StepStats`]) and stability guard
-//! ([`StepError`]), and ready-made [`scenes`]; the prescribed-wall [`pumping`] validation is re-exported from
-//! [`peristalsis_sph::validation`].
+//! ([`peristalsis_lsm`]), and the [`World`] that advances them with one velocity-Verlet
+//! integrator. Every interaction is a [`ForceTerm`](peristalsis_core::ForceTerm): the
+//! peristaltic actuator ([`PeristalticActuator`]), and in [`terms`] the fluid–membrane
+//! contact with its reaction (law [`CosineContact`]), the membrane–membrane repulsion and the
+//! axial anchor. The world's stability guard ([`StepError`], [`GuardParameters`]), its
+//! observables ([`StepStats`]) and limits ([`StabilityLimits`]) are modules of their own;
+//! [`scenes`] builds ready-made worlds, [`Simulation`] is their object-safe view; the
+//! prescribed-wall [`pumping`] validation is re-exported from [`peristalsis_sph::validation`].
 #![warn(missing_docs)]
 
 pub mod actuator;
@@ -24,4 +27,4 @@ pub use error::{CouplingError, StepError};
 /// (it needs only the liquid); re-exported so `peristalsis_coupling::pumping` still names it.
 pub use peristalsis_sph::validation::pumping;
 pub use simulation::{Simulation, Snapshot, SnapshotKind};
-pub use world::{GuardParameters, StabilityLimits, StepStats, World, WorldParameters};
+pub use world::{CoupledTerm, GuardParameters, StabilityLimits, StepStats, World, WorldParameters};

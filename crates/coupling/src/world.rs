@@ -141,7 +141,15 @@ pub struct World<const D: usize, K: Kernel, V: Viscosity> {
     pub(crate) strains: Vec<f64>,
     /// Scratch of the per-step observables and forces (kept so a step does not allocate).
     pub(crate) scratch: StepScratch<D>,
+    /// Further terms of the wall, added after the anchor ([`World::add_wall_term`]).
+    wall_terms: Vec<Box<dyn ForceTerm<D, Membrane<D>>>>,
+    /// Further two-body terms, added after the contact ([`World::add_coupled_term`]).
+    coupled_terms: Vec<Box<CoupledTerm<D>>>,
 }
+
+/// A two-body force term as the world stores it: one that reads a [`CoupledState`] of any
+/// lifetime.
+pub type CoupledTerm<const D: usize> = dyn for<'a> ForceTerm<D, CoupledState<'a, D>>;
 
 /// Buffers a step reuses: the wall envelope of the leak count and the two-body terms'
 /// cell lists and contact pairs.
@@ -198,6 +206,8 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
             wall_origin: 0.0,
             strains: Vec::new(),
             scratch: StepScratch { envelope: Vec::new(), contact: ContactScratch::default() },
+            wall_terms: Vec::new(),
+            coupled_terms: Vec::new(),
         };
         world.wall_origin = world.wall_com();
         world.check_time_step()?;
@@ -243,6 +253,19 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         }
     }
 
+    /// Registers a further force term of the wall; it adds into the membrane's accelerations
+    /// after the springs, the actuator and the anchor, from the next force evaluation on.
+    pub fn add_wall_term(&mut self, term: Box<dyn ForceTerm<D, Membrane<D>>>) {
+        self.wall_terms.push(term);
+    }
+
+    /// Registers a further two-body force term; it adds into the liquid-then-membrane
+    /// accelerations of the [`CoupledState`] after the repulsion and the contact, from the
+    /// next force evaluation on.
+    pub fn add_coupled_term(&mut self, term: Box<CoupledTerm<D>>) {
+        self.coupled_terms.push(term);
+    }
+
     /// Evaluates all forces at the current state (done automatically before the first step).
     pub fn initialize(&mut self) -> Result<(), StepError> {
         let step = self.step;
@@ -262,7 +285,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
     }
 
     /// The terms that read the membrane alone, in the order they add: springs, actuator,
-    /// anchor (when its stiffness is positive).
+    /// anchor (when its stiffness is positive), then the registered wall terms.
     fn add_wall_terms(&mut self) {
         let n = self.fluid.len();
         let wall = &mut self.accelerations[n..];
@@ -272,6 +295,9 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         self.actuator.add_accelerations(m, wall);
         if self.params.anchor_stiffness > 0.0 {
             AxialAnchor { stiffness: self.params.anchor_stiffness, origin: &self.anchor_origin }.add_accelerations(m, wall);
+        }
+        for term in &self.wall_terms {
+            term.add_accelerations(m, wall);
         }
     }
 
@@ -311,6 +337,9 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
             MembraneRepulsion { law }.add_accelerations(&state, &mut self.accelerations);
         }
         FluidMembraneContact { law: self.params.contact, depth: self.params.depth }.add_accelerations(&state, &mut self.accelerations);
+        for term in &self.coupled_terms {
+            term.add_accelerations(&state, &mut self.accelerations);
+        }
         self.sph.accelerations_mut().copy_from_slice(&self.accelerations[..n]);
     }
 

@@ -13,6 +13,60 @@
 //! Terms hold parameters only; the per-step scratch they need (cell lists of both bodies at
 //! the contact cutoffs, the contact-pair buffers) is owned by the [`World`](crate::World)
 //! and lent to them through the [`CoupledState`] view.
+//!
+//! A new interaction is a new `impl`, registered with [`World::add_wall_term`](crate::World::add_wall_term) or
+//! [`World::add_coupled_term`](crate::World::add_coupled_term) (never an edit of
+//! [`World::step`](crate::World::step)); the same example is in docs/adding-a-force-model.md:
+//!
+//! ```no_run
+//! use peristalsis_core::{ForceTerm, Vector};
+//! use peristalsis_coupling::scenes::{channel, SceneParameters};
+//! use peristalsis_coupling::terms::CoupledState;
+//! use peristalsis_lsm::Membrane;
+//! use peristalsis_sph::ParticleKind;
+//!
+//! /// Drag of the surrounding tissue on the wall: a_p −= γ v_p (γ in 1/s).
+//! struct TissueDrag {
+//!     rate: f64,
+//! }
+//!
+//! impl<const D: usize> ForceTerm<D, Membrane<D>> for TissueDrag {
+//!     fn name(&self) -> &str {
+//!         "tissue-drag"
+//!     }
+//!     fn add_accelerations(&self, m: &Membrane<D>, acc: &mut [Vector<D>]) {
+//!         for (a, v) in acc.iter_mut().zip(&m.velocities) {
+//!             *a -= v * self.rate;
+//!         }
+//!     }
+//! }
+//!
+//! /// A uniform axial acceleration g of the liquid (a pressure gradient −ρg along the axis).
+//! struct AxialPush {
+//!     acceleration: f64,
+//! }
+//!
+//! impl<const D: usize> ForceTerm<D, CoupledState<'_, D>> for AxialPush {
+//!     fn name(&self) -> &str {
+//!         "axial-push"
+//!     }
+//!     fn add_accelerations(&self, s: &CoupledState<'_, D>, acc: &mut [Vector<D>]) {
+//!         // Liquid first, then membrane: the liquid's entries end at `membrane_offset`.
+//!         let (liquid, _wall) = acc.split_at_mut(s.membrane_offset());
+//!         for (i, a) in liquid.iter_mut().enumerate() {
+//!             if s.fluid.kinds[i] == ParticleKind::Fluid {
+//!                 a[0] += self.acceleration;
+//!             }
+//!         }
+//!     }
+//! }
+//!
+//! let mut world = channel(&SceneParameters::default())?;
+//! world.add_wall_term(Box::new(TissueDrag { rate: 0.5 }));
+//! world.add_coupled_term(Box::new(AxialPush { acceleration: 1e-3 }));
+//! world.step()?;
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 mod anchor;
 mod contact;
