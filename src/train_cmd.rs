@@ -236,7 +236,7 @@ pub fn training_factory(scenario: &Scenario, cfg: &TrainConfig) -> Result<Perist
         rule,
         sensors: Sensors::new(cfg.perception, None),
     };
-    Ok(PeristalsisFactory { builder, settings, viscosity_range: (7.8e-3, 7.8e-1) })
+    Ok(PeristalsisFactory { builder, settings, viscosity_range: peristalsis_core::paper::TRAINING_VISCOSITY_RANGE })
 }
 
 /// Trains a policy.

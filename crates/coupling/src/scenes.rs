@@ -19,20 +19,84 @@
 //! contact energy ∝ s³ (so its force ∝ s², like the actuator force f ∝ s², both per particle
 //! whose wall area ∝ s²). Spring stiffness is kept (a square spring lattice has a 2D modulus
 //! ≈ k independent of its pitch). The tube length L = rings·dL is kept by default
-//! (rings = 4·particles_per_ring).
+//! (rings = 4·particles_per_ring). [`Geometry`] is the one place these lengths and scale
+//! factors are computed; the scenario files and the LAMMPS export read them from it.
 
 use crate::{CosineContact, CouplingError, PeristalticActuator, World, WorldParameters};
-use peristalsis_core::{Domain, Vector};
+use peristalsis_core::{paper, Domain, Vector};
 use peristalsis_lsm::{ChannelParameters, SpringNetwork, TubeParameters};
 use peristalsis_sph::kernel::{AnyKernel, KernelKind};
 use peristalsis_sph::viscosity::{AnyViscosity, Monaghan, Morris1997};
 use peristalsis_sph::{ParticleKind, Particles, Solver, Tait};
 use serde::{Deserialize, Serialize};
 
-/// The paper's tube radius, m.
-pub const PAPER_RADIUS: f64 = 0.025;
-/// The paper's particles per ring.
-pub const PAPER_PARTICLES_PER_RING: usize = 25;
+/// The paper's tube radius, m ([`paper::RADIUS`]).
+pub const PAPER_RADIUS: f64 = paper::RADIUS;
+/// The paper's particles per ring ([`paper::PARTICLES_PER_RING`]).
+pub const PAPER_PARTICLES_PER_RING: usize = paper::PARTICLES_PER_RING;
+/// Side of the periodic liquid box across the tube (bath only), in lattice pitches
+/// (docs/model.md §1.1).
+pub const BATH_PITCHES: usize = 11;
+
+/// The geometry of a scene at one resolution: lattice pitch, SPH support, tube length, and
+/// the factors that carry per-particle quantities given at the paper's resolution to this one
+/// (module docs, "Resolution scaling").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Geometry {
+    /// Membrane particles per ring.
+    pub particles_per_ring: usize,
+    /// Rings along the axis.
+    pub rings: usize,
+    /// Tube radius R (channel half-width), m.
+    pub radius: f64,
+}
+
+impl Geometry {
+    /// The geometry at the paper's radius; `rings` defaults to [`Geometry::default_rings`].
+    pub fn new(particles_per_ring: usize, rings: Option<usize>) -> Self {
+        Self { particles_per_ring, rings: rings.unwrap_or(Self::default_rings(particles_per_ring)), radius: PAPER_RADIUS }
+    }
+
+    /// Rings unless given: 4·particles_per_ring, which keeps the paper's tube length
+    /// L = 100·dL_paper = 0.628 m at every resolution.
+    pub fn default_rings(particles_per_ring: usize) -> usize {
+        4 * particles_per_ring
+    }
+
+    /// Lattice pitch dL = 2πR/particles_per_ring, m.
+    pub fn pitch(&self) -> f64 {
+        2.0 * std::f64::consts::PI * self.radius / self.particles_per_ring as f64
+    }
+
+    /// SPH support H = 2·dL, m.
+    pub fn support_radius(&self) -> f64 {
+        2.0 * self.pitch()
+    }
+
+    /// Tube (channel) length L = rings·dL, m.
+    pub fn length(&self) -> f64 {
+        self.rings as f64 * self.pitch()
+    }
+
+    /// Mass ρ₀dL³ of a particle at rest density `rest_density` (kg/m³), kg.
+    pub fn particle_mass(&self, rest_density: f64) -> f64 {
+        let dl = self.pitch();
+        rest_density * dl * dl * dl
+    }
+
+    /// s = dL/dL_paper = 25/particles_per_ring: lengths given at the paper's resolution
+    /// (the contact cutoff) scale by s.
+    pub fn length_scale(&self) -> f64 {
+        1.0 / (self.particles_per_ring as f64 / PAPER_PARTICLES_PER_RING as f64)
+    }
+
+    /// s²: per-particle forces given at the paper's resolution (the actuator's f) scale by the
+    /// particle's wall area.
+    pub fn force_scale(&self) -> f64 {
+        let s = self.length_scale();
+        s * s
+    }
+}
 
 /// Which viscosity model the liquid uses (model-spec 2).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -113,11 +177,11 @@ impl Default for SceneParameters {
             particles_per_ring: PAPER_PARTICLES_PER_RING,
             rings: None,
             radius: PAPER_RADIUS,
-            bath_pitches: 11,
-            rest_density: 1000.0,
+            bath_pitches: BATH_PITCHES,
+            rest_density: paper::REST_DENSITY,
             sound_speed: 0.5,
-            viscosity: ViscosityModel::LammpsCompatible { alpha: 1.0 },
-            spring_stiffness: 0.5,
+            viscosity: ViscosityModel::LammpsCompatible { alpha: paper::LAMMPS_ALPHA },
+            spring_stiffness: paper::SPRING_CONSTANT,
             bolus_length: None,
             neighbour_skin: 0.1,
             world: WorldParameters::default(),
@@ -163,14 +227,19 @@ impl SceneParameters {
         Ok(())
     }
 
+    /// The scene's [`Geometry`].
+    pub fn geometry(&self) -> Geometry {
+        Geometry { radius: self.radius, ..Geometry::new(self.particles_per_ring, self.rings) }
+    }
+
     /// Lattice pitch dL = 2πR/particles_per_ring, m.
     pub fn pitch(&self) -> f64 {
-        2.0 * std::f64::consts::PI * self.radius / self.particles_per_ring as f64
+        self.geometry().pitch()
     }
 
     /// Number of rings.
     pub fn ring_count(&self) -> usize {
-        self.rings.unwrap_or(4 * self.particles_per_ring)
+        self.geometry().rings
     }
 
     /// Whether a luminal liquid site at axial position `x` (m) is part of the content: always
@@ -185,22 +254,18 @@ impl SceneParameters {
         }
     }
 
-    fn scale(&self) -> f64 {
-        self.particles_per_ring as f64 / PAPER_PARTICLES_PER_RING as f64
-    }
-
     /// The world and actuator parameters scaled to this resolution.
     fn scaled(&self) -> (WorldParameters, PeristalticActuator) {
-        let s = 1.0 / self.scale();
+        let g = self.geometry();
+        let s = g.length_scale();
         let mut world = self.world.clone();
-        fn scale_contact(c: CosineContact, s: f64) -> CosineContact {
-            CosineContact { strength: c.strength * s * s * s, cutoff: c.cutoff * s }
-        }
-        world.contact = scale_contact(world.contact, s);
-        world.membrane_repulsion = world.membrane_repulsion.map(|c| scale_contact(c, s));
-        world.depth = self.pitch();
+        // Contact energy ∝ s³, so its force ∝ s² like the actuator's; cutoff ∝ s.
+        let scale_contact = |c: CosineContact| CosineContact { strength: c.strength * s * s * s, cutoff: c.cutoff * s };
+        world.contact = scale_contact(world.contact);
+        world.membrane_repulsion = world.membrane_repulsion.map(scale_contact);
+        world.depth = g.pitch();
         let mut actuator = self.actuator;
-        actuator.force *= s * s;
+        actuator.force *= g.force_scale();
         (world, actuator)
     }
 }
@@ -208,15 +273,15 @@ impl SceneParameters {
 /// The tube scene, in a bath or with liquid in the lumen only.
 pub fn tube(params: &SceneParameters, liquid: Liquid) -> Result<World<3, AnyKernel, AnyViscosity>, CouplingError> {
     params.validate()?;
-    let dl = params.pitch();
-    let rings = params.ring_count();
-    let rho0 = params.rest_density;
+    let geometry = params.geometry();
+    let (dl, rings, rho0) = (geometry.pitch(), geometry.rings, params.rest_density);
+    let mass = geometry.particle_mass(rho0);
     let membrane = TubeParameters {
         rings,
         particles_per_ring: params.particles_per_ring,
         radius: params.radius,
         axial_pitch: dl,
-        particle_mass: rho0 * dl * dl * dl,
+        particle_mass: mass,
         ..TubeParameters::default()
     }
     .build()?;
@@ -247,12 +312,12 @@ pub fn tube(params: &SceneParameters, liquid: Liquid) -> Result<World<3, AnyKern
                         .any(|p| domain.minimum_image(membrane.positions[ring * params.particles_per_ring + p] - x).norm() < 0.5 * dl)
                 });
                 if !occupied {
-                    fluid.push(ParticleKind::Fluid, x, Vector::<3>::zeros(), rho0 * dl * dl * dl, rho0);
+                    fluid.push(ParticleKind::Fluid, x, Vector::<3>::zeros(), mass, rho0);
                 }
             }
         }
     }
-    let kernel = AnyKernel::new(KernelKind::Lucy, 2.0 * dl, 3)?;
+    let kernel = AnyKernel::new(KernelKind::Lucy, geometry.support_radius(), 3)?;
     let sph =
         Solver::new(kernel, Tait::new(rho0, params.sound_speed)?, params.viscosity.build()?, domain)?.with_skin(params.neighbour_skin)?;
     let (world, actuator) = params.scaled();
@@ -262,14 +327,14 @@ pub fn tube(params: &SceneParameters, liquid: Liquid) -> Result<World<3, AnyKern
 /// A 2D channel between two membrane walls at y = ±R, liquid between them.
 pub fn channel(params: &SceneParameters) -> Result<World<2, AnyKernel, AnyViscosity>, CouplingError> {
     params.validate()?;
-    let dl = params.pitch();
-    let rings = params.ring_count();
-    let rho0 = params.rest_density;
+    let geometry = params.geometry();
+    let (dl, rings, rho0) = (geometry.pitch(), geometry.rings, params.rest_density);
+    let mass = geometry.particle_mass(rho0);
     let membrane = ChannelParameters {
         columns: rings,
         axial_pitch: dl,
         half_width: params.radius,
-        particle_mass: rho0 * dl * dl * dl,
+        particle_mass: mass,
         depth: dl,
         ..ChannelParameters::default()
     }
@@ -291,7 +356,7 @@ pub fn channel(params: &SceneParameters) -> Result<World<2, AnyKernel, AnyViscos
             fluid.push(ParticleKind::Fluid, x, Vector::<2>::zeros(), rho0 * dl * dl, rho0);
         }
     }
-    let kernel = AnyKernel::new(KernelKind::Lucy, 2.0 * dl, 2)?;
+    let kernel = AnyKernel::new(KernelKind::Lucy, geometry.support_radius(), 2)?;
     let sph =
         Solver::new(kernel, Tait::new(rho0, params.sound_speed)?, params.viscosity.build()?, domain)?.with_skin(params.neighbour_skin)?;
     let (world, actuator) = params.scaled();

@@ -1,16 +1,43 @@
-//! Wave control: fixed, ramped, or decided by a policy network (model-spec 4).
+//! Wave control: fixed, ramped, or decided by a policy network (docs/model.md §3–§5).
+//!
+//! # The path of v_WAVE, from a policy's action to the actuator force
+//!
+//! 1. **Built.** A scenario's `[wave]` ([`crate::scenario::WaveSpec`]) builds the
+//!    controller, [`WaveSpec::controller`](crate::scenario::WaveSpec::controller): a
+//!    [`WaveControl`] (fixed, ramp, or a [`PolicyController`] with its [`DecisionStep`]: the
+//!    [`SpeedRule`] and the decision interval) and the speed the clock starts at,
+//!    [`WaveControl::initial_speed`]. The training environment builds the same
+//!    [`DecisionStep`] from its [`EpisodeSettings`](crate::environment::EpisodeSettings).
+//! 2. **Episode start.** [`start_episode`] (used by [`crate::run::run`], the training
+//!    environment's reset, [`Scenario::build_settled`](crate::scenario::Scenario::build_settled)
+//!    and the LAMMPS export): the wall settles with the wave at rest and the force off
+//!    (docs/model.md §1.4), then the wave is put at x_c = 0 with its initial speed and the
+//!    clock reads 0.
+//! 3. **Decision.** Every [`DecisionStep::steps`] physics steps (0.1 s = 50 steps in the paper,
+//!    docs/model.md §4) the policy observes ([`Sensors`]: the receiving segment's perceived
+//!    strains, or the omniscient input), its network gives three probabilities, and
+//!    [`peristalsis_rl::select_action`] picks an action: in a run [`PolicyController::decide`],
+//!    in training the trainer, which hands it to the environment's `step`.
+//! 4. **Rule.** [`DecisionStep::act`] applies the action through [`SpeedRule::apply`]:
+//!    0 = v_WAVE + Δv, 1 = keep, 2 = v_WAVE − Δv, clamped to [v_min, v_max], and writes the
+//!    result to `actuator.wave_speed` (fixed and ramp controls write their schedule there in
+//!    [`WaveControl::before_step`]). These are the only writes of the speed after the world
+//!    is built.
+//! 5. **Force.** Each physics step the coupled world moves the propulsive section,
+//!    x_c += v_WAVE·dt (wrapping), and pushes each of its particles toward the axis with
+//!    f = 1e-3 N (docs/model.md §3; `peristalsis_coupling::PeristalticActuator`).
 //!
 //! The policy sees the receiving segment's radial strains (the ENS network's stretch
 //! sensors) or, for the omniscient baseline, the luminal content's position relative to the
 //! wave (meaningful where the content is a bolus) and, for a lumen full of liquid, also the
-//! content's motion (its v_COM over the last decision interval). Every decision interval (0.1 s) it picks one of three actions: 0 = v_WAVE + Δv,
-//! 1 = keep, 2 = v_WAVE − Δv; the speed is clamped to [v_min, v_max].
+//! content's motion (its v_COM over the last decision interval).
 //!
-//! Inflammation acts on the perception only (model-spec 4): where the inflamed region is
+//! Inflammation acts on the perception only (docs/model.md §4): where the inflamed region is
 //! and after the onset, a sensor reports ε' = ε/(1 − φ/100) instead of ε.
 
 use crate::scenario::InflammationSpec;
-use peristalsis_coupling::Simulation;
+use peristalsis_core::paper;
+use peristalsis_coupling::{Simulation, StepError};
 use peristalsis_enteric_nn::{omniscient_input, InputNormalisation, Network, NnError};
 use peristalsis_rl::{select_action, ActionSelection};
 use rand::rngs::StdRng;
@@ -41,7 +68,7 @@ pub enum Perception {
 }
 
 /// Strain that the stretch sensors' pooled input is divided by: 0.05 (5 %), the order of
-/// the ~6 % at which the paper's network cuts the speed (model-spec 7), so the first layer
+/// the ~6 % at which the paper's network cuts the speed (docs/model.md §7), so the first layer
 /// sees O(1) numbers where raw strains are ~1e-2.
 pub const STRAIN_SCALE: f64 = 0.05;
 
@@ -165,7 +192,7 @@ fn position_input(sim: &dyn Simulation) -> Result<Vec<f64>, NnError> {
     omniscient_input(sim.luminal_com().rem_euclid(length), a.position, length, section)
 }
 
-/// The speed rule of the three actions.
+/// The speed rule of the three actions (docs/model.md §4).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SpeedRule {
     /// Δv, m/s. Default 1e-3 (0.1 cm/s).
@@ -178,7 +205,7 @@ pub struct SpeedRule {
 
 impl Default for SpeedRule {
     fn default() -> Self {
-        Self { delta_v: 1e-3, speed_min: 0.0, speed_max: 0.1 }
+        Self { delta_v: paper::WAVE_SPEED_STEP, speed_min: 0.0, speed_max: paper::MAX_WAVE_SPEED }
     }
 }
 
@@ -194,6 +221,43 @@ impl SpeedRule {
     }
 }
 
+/// One decision of a policy, as a run and a training episode both take it: the cadence and
+/// what an action does to the actuator (module docs, steps 3–4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DecisionStep {
+    /// The speed rule.
+    pub rule: SpeedRule,
+    /// Time between decisions, s (the paper: 0.1).
+    pub interval: f64,
+}
+
+impl DecisionStep {
+    /// Physics steps per decision at time step `time_step`: round(interval/dt), at least 1.
+    pub fn steps(&self, time_step: f64) -> u64 {
+        ((self.interval / time_step).round() as u64).max(1)
+    }
+
+    /// Applies `action` to the wave: the rule's new speed from the current one, written to
+    /// `actuator.wave_speed`. Returns the new speed, m/s.
+    pub fn act(&self, sim: &mut dyn Simulation, action: usize) -> f64 {
+        let v = self.rule.apply(action, sim.actuator().wave_speed);
+        sim.actuator_mut().wave_speed = v;
+        v
+    }
+}
+
+/// Starts an episode (module docs, step 2): settles the wall for `settle` s with the wave at
+/// rest and the force off (docs/model.md §1.4: the wave front would otherwise move during
+/// settling), then puts the wave at x_c = 0 with `initial_speed` (m/s); the clock then reads 0.
+pub fn start_episode(sim: &mut dyn Simulation, settle: f64, initial_speed: f64) -> Result<(), StepError> {
+    sim.actuator_mut().wave_speed = 0.0;
+    sim.settle(settle)?;
+    let actuator = sim.actuator_mut();
+    actuator.position = 0.0;
+    actuator.wave_speed = initial_speed;
+    Ok(())
+}
+
 /// A policy network steering the wave.
 #[derive(Debug, Clone)]
 pub struct PolicyController {
@@ -201,8 +265,6 @@ pub struct PolicyController {
     pub network: Network,
     /// Its sensors.
     pub sensors: Sensors,
-    /// The speed rule.
-    pub rule: SpeedRule,
     /// Argmax or sampled decisions.
     pub selection: ActionSelection,
     rng: StdRng,
@@ -211,8 +273,8 @@ pub struct PolicyController {
 
 impl PolicyController {
     /// A controller; `seed` drives sampled decisions.
-    pub fn new(network: Network, sensors: Sensors, rule: SpeedRule, selection: ActionSelection, seed: u64) -> Self {
-        Self { network, sensors, rule, selection, rng: StdRng::seed_from_u64(seed), features: Vec::new() }
+    pub fn new(network: Network, sensors: Sensors, selection: ActionSelection, seed: u64) -> Self {
+        Self { network, sensors, selection, rng: StdRng::seed_from_u64(seed), features: Vec::new() }
     }
 
     /// The pooled inputs of the last decision ([`crate::policy_map::features`]).
@@ -220,17 +282,17 @@ impl PolicyController {
         &self.features
     }
 
-    /// Observes, decides and returns (action, new speed).
-    pub fn decide(&mut self, sim: &dyn Simulation) -> Result<(usize, f64), NnError> {
+    /// Observes and decides: the action (module docs, step 3).
+    pub fn decide(&mut self, sim: &dyn Simulation) -> Result<usize, NnError> {
         let obs = self.sensors.observe(sim)?;
         self.features = crate::policy_map::features(self.sensors.perception, &obs);
         let p = self.network.probabilities(&obs)?;
-        let action = select_action(&p, self.selection, &mut self.rng);
-        Ok((action, self.rule.apply(action, sim.actuator().wave_speed)))
+        Ok(select_action(&p, self.selection, &mut self.rng))
     }
 }
 
-/// How the wave speed is set during a run.
+/// How the wave speed is set during a run (built by
+/// [`WaveSpec::controller`](crate::scenario::WaveSpec::controller)).
 #[derive(Debug, Clone)]
 pub enum WaveControl {
     /// A constant speed, m/s.
@@ -244,23 +306,25 @@ pub enum WaveControl {
         /// Ramp duration, s.
         duration: f64,
     },
-    /// A policy network, deciding every `interval` s.
+    /// A policy network, deciding every `decisions.interval` s.
     Policy {
         /// The controller.
         controller: Box<PolicyController>,
-        /// Decision interval, s.
-        interval: f64,
+        /// The cadence and the speed rule.
+        decisions: DecisionStep,
+        /// The speed at the start of the clock, m/s (before the first decision).
+        initial_speed: f64,
     },
 }
 
 impl WaveControl {
-    /// Speed at t = 0 of the schedule (a policy has none: 0; a policy run starts at the
-    /// speed the world was built with, the scenario's `wave.initial_speed`).
+    /// Speed at the start of the clock, m/s: the fixed speed, the ramp's start, or the
+    /// policy's initial speed.
     pub fn initial_speed(&self) -> f64 {
         match self {
             WaveControl::Fixed(v) => *v,
             WaveControl::Ramp { from, .. } => *from,
-            WaveControl::Policy { .. } => 0.0,
+            WaveControl::Policy { initial_speed, .. } => *initial_speed,
         }
     }
 
@@ -277,11 +341,10 @@ impl WaveControl {
                 sim.actuator_mut().wave_speed = *from + (*to - *from) * f;
                 Ok(None)
             }
-            WaveControl::Policy { controller, interval } => {
-                let every = ((*interval / sim.time_step()).round() as u64).max(1);
-                if step % every == 0 {
-                    let (action, v) = controller.decide(sim)?;
-                    sim.actuator_mut().wave_speed = v;
+            WaveControl::Policy { controller, decisions, .. } => {
+                if step % decisions.steps(sim.time_step()) == 0 {
+                    let action = controller.decide(sim)?;
+                    decisions.act(sim, action);
                     Ok(Some(action))
                 } else {
                     Ok(None)

@@ -1,23 +1,26 @@
 //! The one place where the physics meets the learning: a coupled world as a
-//! [`peristalsis_rl::Environment`] (model-spec 5).
+//! [`peristalsis_rl::Environment`] (docs/model.md §5).
 //!
-//! An episode: build the world for the iteration's viscosity, settle it (actuator off),
-//! start at the episode's initial wave speed ([`InitialSpeed`]: from rest, v_WAVE = 0, in
+//! An episode: build the world for the iteration's viscosity, settle it and start the wave
+//! ([`crate::control::start_episode`], as a run does: wave at rest and force off while the
+//! wall settles, then x_c = 0) at the episode's initial wave speed ([`InitialSpeed`]: from rest, v_WAVE = 0, in
 //! the paper; or drawn uniformly per episode from the reset seed, i.e. from the run seed,
-//! the iteration and the episode index), then one decision every `decision_interval` (0.1 s): the
-//! action changes v_WAVE by ±Δv or keeps it, the world advances to the next decision, and the
+//! the iteration and the episode index), then one decision every `decision_interval` (0.1 s;
+//! [`crate::control::DecisionStep`], the one a run takes): the action changes v_WAVE by ±Δv
+//! or keeps it, the world advances to the next decision, and the
 //! reward is the luminal centre of mass's axial displacement over that interval divided by
 //! the episode duration — so an episode's return is v_COM over the episode. The observation
 //! is the receiving segment's (perceived) strains, or the omniscient input.
 //!
-//! The iteration's context is the viscosity, drawn log-uniformly in [7.8e-3, 7.8e-1] Pa·s
-//! (the paper says only "random").
+//! The iteration's context is the viscosity, drawn log-uniformly in
+//! [`paper::TRAINING_VISCOSITY_RANGE`] = [7.8e-3, 7.8e-1] Pa·s (docs/model.md §5: the paper
+//! says only "random").
 //!
 //! A guard trip of the world (any [`StepError`]: leak, runaway, density error, non-finite
 //! state) ends only its episode: `step` returns a truncated [`Step`] with the reward earned
 //! up to the last good physics step, and [`Environment::guard_trip`] says why.
 
-use crate::control::{Sensors, SpeedRule};
+use crate::control::{start_episode, DecisionStep, Sensors, SpeedRule};
 use peristalsis_coupling::{Simulation, StepError};
 use peristalsis_enteric_nn::NnError;
 use peristalsis_rl::{Environment, EnvironmentFactory, Observation, Step};
@@ -128,7 +131,7 @@ impl fmt::Display for InitialSpeed {
 /// The episode settings shared by all episodes.
 #[derive(Debug, Clone)]
 pub struct EpisodeSettings {
-    /// Episode duration after settling, s. Default 5 (model-spec 5).
+    /// Episode duration after settling, s. Default 5 (docs/model.md §5).
     pub duration: f64,
     /// Settling before the clock starts, s.
     pub settle: f64,
@@ -140,6 +143,14 @@ pub struct EpisodeSettings {
     pub rule: SpeedRule,
     /// What the network sees.
     pub sensors: Sensors,
+}
+
+impl EpisodeSettings {
+    /// The decision step of an episode: the speed rule and the decision interval (the
+    /// one a run takes too, [`crate::control`]).
+    pub fn decision_step(&self) -> DecisionStep {
+        DecisionStep { rule: self.rule, interval: self.decision_interval }
+    }
 }
 
 /// A coupled world as an RL environment.
@@ -177,8 +188,7 @@ impl Environment for PeristalsisEnvironment {
         // A failure here (the world cannot be built, or trips at rest while settling) is not
         // something a policy caused: it stays an error.
         let mut sim = (self.builder)(self.viscosity).map_err(|source| EnvironmentError::Build { viscosity: self.viscosity, source })?;
-        sim.settle(self.settings.settle)?;
-        sim.actuator_mut().wave_speed = self.settings.initial_speed.draw(seed, &self.settings.rule);
+        start_episode(sim.as_mut(), self.settings.settle, self.settings.initial_speed.draw(seed, &self.settings.rule))?;
         self.com = sim.luminal_com();
         self.trip = None;
         self.settings.sensors.restart();
@@ -189,9 +199,9 @@ impl Environment for PeristalsisEnvironment {
 
     fn step(&mut self, action: usize) -> Result<Step, EnvironmentError> {
         let sim = self.sim.as_mut().ok_or(EnvironmentError::NotReset)?;
-        let v = self.settings.rule.apply(action, sim.actuator().wave_speed);
-        sim.actuator_mut().wave_speed = v;
-        let steps = ((self.settings.decision_interval / sim.time_step()).round() as u64).max(1);
+        let decision = self.settings.decision_step();
+        decision.act(sim.as_mut(), action);
+        let steps = decision.steps(sim.time_step());
         let mut last_good_com = self.com;
         for _ in 0..steps {
             match sim.step() {
@@ -236,7 +246,8 @@ pub struct PeristalsisFactory {
     pub builder: WorldBuilder,
     /// Episode settings.
     pub settings: EpisodeSettings,
-    /// Viscosity range drawn log-uniformly, Pa·s. Default [7.8e-3, 7.8e-1].
+    /// Viscosity range drawn log-uniformly, Pa·s. The paper's:
+    /// [`paper::TRAINING_VISCOSITY_RANGE`].
     pub viscosity_range: (f64, f64),
 }
 

@@ -1,12 +1,11 @@
 //! From a [`Scenario`] to a finished run, and the fixed-wave sweep (paper Fig. 2).
 
-use crate::control::{Perception, PolicyController, Sensors, SpeedRule, WaveControl};
+use crate::control::{Perception, Sensors, WaveControl};
 use crate::output::plot::{multi_panel, Chart, Series, SeriesStyle};
 use crate::output::{read_csv, write_atomic, OutputError, TimeSeriesWriter};
 use crate::run::{run, RunError, RunSpec, RunSummary};
 use crate::scenario::{Scenario, ScenarioError, WaveSpec};
 use peristalsis_enteric_nn::{Network, NnError};
-use peristalsis_rl::ActionSelection;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -56,26 +55,14 @@ pub fn sensors_for(network: &Network, scenario: &Scenario) -> Sensors {
     Sensors::new(Perception::of_network(network), scenario.inflammation.clone())
 }
 
-/// The wave control of a scenario (`policy` overrides the scenario's policy file).
+/// The wave control of a scenario ([`WaveSpec::controller`]; `policy` overrides the
+/// scenario's policy file).
 pub fn wave_control(scenario: &Scenario, policy: Option<&Path>) -> Result<WaveControl, ExecuteError> {
-    Ok(match &scenario.wave {
-        WaveSpec::Fixed { speed } => WaveControl::Fixed(*speed),
-        WaveSpec::Ramp { ramp_from, ramp_to, ramp_duration } => {
-            WaveControl::Ramp { from: *ramp_from, to: *ramp_to, duration: *ramp_duration }
-        }
-        WaveSpec::Policy { policy: file, decision_interval, delta_v, speed_min, speed_max, greedy, .. } => {
-            let path =
-                policy.map(Path::to_path_buf).or_else(|| file.clone()).ok_or_else(|| ExecuteError::NoPolicy(scenario.name.clone()))?;
-            let network = Network::load(&path).map_err(|source| ExecuteError::Policy { path: path.clone(), source })?;
-            let sensors = sensors_for(&network, scenario);
-            let rule = SpeedRule { delta_v: *delta_v, speed_min: *speed_min, speed_max: *speed_max };
-            let selection = if *greedy { ActionSelection::Greedy } else { ActionSelection::Sample };
-            WaveControl::Policy {
-                controller: Box::new(PolicyController::new(network, sensors, rule, selection, scenario.seed)),
-                interval: *decision_interval,
-            }
-        }
-    })
+    let load = |file: Option<&Path>| {
+        let path = policy.or(file).map(Path::to_path_buf).ok_or_else(|| ExecuteError::NoPolicy(scenario.name.clone()))?;
+        Network::load(&path).map_err(|source| ExecuteError::Policy { path, source })
+    };
+    scenario.wave.controller(load, scenario.inflammation.as_ref(), scenario.seed)
 }
 
 /// Options of a scenario run.

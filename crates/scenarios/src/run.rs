@@ -9,7 +9,7 @@
 //!   input the policy acted on: the mean perceived strain, or the omniscient inputs);
 //! * `snapshots/step_NNNNNNNN.vtp` and `snapshots/particles.pvd` when snapshots are on.
 
-use crate::control::WaveControl;
+use crate::control::{start_episode, WaveControl};
 use crate::output::plot::{line_chart, Chart, Series, SeriesStyle};
 use crate::output::{vtk, write_atomic, OutputError, TimeSeriesWriter};
 use crate::policy_map::input_names;
@@ -104,7 +104,7 @@ pub struct RunSummary {
     pub v_com_run: f64,
     /// Most luminal particles outside the wall at any row.
     pub leaks_max: usize,
-    /// Largest leaked fraction of the luminal liquid at any row (model-spec 1.4: the
+    /// Largest leaked fraction of the luminal liquid at any row (docs/model.md §1.4: the
     /// paper's wall leaks by design; measured, and in `lammps-compatible` mode never a stop).
     pub leaked_fraction_max: f64,
     /// Whether the receiving segment reached rings the wave closed on an earlier pass.
@@ -159,124 +159,175 @@ pub fn row(s: &StepStats) -> [f64; 17] {
     ]
 }
 
-/// Runs `spec`, writing every output into `out`. A guard trip ends the run early and is
-/// reported in the summary (`error`), with all outputs up to it complete; only I/O errors
-/// are returned as `Err`.
-pub fn run(mut spec: RunSpec, out: &Path) -> Result<RunSummary, RunError> {
-    std::fs::create_dir_all(out).map_err(|source| RunError::Directory { path: out.to_path_buf(), source })?;
-    let started = Instant::now();
-    let sim = spec.simulation.as_mut();
-    let dt = sim.time_step();
-    let total = (spec.duration / dt).round() as u64;
-    let bar = if spec.progress { indicatif::ProgressBar::new(total) } else { indicatif::ProgressBar::hidden() };
+/// The files a run writes as it steps: the time series, the decisions, the snapshots.
+struct Recorder {
+    series: TimeSeriesWriter,
+    decisions: Option<TimeSeriesWriter>,
+    rows: Vec<StepStats>,
+    snapshot_dir: PathBuf,
+    snapshots: Vec<(f64, String)>,
+}
+
+impl Recorder {
+    fn create(out: &Path, control: &WaveControl) -> Result<Self, RunError> {
+        let series = TimeSeriesWriter::create(out.join("timeseries.csv"), &COLUMNS)?;
+        let decisions = match control {
+            WaveControl::Policy { controller, .. } => {
+                let mut columns = vec!["t", "action", "v_wave"];
+                columns.extend(input_names(controller.sensors.perception).iter().map(|(name, _)| *name));
+                Some(TimeSeriesWriter::create(out.join("decisions.csv"), &columns)?)
+            }
+            _ => None,
+        };
+        Ok(Self { series, decisions, rows: Vec::new(), snapshot_dir: out.join("snapshots"), snapshots: Vec::new() })
+    }
+
+    fn push(&mut self, stats: StepStats) -> Result<(), RunError> {
+        self.series.push_row(&row(&stats))?;
+        self.rows.push(stats);
+        Ok(())
+    }
+
+    /// A decision row: time, action, new speed and the pooled input acted on.
+    fn decision(&mut self, sim: &dyn Simulation, control: &WaveControl, action: usize) -> Result<(), RunError> {
+        if let (Some(d), WaveControl::Policy { controller, .. }) = (self.decisions.as_mut(), control) {
+            let mut row = vec![sim.time(), action as f64, sim.actuator().wave_speed];
+            row.extend_from_slice(controller.last_features());
+            d.push_row(&row)?;
+        }
+        Ok(())
+    }
+
+    fn snapshot(&mut self, sim: &dyn Simulation, step: u64) -> Result<(), RunError> {
+        let dir = &self.snapshot_dir;
+        std::fs::create_dir_all(dir).map_err(|source| RunError::Directory { path: dir.clone(), source })?;
+        let name = format!("step_{step:08}.vtp");
+        vtk::write_vtp(dir.join(&name), &sim.snapshot())?;
+        self.snapshots.push((sim.time(), name));
+        Ok(())
+    }
+
+    /// Closes every file; returns the rows.
+    fn finish(self) -> Result<Vec<StepStats>, RunError> {
+        self.series.finish()?;
+        if let Some(d) = self.decisions {
+            d.finish()?;
+        }
+        if !self.snapshots.is_empty() {
+            vtk::write_pvd(self.snapshot_dir.join("particles.pvd"), &self.snapshots)?;
+        }
+        Ok(self.rows)
+    }
+}
+
+fn progress_bar(show: bool, total: u64) -> indicatif::ProgressBar {
+    let bar = if show { indicatif::ProgressBar::new(total) } else { indicatif::ProgressBar::hidden() };
     bar.set_style(
         indicatif::ProgressStyle::with_template("{spinner} [{bar:40}] {percent:>3}%  t = {msg}  elapsed {elapsed}  ETA {eta}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
             .progress_chars("=> "),
     );
-    let mut error = None;
-    if spec.settle > 0.0 {
-        bar.set_message(format!("settling ({:.2} s)", spec.settle));
-        if let Err(e) = sim.settle(spec.settle) {
-            error = Some(format!("during settling: {e}"));
-        }
-    }
-    let mut series = TimeSeriesWriter::create(out.join("timeseries.csv"), &COLUMNS)?;
-    let mut decisions = match &spec.control {
-        WaveControl::Policy { controller, .. } => {
-            let mut columns = vec!["t", "action", "v_wave"];
-            columns.extend(input_names(controller.sensors.perception).iter().map(|(name, _)| *name));
-            Some(TimeSeriesWriter::create(out.join("decisions.csv"), &columns)?)
-        }
-        _ => None,
-    };
-    let mut rows: Vec<StepStats> = Vec::new();
-    let mut snapshot_files = Vec::new();
-    let snap_dir = out.join("snapshots");
-    let com0 = sim.luminal_com();
-    let mut last = sim.observe();
-    let mut wave_sum = 0.0;
-    let mut steps = 0u64;
+    bar
+}
+
+/// What the stepping loop leaves for the summary.
+struct Stepped {
+    steps: u64,
+    wave_sum: f64,
+    error: Option<String>,
+}
+
+/// The stepping loop: the wave control before each step, a row every `every` steps and at
+/// the end, snapshots. A guard trip or a controller error stops it (in `error`).
+fn step_loop(spec: &mut RunSpec, recorder: &mut Recorder, bar: &indicatif::ProgressBar, total: u64) -> Result<Stepped, RunError> {
+    let sim = spec.simulation.as_mut();
     let every = spec.every.max(1);
-    if error.is_none() {
-        series.push_row(&row(&last))?;
-        rows.push(last);
-    }
-    while error.is_none() && steps < total {
+    let (mut steps, mut wave_sum) = (0u64, 0.0);
+    while steps < total {
         match spec.control.before_step(sim, steps) {
-            Ok(Some(action)) => {
-                if let (Some(d), WaveControl::Policy { controller, .. }) = (decisions.as_mut(), &spec.control) {
-                    let mut row = vec![sim.time(), action as f64, sim.actuator().wave_speed];
-                    row.extend_from_slice(controller.last_features());
-                    d.push_row(&row)?;
-                }
-            }
+            Ok(Some(action)) => recorder.decision(sim, &spec.control, action)?,
             Ok(None) => {}
-            Err(e) => {
-                error = Some(format!("wave controller: {e}"));
-                break;
-            }
+            Err(e) => return Ok(Stepped { steps, wave_sum, error: Some(format!("wave controller: {e}")) }),
         }
         wave_sum += sim.actuator().wave_speed;
-        match sim.step() {
-            Ok(s) => last = s,
-            Err(e) => {
-                error = Some(e.to_string());
-                break;
-            }
-        }
+        let last = match sim.step() {
+            Ok(s) => s,
+            Err(e) => return Ok(Stepped { steps, wave_sum, error: Some(e.to_string()) }),
+        };
         steps += 1;
         if steps % every == 0 || steps == total {
-            series.push_row(&row(&last))?;
-            rows.push(last);
+            recorder.push(last)?;
         }
         if spec.snapshots > 0 && steps % spec.snapshots == 0 {
-            std::fs::create_dir_all(&snap_dir).map_err(|source| RunError::Directory { path: snap_dir.clone(), source })?;
-            let name = format!("step_{steps:08}.vtp");
-            vtk::write_vtp(snap_dir.join(&name), &sim.snapshot())?;
-            snapshot_files.push((sim.time(), name));
+            recorder.snapshot(sim, steps)?;
         }
         if steps % 50 == 0 {
             bar.set_position(steps);
             bar.set_message(format!("{:.2} / {:.2} s  v_wave {:.2} cm/s", sim.time(), spec.duration, 100.0 * sim.actuator().wave_speed));
         }
     }
-    bar.finish_and_clear();
-    series.finish()?;
-    if let Some(d) = decisions {
-        d.finish()?;
-    }
-    if !snapshot_files.is_empty() {
-        vtk::write_pvd(snap_dir.join("particles.pvd"), &snapshot_files)?;
-    }
-    let plateau = match spec.plateau_window {
-        Some(window) => plateau_over(&rows, window),
-        None => plateau(&rows),
+    Ok(Stepped { steps, wave_sum, error: None })
+}
+
+/// Runs `spec`, writing every output into `out`. The episode starts as a training episode
+/// does ([`start_episode`]: the wall settles for `settle` s with the wave at rest, then the
+/// wave starts at x_c = 0 with the control's initial speed). A guard trip ends the run early
+/// and is reported in the summary (`error`), with all outputs up to it complete; only I/O
+/// errors are returned as `Err`.
+pub fn run(mut spec: RunSpec, out: &Path) -> Result<RunSummary, RunError> {
+    std::fs::create_dir_all(out).map_err(|source| RunError::Directory { path: out.to_path_buf(), source })?;
+    let started = Instant::now();
+    let dt = spec.simulation.time_step();
+    let total = (spec.duration / dt).round() as u64;
+    let bar = progress_bar(spec.progress, total);
+    bar.set_message(format!("settling ({:.2} s)", spec.settle));
+    let initial_speed = spec.control.initial_speed();
+    let settled = start_episode(spec.simulation.as_mut(), spec.settle, initial_speed);
+    let mut recorder = Recorder::create(out, &spec.control)?;
+    let com0 = spec.simulation.luminal_com();
+    let stepped = match settled {
+        Err(e) => Stepped { steps: 0, wave_sum: 0.0, error: Some(format!("during settling: {e}")) },
+        Ok(()) => {
+            recorder.push(spec.simulation.observe())?;
+            step_loop(&mut spec, &mut recorder, &bar, total)?
+        }
     };
+    bar.finish_and_clear();
+    let rows = recorder.finish()?;
+    let summary = summarize(&spec, &rows, &stepped, com0, started.elapsed().as_secs_f64());
+    write_atomic(out.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
+    if spec.plots {
+        write_plots(&rows, out)?;
+    }
+    Ok(summary)
+}
+
+fn summarize(spec: &RunSpec, rows: &[StepStats], stepped: &Stepped, com0: f64, wall: f64) -> RunSummary {
+    let sim = spec.simulation.as_ref();
+    let dt = sim.time_step();
+    let plateau = match spec.plateau_window {
+        Some(window) => plateau_over(rows, window),
+        None => plateau(rows),
+    };
+    let steps = stepped.steps;
     let simulated = steps as f64 * dt;
-    let wall = started.elapsed().as_secs_f64();
     let settle_steps = (spec.settle / dt).round() as u64;
-    let summary = RunSummary {
+    RunSummary {
         scenario: spec.scenario.clone(),
         simulated_seconds: simulated,
         steps,
         particles: sim.particle_count(),
         time_step: dt,
         plateau,
-        mean_wave_speed: if steps > 0 { wave_sum / steps as f64 } else { 0.0 },
+        mean_wave_speed: if steps > 0 { stepped.wave_sum / steps as f64 } else { 0.0 },
         v_com_run: if simulated > 0.0 { (sim.luminal_com() - com0) / simulated } else { 0.0 },
         leaks_max: rows.iter().map(|r| r.leaks).max().unwrap_or(0),
         leaked_fraction_max: rows.iter().map(|r| r.leaked_fraction).fold(0.0, f64::max),
         receiving_reached_closed: rows.iter().any(|r| r.receiving_reached_closed),
         wall_seconds: wall,
         particle_steps_per_second: sim.particle_count() as f64 * (steps + settle_steps) as f64 / wall.max(1e-9),
-        error,
-    };
-    write_atomic(out.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
-    if spec.plots {
-        write_plots(&rows, out)?;
+        error: stepped.error.clone(),
     }
-    Ok(summary)
 }
 
 /// Plateau values over the second half of the rows.
