@@ -5,7 +5,7 @@ use anyhow::{bail, Context, Result};
 use peristalsis_enteric_nn::file::write_atomic;
 use peristalsis_enteric_nn::{AdamParams, FitOptions, Network, NetworkConfig};
 use peristalsis_rl::{CemConfig, CemTrainer, EntericPolicy, Episode, LocalExecutor, PlateauStop, RlError, RolloutBatch, RolloutExecutor};
-use peristalsis_scenarios::control::{Perception, Sensors, SpeedRule};
+use peristalsis_scenarios::control::{Perception, Sensors};
 use peristalsis_scenarios::environment::{EpisodeSettings, InitialSpeed, PeristalsisFactory, WorldBuilder};
 use peristalsis_scenarios::execute::{execute, ExecuteOptions};
 use peristalsis_scenarios::output::plot::{line_chart, Chart, Series, SeriesStyle};
@@ -215,11 +215,8 @@ pub fn training_scenario(cfg: &TrainConfig) -> Result<Scenario> {
 /// The environment factory of a training scenario and config (no files read: the MPI ranks
 /// build theirs from the scenario and config rank 0 sends).
 pub fn training_factory(scenario: &Scenario, cfg: &TrainConfig) -> Result<PeristalsisFactory> {
-    let rule = match &scenario.wave {
-        WaveSpec::Policy { delta_v, speed_min, speed_max, .. } => {
-            SpeedRule { delta_v: *delta_v, speed_min: *speed_min, speed_max: *speed_max }
-        }
-        _ => bail!("scenario `{}` is not a policy scenario (wave.control must be \"policy\")", scenario.name),
+    let Some(rule) = scenario.wave.rule() else {
+        bail!("scenario `{}` is not a policy scenario (wave.control must be \"policy\")", scenario.name)
     };
     cfg.initial_speed.validate("initial_speed", rule.speed_min, rule.speed_max).map_err(|e| anyhow::anyhow!("training config: {e}"))?;
     let template = scenario.clone();

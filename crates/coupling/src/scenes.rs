@@ -1,6 +1,6 @@
 //! Ready-made worlds, each parameterised by resolution.
 //!
-//! * [`tube`] with [`Liquid::Bath`]: the paper's scene (model-spec 1.1): a periodic tube of
+//! * [`tube`] with [`Liquid::Bath`]: the paper's scene (docs/model.md §1.1): a periodic tube of
 //!   `rings × particles_per_ring` membrane particles in a periodic box of liquid filled at
 //!   the lattice pitch dL = 2πR/particles_per_ring, inside and outside the tube, minus the
 //!   sites the membrane occupies. At paper resolution: 2500 membrane and ~12,100 liquid.
@@ -10,7 +10,7 @@
 //!   only over a set axial length, starting at the receiving segment (just ahead of the
 //!   propulsive segment at x_c = 0), the rest of the lumen empty (the bath, if any, stays).
 //!   Where the content is a bolus, its position relative to the wave is information (the
-//!   omniscient baseline's input, model-spec 4); in a lumen full of liquid it is only the
+//!   omniscient baseline's input, docs/model.md §4); in a lumen full of liquid it is only the
 //!   wave's phase.
 //!
 //! **Resolution scaling.** Parameters are given at the paper's resolution (25 particles per
@@ -98,7 +98,7 @@ impl Geometry {
     }
 }
 
-/// Which viscosity model the liquid uses (model-spec 2).
+/// Which viscosity model the liquid uses (docs/model.md §2).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case", tag = "model")]
 pub enum ViscosityModel {
@@ -128,7 +128,7 @@ impl ViscosityModel {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Liquid {
-    /// Inside and outside the tube, in a periodic box (the paper, model-spec 1.1).
+    /// Inside and outside the tube, in a periodic box (the paper, docs/model.md §1.1).
     Bath,
     /// Inside the tube only.
     LumenOnly,
@@ -146,7 +146,7 @@ pub struct SceneParameters {
     /// Tube radius R (channel half-width), m. Default 0.025.
     pub radius: f64,
     /// Side of the periodic liquid box across the tube (bath only), in lattice pitches.
-    /// Default 11 (model-spec 1.1).
+    /// Default 11 (docs/model.md §1.1).
     pub bath_pitches: usize,
     /// Rest density ρ₀, kg/m³. Default 1000.
     pub rest_density: f64,
@@ -154,7 +154,7 @@ pub struct SceneParameters {
     pub sound_speed: f64,
     /// Viscosity model. Default LAMMPS-compatible with α = 1.
     pub viscosity: ViscosityModel,
-    /// Spring stiffness k (F = k(r − r₀)), N/m. Default 0.5 (model-spec 1.2).
+    /// Spring stiffness k (F = k(r − r₀)), N/m. Default 0.5 (docs/model.md §1.2).
     pub spring_stiffness: f64,
     /// Axial length of the luminal bolus, m: luminal liquid is placed only at
     /// x ∈ [x₀, x₀ + bolus_length) with x₀ = actuator.section_rings·dL (the receiving
@@ -260,9 +260,11 @@ impl SceneParameters {
         let s = g.length_scale();
         let mut world = self.world.clone();
         // Contact energy ∝ s³, so its force ∝ s² like the actuator's; cutoff ∝ s.
-        let scale_contact = |c: CosineContact| CosineContact { strength: c.strength * s * s * s, cutoff: c.cutoff * s };
-        world.contact = scale_contact(world.contact);
-        world.membrane_repulsion = world.membrane_repulsion.map(scale_contact);
+        fn scale_contact(c: CosineContact, s: f64) -> CosineContact {
+            CosineContact { strength: c.strength * s * s * s, cutoff: c.cutoff * s }
+        }
+        world.contact = scale_contact(world.contact, s);
+        world.membrane_repulsion = world.membrane_repulsion.map(|c| scale_contact(c, s));
         world.depth = g.pitch();
         let mut actuator = self.actuator;
         actuator.force *= g.force_scale();

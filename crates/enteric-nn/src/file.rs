@@ -5,13 +5,13 @@
 //! version before it interprets the data, so a checkpoint given where a network is expected,
 //! or a file from a future version, fails with an error that says so and names the file.
 //!
-//! Files are written to a temporary file in the destination's directory and then renamed
-//! over the destination, so a reader (or a crash) never sees a half-written file.
+//! Files are written by the workspace's one atomic writer ([`peristalsis_core::io`]): a
+//! temporary file in the destination's directory, renamed over the destination, so a reader
+//! (or a crash) never sees a half-written file.
 
 use crate::error::FileError;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
-use std::io::Write;
 use std::path::Path;
 
 #[derive(Serialize)]
@@ -32,19 +32,10 @@ struct EnvelopeIn<T> {
     data: T,
 }
 
-/// Writes `bytes` to `path` atomically: a temporary file in the same directory, flushed to
-/// disk, then renamed over `path`.
+/// Writes `bytes` to `path` atomically ([`peristalsis_core::io::write_atomic`]: a temporary
+/// file in the same directory, flushed to disk, then renamed over `path`).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
-    let io = |source| FileError::Io { path: path.to_path_buf(), source };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let mut tmp = tempfile::Builder::new().prefix(".tmp-").suffix(".tmp").tempfile_in(dir).map_err(io)?;
-    tmp.write_all(bytes).map_err(io)?;
-    tmp.as_file().sync_all().map_err(io)?;
-    tmp.persist(path).map_err(|e| io(e.error))?;
-    Ok(())
+    peristalsis_core::io::write_atomic(path, bytes).map_err(|source| FileError::Io { path: path.to_path_buf(), source })
 }
 
 /// Serialises `data` in a `{format, version, data}` envelope and writes it atomically.

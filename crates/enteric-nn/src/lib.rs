@@ -1,7 +1,7 @@
 //! A small dense network shaped like the enteric nervous system (ENS), trained by
 //! backpropagation with Adam.
 //!
-//! The ENS network of the peristalsis model (model-spec §4) reads the stretches
+//! The ENS network of the peristalsis model (docs/model.md §4) reads the stretches
 //! `εᵢ = (rᵢ − R)/R` of the 250 wall particles of the receiving segment, pools them into
 //! their mean, and chooses one of three actions (increase, keep, decrease the wave speed):
 //!

@@ -3,7 +3,7 @@
 use crate::error::NnError;
 use serde::{Deserialize, Serialize};
 
-/// Inflammation of a tube region as the network perceives it (model-spec §4).
+/// Inflammation of a tube region as the network perceives it (docs/model.md §4).
 ///
 /// An inflamed wall reports `ε + ε_φ` instead of `ε`, with degree
 /// `φ = 100 ε_φ/(ε + ε_φ)`, so the perceived stretch is `ε' = ε/(1 − φ/100)`,

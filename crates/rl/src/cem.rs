@@ -7,11 +7,11 @@ use crate::executor::{iteration_context, LocalExecutor, Phase, RolloutBatch, Rol
 use crate::percentile::percentile;
 use crate::policy::{pairs, ActionSelection, Policy, TrainablePolicy};
 use crate::seed::{stream_seed, Stream};
+use peristalsis_core::table::Table;
 use peristalsis_enteric_nn::file::{read_versioned_json, write_atomic, write_versioned_json};
 use peristalsis_enteric_nn::FitOptions;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::fmt::Write as _;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -31,7 +31,7 @@ pub struct PlateauStop {
     pub min_delta: f64,
 }
 
-/// Parameters of a CEM run (model-spec §5). Stored in every checkpoint.
+/// Parameters of a CEM run (docs/model.md §5). Stored in every checkpoint.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct CemConfig {
@@ -206,7 +206,7 @@ struct CheckpointData<P> {
     curve: Vec<IterationRecord>,
 }
 
-/// The cross-entropy method (model-spec §5).
+/// The cross-entropy method (docs/model.md §5).
 ///
 /// Iteration `k`: draw the context from `Stream::Context(seed, k)`; run M episodes in
 /// parallel, episode `i` reset with `Stream::EnvironmentReset(seed, k, i)` and sampling
@@ -505,30 +505,37 @@ impl<P: TrainablePolicy> CemTrainer<P> {
 
 /// The learning curve as CSV text, one header line and one row per iteration.
 pub fn curve_csv(curve: &[IterationRecord]) -> String {
-    let mut s = String::from(
-        "iteration,context,reward_mean,reward_min,reward_max,elite_bound,elite_episodes,elite_samples,loss,steps,guard_trips,wall_time_s\n",
-    );
+    let mut table = Table::new([
+        "iteration",
+        "context",
+        "reward_mean",
+        "reward_min",
+        "reward_max",
+        "elite_bound",
+        "elite_episodes",
+        "elite_samples",
+        "loss",
+        "steps",
+        "guard_trips",
+        "wall_time_s",
+    ]);
     for r in curve {
-        let context =
-            if r.context.contains([',', '"', '\n', '\r']) { format!("\"{}\"", r.context.replace('"', "\"\"")) } else { r.context.clone() };
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{},{},{},{},{}",
-            r.iteration,
-            context,
-            r.reward_mean,
-            r.reward_min,
-            r.reward_max,
-            r.elite_bound,
-            r.elite_episodes,
-            r.elite_samples,
-            r.loss,
-            r.steps,
-            r.guard_trips,
-            r.wall_time_s
-        );
+        table.push([
+            r.iteration.to_string(),
+            r.context.clone(),
+            r.reward_mean.to_string(),
+            r.reward_min.to_string(),
+            r.reward_max.to_string(),
+            r.elite_bound.to_string(),
+            r.elite_episodes.to_string(),
+            r.elite_samples.to_string(),
+            r.loss.to_string(),
+            r.steps.to_string(),
+            r.guard_trips.to_string(),
+            r.wall_time_s.to_string(),
+        ]);
     }
-    s
+    table.to_csv()
 }
 
 /// The `(reset, actions)` seeds of episode `episode` of training iteration `iteration`:
@@ -556,27 +563,40 @@ where
 {
     let seeds = episode_seeds(config.seed, iteration, episode);
     let phase = format!("iteration {iteration}");
-    one_episode(policy, factory, context, &phase, episode, seeds, config.max_steps, ActionSelection::Sample)
+    let batch = Batch { phase: &phase, max_steps: config.max_steps, selection: ActionSelection::Sample };
+    one_episode(policy, factory, context, &batch, episode, seeds)
 }
 
-/// Creates episode `i`'s environment and runs it, naming `phase` and `i` in any error.
+/// How the episodes of one batch run: the phase named in errors, the step limit and the
+/// action selection.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Batch<'a> {
+    /// Named in errors ("iteration 3", "evaluation").
+    pub phase: &'a str,
+    /// Step limit of an episode.
+    pub max_steps: usize,
+    /// Sampled or greedy actions.
+    pub selection: ActionSelection,
+}
+
+/// Creates episode `i`'s environment and runs it, naming the batch's phase and `i` in any
+/// error.
 fn one_episode<P, F>(
     policy: &P,
     factory: &F,
     context: &F::Context,
-    phase: &str,
+    batch: &Batch<'_>,
     i: usize,
     (reset_seed, action_seed): (u64, u64),
-    max_steps: usize,
-    selection: ActionSelection,
 ) -> Result<Episode, RlError>
 where
     P: Policy + ?Sized,
     F: EnvironmentFactory,
 {
+    let phase = batch.phase;
     let mut env =
         factory.create(context).map_err(|e| RlError::EnvironmentCreation { phase: phase.to_owned(), episode: i, source: Box::new(e) })?;
-    run_episode(&mut env, policy, reset_seed, action_seed, selection, max_steps).map_err(|source| RlError::Episode {
+    run_episode(&mut env, policy, reset_seed, action_seed, batch.selection, batch.max_steps).map_err(|source| RlError::Episode {
         phase: phase.to_owned(),
         episode: i,
         source,
@@ -590,9 +610,7 @@ pub(crate) fn rollouts<P, F>(
     factory: &F,
     context: &F::Context,
     episodes: Range<usize>,
-    phase: &str,
-    max_steps: usize,
-    selection: ActionSelection,
+    batch: &Batch<'_>,
     seeds: impl Fn(usize) -> (u64, u64) + Sync,
 ) -> Result<Vec<Episode>, RlError>
 where
@@ -600,7 +618,7 @@ where
     F: EnvironmentFactory,
 {
     let results: Vec<Result<Episode, RlError>> =
-        episodes.into_par_iter().map(|i| one_episode(policy, factory, context, phase, i, seeds(i), max_steps, selection)).collect();
+        episodes.into_par_iter().map(|i| one_episode(policy, factory, context, batch, i, seeds(i))).collect();
     // The first failure in episode order, so the reported error does not depend on timing.
     results.into_iter().collect()
 }

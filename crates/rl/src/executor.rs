@@ -11,7 +11,7 @@
 //! episode's streams derive from `(seed, iteration, episode)`, any split gives the same
 //! episodes, bit for bit.
 
-use crate::cem::rollouts;
+use crate::cem::{rollouts, Batch};
 use crate::env::EnvironmentFactory;
 use crate::episode::Episode;
 use crate::error::RlError;
@@ -101,7 +101,9 @@ impl RolloutBatch {
         F: EnvironmentFactory,
     {
         let phase = self.phase;
-        rollouts(policy, factory, context, range, &phase.to_string(), self.max_steps, self.selection, |i| phase.episode_seeds(i))
+        let name = phase.to_string();
+        let batch = Batch { phase: &name, max_steps: self.max_steps, selection: self.selection };
+        rollouts(policy, factory, context, range, &batch, |i| phase.episode_seeds(i))
     }
 }
 

@@ -3,7 +3,7 @@
 //!
 //! # The cross-entropy method
 //!
-//! Each iteration `k` (model-spec §5):
+//! Each iteration `k` (docs/model.md §5):
 //! 1. draw a context `c_k` (e.g. a viscosity) from a stream seeded by `(seed, k)`;
 //! 2. run M episodes in parallel, actions sampled `aₜ ~ π(· | oₜ)`, return `Gᵢ = Σₜ rₜ`;
 //! 3. bound `b = P_q(G₁, …, G_M)`, the q-th percentile by numpy's linear interpolation

@@ -1,6 +1,6 @@
 //! "Speed up below a strain threshold, slow down above it": a test environment whose
 //! optimal policy is a threshold on the sensed stretch, the behaviour the paper's network
-//! learned (cut the speed when ε reaches ~6 %, model-spec 7).
+//! learned (cut the speed when ε reaches ~6 %, docs/model.md §7).
 //!
 //! A speed `v ∈ {0, …, n}` (in steps of Δv) starts uniformly at random in `0..=n` (drawn from
 //! the reset seed, as the peristalsis environment's random initial speed); actions 0/1/2

@@ -1,10 +1,11 @@
 //! From a [`Scenario`] to a finished run, and the fixed-wave sweep (paper Fig. 2).
 
-use crate::control::{Perception, Sensors, WaveControl};
+use crate::control::WaveControl;
 use crate::output::plot::{multi_panel, Chart, Series, SeriesStyle};
 use crate::output::{read_csv, write_atomic, OutputError, TimeSeriesWriter};
 use crate::run::{run, RunError, RunSpec, RunSummary};
 use crate::scenario::{Scenario, ScenarioError, WaveSpec};
+use peristalsis_core::paper;
 use peristalsis_enteric_nn::{Network, NnError};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -46,13 +47,6 @@ pub enum ExecuteError {
     /// JSON serialisation.
     #[error("serialising: {0}")]
     Json(#[from] serde_json::Error),
-}
-
-/// The sensors a network expects ([`Perception::of_network`]): pooled stretch sensors for
-/// the ENS network, the omniscient position input for an unpooled one-input network, position
-/// and motion for an unpooled two-input network.
-pub fn sensors_for(network: &Network, scenario: &Scenario) -> Sensors {
-    Sensors::new(Perception::of_network(network), scenario.inflammation.clone())
 }
 
 /// The wave control of a scenario ([`WaveSpec::controller`]; `policy` overrides the
@@ -140,9 +134,9 @@ pub struct SweepResult {
     pub optimum: Vec<(f64, f64, f64)>,
 }
 
-/// The paper's sweep axes (Fig. 2): 1–10 cm/s × the three viscosities.
+/// The paper's sweep axes (Fig. 2): 1–10 cm/s × the three viscosities ([`paper::VISCOSITIES`]).
 pub fn paper_axes() -> (Vec<f64>, Vec<f64>) {
-    ((1..=10).map(|k| k as f64 * 0.01).collect(), vec![7.85e-3, 7.85e-2, 7.85e-1])
+    ((1..=10).map(|k| k as f64 * 0.01).collect(), paper::VISCOSITIES.to_vec())
 }
 
 /// Runs (or reuses) every point of a fixed-wave sweep based on `base`: a point whose

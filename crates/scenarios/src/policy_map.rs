@@ -13,9 +13,9 @@
 use crate::control::Perception;
 use crate::output::plot::{multi_panel, Chart, Series, SeriesStyle};
 use crate::output::{write_atomic, OutputError};
+use peristalsis_core::table::Table;
 use peristalsis_enteric_nn::{Network, NnError};
 use serde::{Deserialize, Serialize};
-use std::fmt::Write as _;
 use std::path::Path;
 
 /// Points of each swept input.
@@ -126,12 +126,12 @@ pub fn crossings(rows: &[MapRow], input: usize) -> Vec<f64> {
 pub fn write_policy_map(network: &Network, perception: Perception, ranges: &InputRanges, out: &Path) -> Result<Vec<MapRow>, MapError> {
     let rows = policy_map(network, perception, ranges)?;
     let names = input_names(perception);
-    let mut csv = String::from("input,value,p_increase,p_keep,p_decrease\n");
+    let mut csv = Table::new(["input", "value", "p_increase", "p_keep", "p_decrease"]);
     for r in &rows {
         let [a, b, c] = r.probabilities;
-        let _ = writeln!(csv, "{},{},{a},{b},{c}", names[r.input].0, r.value);
+        csv.push([names[r.input].0.to_string(), r.value.to_string(), a.to_string(), b.to_string(), c.to_string()]);
     }
-    write_atomic(out.join("policy_map.csv"), csv.as_bytes())?;
+    write_atomic(out.join("policy_map.csv"), csv.to_csv().as_bytes())?;
     let charts: Vec<Chart> = (0..ranges.ranges.len())
         .map(|k| {
             let series = ["P(increase)", "P(keep)", "P(decrease)"]

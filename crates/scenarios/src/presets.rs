@@ -9,7 +9,7 @@
 //! | `training` | paper-3d | a CEM episode: 5 s from rest, sampled actions |
 //! | `healthy-*-fast`, `fixed-wave-sweep-fast`, `training-fast` | channel-2d | fast variants |
 //! | `training-bolus-fast` | channel-2d | a CEM episode with a bolus of 2ΔL in the lumen (the omniscient baseline's scene) |
-//! | `fixed-wave-sweep-lumen` | lumen-3d | sweep base with liquid in the lumen only (model-spec 1.1) |
+//! | `fixed-wave-sweep-lumen` | lumen-3d | sweep base with liquid in the lumen only (docs/model.md §1.1) |
 //!
 //! Policy presets carry no policy file: the caller supplies one (the trainer during
 //! training). The fast fidelity is `channel-2d`: the speed-accuracy study
@@ -18,7 +18,7 @@
 //!
 //! ```
 //! let scenario = peristalsis_scenarios::presets::get("healthy-low").expect("a shipped preset");
-//! assert_eq!(scenario.liquid.viscosity, 7.85e-3);
+//! assert_eq!(scenario.liquid.viscosity, peristalsis_core::paper::VISCOSITIES[0]);
 //! ```
 
 use crate::scenario::Scenario;

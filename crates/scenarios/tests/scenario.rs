@@ -241,7 +241,7 @@ fn load_and_save_name_the_file() {
     assert!(Scenario::load(&missing).unwrap_err().to_string().contains("missing.toml"));
 }
 
-/// model-spec 2.2: μ = 7.85e-3 Pa·s at the paper's resolution (H = 2·dL = 0.012566 m) is
+/// docs/model.md §2.2: μ = 7.85e-3 Pa·s at the paper's resolution (H = 2·dL = 0.012566 m) is
 /// c₀ = 0.005 m/s. The paper's labels are rounded: 8μ/(ρ₀H) = 0.0049975, 5e-4 relative
 /// below 0.005, so the tolerance is 1e-3 relative.
 #[test]
@@ -262,7 +262,7 @@ fn lammps_sound_speed_rule_gives_the_papers_values() {
     assert_eq!(fixed.sound_speed(), 0.2);
 }
 
-/// model-spec 2.3: c₀ = max(10·v_max, √(p_max/(0.01ρ₀))), p_max = 1e-3 N/dL² = 25.33 Pa, so
+/// docs/model.md §2.3: c₀ = max(10·v_max, √(p_max/(0.01ρ₀))), p_max = 1e-3 N/dL² = 25.33 Pa, so
 /// c₀ = 1.5915 m/s unless the wave can run faster than 0.159 m/s.
 #[test]
 fn physical_sound_speed_rule() {
@@ -323,7 +323,7 @@ fn bolus_scene_fills_only_the_bolus() {
 }
 
 /// The paper's model (lammps-compatible) leaks by design: its guard measures the leak and
-/// never stops for it (model-spec 1.4); the physical mode's wall is meant to seal. The 3D
+/// never stops for it (docs/model.md §1.4); the physical mode's wall is meant to seal. The 3D
 /// presets of the paper's model have no membrane–membrane repulsion (the paper has none).
 #[test]
 fn the_paper_model_measures_its_leak_and_has_no_wall_repulsion() {

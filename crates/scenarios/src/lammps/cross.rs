@@ -4,6 +4,7 @@ use super::deck::{export_world, settled_world};
 use super::{check_scenario, io, unsupported, AtomIds, Body, Deck, DeckSpec, DumpSchedule, LammpsError, TubeWorld, LAMMPS_ENV};
 use crate::output::write_atomic;
 use crate::scenario::{Scenario, WaveSpec};
+use peristalsis_core::paper;
 use peristalsis_sph::kernel::Kernel;
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -332,8 +333,9 @@ fn compare_observables(ours: &[ObservableRow], theirs: &[ObservableRow]) -> Vec<
         .collect()
 }
 
-/// The viscosity labels of the cross-check (model-spec 2.2: c₀ = 0.005, 0.05, 0.5 m/s).
-pub const PAPER_VISCOSITIES: [f64; 3] = [7.85e-3, 7.85e-2, 7.85e-1];
+/// The viscosity labels of the cross-check ([`paper::VISCOSITIES`]; docs/model.md §2.2:
+/// c₀ = 0.005, 0.05, 0.5 m/s).
+pub const PAPER_VISCOSITIES: [f64; 3] = paper::VISCOSITIES;
 
 /// Tolerance after one step: the state agrees to round-off. Relative to h (positions), the
 /// largest speed (velocities) and ρ₀ (densities): an f64 ulp at these magnitudes is ~1e-16,

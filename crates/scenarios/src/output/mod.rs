@@ -1,11 +1,11 @@
 //! Output writers: CSV time series, charts (PNG + SVG), particle snapshots (VTK `.vtp` with a
 //! `.pvd` collection, LAMMPS dump).
 //!
-//! Every file is written to a temporary name in the target's directory, flushed to disk and then
-//! renamed over the target, so an interrupted run leaves either the previous file or the complete
-//! new one under the final name, never a truncated one. A rename within one directory is atomic
-//! on POSIX file systems; that is why the temporary file lives beside the target and not in
-//! `/tmp` (which may be another file system).
+//! Every file is written atomically by the workspace's one writer, [`peristalsis_core::io`]
+//! (a temporary name in the target's directory, flushed to disk, then renamed over the target),
+//! so an interrupted run leaves either the previous file or the complete new one under the final
+//! name, never a truncated one. Time series stream to `<path>.partial` and are renamed when
+//! finished ([`TimeSeriesWriter`]).
 //!
 //! ```
 //! use peristalsis_scenarios::output::{read_csv, TimeSeriesWriter};
@@ -26,10 +26,8 @@
 //! # }
 //! ```
 
-use std::fs::{self, File, OpenOptions};
-use std::io::{self, Write};
+use std::io;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 
 pub mod lammps;
 pub mod plot;
@@ -105,68 +103,12 @@ impl OutputError {
     }
 }
 
-/// Writes `bytes` to `path` atomically: to a temporary file `.<name>.tmp-<pid>-<n>` in the same
-/// directory, fsync, then rename over `path` (and, best effort, fsync the directory so the rename
-/// itself survives a crash). On failure the temporary file is removed and `path` is untouched.
-///
-/// The directory must exist.
+/// Writes `bytes` to `path` atomically ([`peristalsis_core::io::write_atomic`]: a temporary
+/// sibling, fsync, rename over `path`; on failure `path` is untouched). The directory must
+/// exist. The error names the file.
 pub fn write_atomic(path: impl AsRef<Path>, bytes: &[u8]) -> Result<(), OutputError> {
     let path = path.as_ref();
-    let (tmp, mut file) = create_temp_sibling(path, "")?;
-    let written = file.write_all(bytes).and_then(|()| file.sync_all());
-    drop(file);
-    if let Err(e) = written {
-        let _ = fs::remove_file(&tmp);
-        return Err(OutputError::io(&tmp, "write", e));
-    }
-    commit_temp(&tmp, path)
-}
-
-/// Distinguishes temporary files of threads of one process writing into one directory.
-static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
-
-/// The temporary sibling of `path`: `.<name>.tmp-<pid>-<n><suffix>` in the same directory.
-/// `suffix` lets a writer that picks the format by extension (the PNG encoder) see the right one.
-pub(crate) fn temp_sibling(path: &Path, suffix: &str) -> Result<PathBuf, OutputError> {
-    let name = path.file_name().ok_or_else(|| OutputError::invalid(path, "the path has no file name"))?;
-    let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(format!(".tmp-{}-{n}{suffix}", std::process::id()));
-    Ok(path.with_file_name(tmp_name))
-}
-
-/// Creates (exclusively) the temporary sibling of `path` and opens it for writing.
-pub(crate) fn create_temp_sibling(path: &Path, suffix: &str) -> Result<(PathBuf, File), OutputError> {
-    let tmp = temp_sibling(path, suffix)?;
-    let file = OpenOptions::new().write(true).create_new(true).open(&tmp).map_err(|e| OutputError::io(&tmp, "create", e))?;
-    Ok((tmp, file))
-}
-
-/// Renames a finished (already synced) temporary file over `path`; removes it on failure.
-pub(crate) fn commit_temp(tmp: &Path, path: &Path) -> Result<(), OutputError> {
-    if let Err(e) = fs::rename(tmp, path) {
-        let _ = fs::remove_file(tmp);
-        return Err(OutputError::io(path, "rename", e));
-    }
-    sync_parent_dir(path);
-    Ok(())
-}
-
-/// Fsyncs an existing file (one written by a library that does not sync) before its rename.
-pub(crate) fn sync_file(path: &Path) -> Result<(), OutputError> {
-    File::open(path).and_then(|f| f.sync_all()).map_err(|e| OutputError::io(path, "sync", e))
-}
-
-/// Best effort: makes a rename durable. Not every platform can open a directory, hence no error.
-pub(crate) fn sync_parent_dir(path: &Path) {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    if let Ok(d) = File::open(dir) {
-        let _ = d.sync_all();
-    }
+    peristalsis_core::io::write_atomic(path, bytes).map_err(|e| OutputError::io(path, "write", e))
 }
 
 /// Formats a number so that parsing it gives the same `f64` back (Rust's shortest round-trip

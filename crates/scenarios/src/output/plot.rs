@@ -9,7 +9,6 @@
 //! axis range, lines are clipped to it and points outside it are left out.
 
 use std::ffi::OsString;
-use std::fs;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -17,7 +16,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::{commit_temp, sync_file, temp_sibling, write_atomic, OutputError};
+use super::{write_atomic, OutputError};
 
 /// Image size of [`line_chart`], pixels (width, height).
 pub const LINE_CHART_SIZE: (u32, u32) = (900, 500);
@@ -184,20 +183,18 @@ fn render(stem: &Path, charts: &[Chart], columns: usize, size: (u32, u32)) -> Re
 
     // The PNG encoder writes the file itself and picks the format from the extension, so it
     // draws into a temporary sibling ending in `.png`, which is then synced and renamed.
-    let tmp = temp_sibling(&png, ".png")?;
-    let drawn = {
-        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
-        draw_panels(&root, &prepared, columns).and_then(|()| root.present().map_err(|e| e.to_string()))
-    };
-    if let Err(reason) = drawn {
-        let _ = fs::remove_file(&tmp);
+    let mut failed = None;
+    let written = peristalsis_core::io::write_atomic_with(&png, ".png", |tmp| {
+        let root = BitMapBackend::new(tmp, size).into_drawing_area();
+        draw_panels(&root, &prepared, columns).and_then(|()| root.present().map_err(|e| e.to_string())).map_err(|reason| {
+            failed = Some(reason);
+            std::io::Error::other("drawing failed")
+        })
+    });
+    if let Some(reason) = failed {
         return Err(OutputError::Plot { path: png, reason });
     }
-    if let Err(e) = sync_file(&tmp) {
-        let _ = fs::remove_file(&tmp);
-        return Err(e);
-    }
-    commit_temp(&tmp, &png)?;
+    written.map_err(|e| OutputError::io(&png, "write", e))?;
 
     let mut text = String::new();
     {

@@ -6,6 +6,7 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use super::{fmt_f64, OutputError};
+use peristalsis_core::table::Table;
 
 /// A CSV time series with a fixed header, one row of numbers per sample.
 ///
@@ -48,8 +49,8 @@ impl TimeSeriesWriter {
         let partial = partial_path(&path)?;
         let file = File::create(&partial).map_err(|e| OutputError::io(&partial, "create", e))?;
         let mut out = BufWriter::new(file);
-        let header = columns.iter().map(|c| c.as_ref().trim()).collect::<Vec<_>>().join(",");
-        writeln!(out, "{header}").map_err(|e| OutputError::io(&partial, "write", e))?;
+        let header = Table::new(columns.iter().map(|c| c.as_ref().trim())).to_csv();
+        out.write_all(header.as_bytes()).map_err(|e| OutputError::io(&partial, "write", e))?;
         Ok(Self { path, partial, out, columns: columns.len(), rows: 0, line: String::new() })
     }
 
@@ -93,7 +94,12 @@ impl TimeSeriesWriter {
         file.sync_all().map_err(|e| OutputError::io(&partial, "sync", e))?;
         drop(file);
         fs::rename(&partial, &path).map_err(|e| OutputError::io(&path, "rename", e))?;
-        super::sync_parent_dir(&path);
+        // Best effort: makes the rename durable (not every platform can open a directory).
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            if let Ok(d) = File::open(dir) {
+                let _ = d.sync_all();
+            }
+        }
         Ok(path)
     }
 }

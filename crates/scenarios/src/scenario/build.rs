@@ -29,7 +29,7 @@ impl Scenario {
         };
         p.world.membrane_repulsion = self.membrane.repulsion.then(CosineContact::default);
         p.world.anchor_stiffness = self.membrane.anchor_stiffness;
-        // The paper's wall leaks by design (model-spec 1.4; LAMMPS leaks the same way): in its
+        // The paper's wall leaks by design (docs/model.md §1.4; LAMMPS leaks the same way): in its
         // model the leak is measured and reported, never a stop.
         p.world.guard.stop_on_leak = self.liquid.model != LiquidModel::LammpsCompatible;
         p.actuator.section_rings = self.actuator.section_rings;
@@ -41,12 +41,14 @@ impl Scenario {
     }
 
     /// Validates, builds the world, and sets its time step (`"auto"`: 0.9 × the binding
-    /// stability limit, at most 2e-3 s, [`Scenario::binding_limit`]: the world's own limits at rest and the
-    /// [`Scenario::anticipated_limits`] of the running wave; a fixed step past that limit is
-    /// an error naming `time_step` and the limit). The actuator is on, with the scenario's section and force, at x_c = 0 and
-    /// the initial wave speed ([`crate::scenario::WaveSpec::initial_speed`]); nothing else drives the
-    /// speed: that is the wave controller's job. The world is not settled (the runner calls
-    /// [`Simulation::settle`] with [`Scenario::settle`], or use [`Scenario::build_settled`]).
+    /// stability limit, at most 2e-3 s, [`Scenario::binding_limit`]: the world's own limits at
+    /// rest and the [`Scenario::anticipated_limits`] of the running wave; a fixed step past that
+    /// limit is an error naming `time_step` and the limit). The actuator is on, with the
+    /// scenario's section and force, at x_c = 0 and the initial wave speed
+    /// ([`crate::scenario::WaveSpec::initial_speed`]); after that only the wave controller
+    /// sets the speed ([`crate::control`]). The world is not settled: a run, a training episode
+    /// and [`Scenario::build_settled`] start it with [`crate::control::start_episode`]
+    /// (settled for [`Scenario::settle`] s with the wave at rest, then the wave at x_c = 0).
     pub fn build(&self) -> Result<Box<dyn Simulation>, ScenarioError> {
         self.validate()?;
         let mut params = self.scene_parameters();
@@ -81,7 +83,7 @@ impl Scenario {
         Ok(sim)
     }
 
-    /// Stability limits (model-spec 6) that the freshly built world, at rest, cannot see, s:
+    /// Stability limits (docs/model.md §6) that the freshly built world, at rest, cannot see, s:
     /// the CFL limit with |v|max = the wave's top speed ([`WaveSpec::max_speed`]), and the
     /// body-force limit 0.25·√(ℓ/a) of the actuator's acceleration a = f/m on a membrane
     /// particle (ℓ = H/2, f and m at the scene's resolution).

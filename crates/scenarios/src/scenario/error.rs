@@ -20,7 +20,7 @@ pub enum ScenarioError {
         /// The valid range, with its unit.
         range: String,
     },
-    /// A fixed time step past the binding stability limit of the built world (model-spec 6).
+    /// A fixed time step past the binding stability limit of the built world (docs/model.md §6).
     #[error(
         "invalid time_step = {time_step} s: past the {binding} stability limit {limit:.4e} s of the built world \
          (valid range (0, {limit:.4e}] s; \"auto\" takes {AUTO_TIME_STEP_FRACTION} × the limit, at most {AUTO_TIME_STEP_MAX} s)"

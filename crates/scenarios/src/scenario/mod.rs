@@ -9,11 +9,11 @@
 //! struct denies unknown fields, so a misspelt key is an error naming the key.
 //!
 //! **Viscosity → sound speed.** With `model = "lammps-compatible"` the paper's viscosity is a
-//! label of the sound speed (model-spec 2.2): μ = ρ₀αHc₀/8 with α = 1 and H = 2·dL the SPH
+//! label of the sound speed (docs/model.md §2.2): μ = ρ₀αHc₀/8 with α = 1 and H = 2·dL the SPH
 //! support of the scene (dL = 2πR/particles_per_ring), so c₀ = 8μ/(ρ₀αH)
 //! ([`lammps_sound_speed`]; μ = 7.85e-3 Pa·s at 25 particles per ring gives c₀ = 0.005 m/s).
 //! With `model = "physical"` the Morris viscosity is μ itself and
-//! c₀ = max(10·v_max, √(p_max/(0.01ρ₀))) (model-spec 2.3, [`physical_sound_speed`]), with
+//! c₀ = max(10·v_max, √(p_max/(0.01ρ₀))) (docs/model.md §2.3, [`physical_sound_speed`]), with
 //! v_max the largest wave speed the control can reach and p_max = f/dL² the actuator's
 //! pressure (f = 1e-3 N at dL = 6.2832e-3 m: p_max = 25.3 Pa, so c₀ = 1.59 m/s whenever
 //! v_max ≤ 0.159 m/s). `liquid.sound_speed` overrides either rule.
@@ -85,8 +85,9 @@ pub struct Scenario {
     pub seed: u64,
     /// Simulated time after settling, s. Required; range (0, 1e6].
     pub duration: f64,
-    /// Settling time with the actuator off before the clock starts, s (model-spec 1.4).
-    /// Default 0.5; range [0, 1e6].
+    /// Settling time before the clock starts, s: the wall settles with the actuator's force off
+    /// and the wave at rest, then the wave starts at x_c = 0 (docs/model.md §1.4;
+    /// [`crate::control::start_episode`]). Default 0.5; range [0, 1e6].
     #[serde(default = "default_settle")]
     pub settle: f64,
     /// `"auto"` or a time step in s. Default `"auto"`; a fixed step must not exceed the
@@ -136,13 +137,13 @@ impl Default for Scenario {
 }
 
 /// Sound speed of the LAMMPS-compatible liquid whose viscosity label is `viscosity`:
-/// c₀ = 8μ/(ρ₀αH) (from μ = ρ₀αHc₀/8, model-spec 2.2), m/s. `support` is H, m.
+/// c₀ = 8μ/(ρ₀αH) (from μ = ρ₀αHc₀/8, docs/model.md §2.2), m/s. `support` is H, m.
 pub fn lammps_sound_speed(viscosity: f64, rest_density: f64, alpha: f64, support: f64) -> f64 {
     8.0 * viscosity / (rest_density * alpha * support)
 }
 
-/// Sound speed of the physical liquid: c₀ = max(10·v_max, √(p_max/(0.01ρ₀))) (model-spec
-/// 2.3: Mach ≤ 0.1 and density error ≤ 1%), m/s.
+/// Sound speed of the physical liquid: c₀ = max(10·v_max, √(p_max/(0.01ρ₀))) (docs/model.md
+/// §2.3: Mach ≤ 0.1 and density error ≤ 1%), m/s.
 pub fn physical_sound_speed(max_speed: f64, max_pressure: f64, rest_density: f64) -> f64 {
     (10.0 * max_speed).max((max_pressure / (0.01 * rest_density)).sqrt())
 }

@@ -61,7 +61,7 @@ impl<'de> Deserialize<'de> for TimeStep {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum SceneKind {
-    /// `"paper-3d"`: the paper's tube in a periodic bath, 25 particles per ring (model-spec 1.1).
+    /// `"paper-3d"`: the paper's tube in a periodic bath, 25 particles per ring (docs/model.md §1.1).
     #[serde(rename = "paper-3d")]
     Paper3d,
     /// `"lumen-3d"`: the same tube with liquid inside only, 25 particles per ring.
@@ -149,10 +149,10 @@ impl Default for SceneSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum LiquidModel {
-    /// `"lammps-compatible"`: Monaghan Π with α = 1, the viscosity is a label of c₀ (model-spec 2.1–2.2).
+    /// `"lammps-compatible"`: Monaghan Π with α = 1, the viscosity is a label of c₀ (docs/model.md §2.1–2.2).
     #[default]
     LammpsCompatible,
-    /// `"physical"`: Morris 1997 laminar viscosity with μ, c₀ from Mach and density limits (model-spec 2.3).
+    /// `"physical"`: Morris 1997 laminar viscosity with μ, c₀ from Mach and density limits (docs/model.md §2.3).
     Physical,
 }
 
@@ -182,8 +182,8 @@ impl Default for LiquidSpec {
 pub struct MembraneSpec {
     /// Hookean spring stiffness k (F = k(r − r₀)), N/m. Default 0.5 (docs/model.md §1.2); range (0, 1000].
     pub stiffness: f64,
-    /// Membrane–membrane cosine repulsion of non-bonded particles (model-spec 1.3), same form
-    /// as the fluid contact. Default false: the paper's model has none (model-spec 1.3; what
+    /// Membrane–membrane cosine repulsion of non-bonded particles (docs/model.md §1.3), same form
+    /// as the fluid contact. Default false: the paper's model has none (docs/model.md §1.3; what
     /// it changes is measured in docs/decisions.md).
     pub repulsion: bool,
     /// Axial anchor spring per particle (the mesentery), N/m. Default 0 (off, as the paper);
@@ -197,7 +197,7 @@ impl Default for MembraneSpec {
     }
 }
 
-/// `[actuator]`: the peristaltic contraction (model-spec 3).
+/// `[actuator]`: the peristaltic contraction (docs/model.md §3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ActuatorSpec {
@@ -215,7 +215,7 @@ impl Default for ActuatorSpec {
     }
 }
 
-/// `[inflammation]`: digital inflammation of the network's perception (model-spec 4).
+/// `[inflammation]`: digital inflammation of the network's perception (docs/model.md §4).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InflammationSpec {

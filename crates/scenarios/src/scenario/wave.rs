@@ -115,20 +115,13 @@ impl WaveSpec {
         }
     }
 
-    /// The decision step of a policy control: its rule and decision interval (`None` for
-    /// fixed and ramp controls).
-    pub fn decision_step(&self) -> Option<DecisionStep> {
-        match *self {
-            WaveSpec::Policy { decision_interval, .. } => self.rule().map(|rule| DecisionStep { rule, interval: decision_interval }),
-            _ => None,
-        }
-    }
-
     /// The controller of this `[wave]` (the start of the path in the [`crate::control`]
     /// module docs). A policy control gets its network from `network`, which is given the
     /// file the spec names (if any) and is called for policy controls only; its sensors are
-    /// those the network's shape implies ([`Perception::of_network`]) under `inflammation`,
-    /// and `seed` drives sampled decisions (`greedy = false`).
+    /// those the network's shape implies ([`Perception::of_network`]: pooled stretch sensors
+    /// for the ENS network, the position input for an unpooled one-input network, position and
+    /// motion for an unpooled two-input one) under `inflammation`, and `seed` drives sampled
+    /// decisions (`greedy = false`).
     pub fn controller<E>(
         &self,
         network: impl FnOnce(Option<&Path>) -> Result<Network, E>,
