@@ -1,6 +1,6 @@
 //! Ready-made worlds, each parameterised by resolution.
 //!
-//! * [`tube`] with [`Liquid::Bath`]: the paper's scene (model-spec 1.1): a periodic tube of
+//! * [`tube`] with [`Liquid::Bath`]: the paper's scene (docs/model.md §1.1): a periodic tube of
 //!   `rings × particles_per_ring` membrane particles in a periodic box of liquid filled at
 //!   the lattice pitch dL = 2πR/particles_per_ring, inside and outside the tube, minus the
 //!   sites the membrane occupies. At paper resolution: 2500 membrane and ~12,100 liquid.
@@ -10,7 +10,7 @@
 //!   only over a set axial length, starting at the receiving segment (just ahead of the
 //!   propulsive segment at x_c = 0), the rest of the lumen empty (the bath, if any, stays).
 //!   Where the content is a bolus, its position relative to the wave is information (the
-//!   omniscient baseline's input, model-spec 4); in a lumen full of liquid it is only the
+//!   omniscient baseline's input, docs/model.md §4); in a lumen full of liquid it is only the
 //!   wave's phase.
 //!
 //! **Resolution scaling.** Parameters are given at the paper's resolution (25 particles per
@@ -19,22 +19,86 @@
 //! contact energy ∝ s³ (so its force ∝ s², like the actuator force f ∝ s², both per particle
 //! whose wall area ∝ s²). Spring stiffness is kept (a square spring lattice has a 2D modulus
 //! ≈ k independent of its pitch). The tube length L = rings·dL is kept by default
-//! (rings = 4·particles_per_ring).
+//! (rings = 4·particles_per_ring). [`Geometry`] is the one place these lengths and scale
+//! factors are computed; the scenario files and the LAMMPS export read them from it.
 
 use crate::{CosineContact, CouplingError, PeristalticActuator, World, WorldParameters};
-use peristalsis_core::{Domain, Vector};
+use peristalsis_core::{paper, Domain, Vector};
 use peristalsis_lsm::{ChannelParameters, SpringNetwork, TubeParameters};
 use peristalsis_sph::kernel::{AnyKernel, KernelKind};
 use peristalsis_sph::viscosity::{AnyViscosity, Monaghan, Morris1997};
 use peristalsis_sph::{ParticleKind, Particles, Solver, Tait};
 use serde::{Deserialize, Serialize};
 
-/// The paper's particles per ring ([`peristalsis_core::paper::PARTICLES_PER_RING`]).
-pub use peristalsis_core::paper::PARTICLES_PER_RING as PAPER_PARTICLES_PER_RING;
-/// The paper's tube radius, m ([`peristalsis_core::paper::RADIUS`]).
-pub use peristalsis_core::paper::RADIUS as PAPER_RADIUS;
+/// The paper's tube radius, m ([`paper::RADIUS`]).
+pub const PAPER_RADIUS: f64 = paper::RADIUS;
+/// The paper's particles per ring ([`paper::PARTICLES_PER_RING`]).
+pub const PAPER_PARTICLES_PER_RING: usize = paper::PARTICLES_PER_RING;
+/// Side of the periodic liquid box across the tube (bath only), in lattice pitches
+/// (docs/model.md §1.1).
+pub const BATH_PITCHES: usize = 11;
 
-/// Which viscosity model the liquid uses (model-spec 2).
+/// The geometry of a scene at one resolution: lattice pitch, SPH support, tube length, and
+/// the factors that carry per-particle quantities given at the paper's resolution to this one
+/// (module docs, "Resolution scaling").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Geometry {
+    /// Membrane particles per ring.
+    pub particles_per_ring: usize,
+    /// Rings along the axis.
+    pub rings: usize,
+    /// Tube radius R (channel half-width), m.
+    pub radius: f64,
+}
+
+impl Geometry {
+    /// The geometry at the paper's radius; `rings` defaults to [`Geometry::default_rings`].
+    pub fn new(particles_per_ring: usize, rings: Option<usize>) -> Self {
+        Self { particles_per_ring, rings: rings.unwrap_or(Self::default_rings(particles_per_ring)), radius: PAPER_RADIUS }
+    }
+
+    /// Rings unless given: 4·particles_per_ring, which keeps the paper's tube length
+    /// L = 100·dL_paper = 0.628 m at every resolution.
+    pub fn default_rings(particles_per_ring: usize) -> usize {
+        4 * particles_per_ring
+    }
+
+    /// Lattice pitch dL = 2πR/particles_per_ring, m.
+    pub fn pitch(&self) -> f64 {
+        2.0 * std::f64::consts::PI * self.radius / self.particles_per_ring as f64
+    }
+
+    /// SPH support H = 2·dL, m.
+    pub fn support_radius(&self) -> f64 {
+        2.0 * self.pitch()
+    }
+
+    /// Tube (channel) length L = rings·dL, m.
+    pub fn length(&self) -> f64 {
+        self.rings as f64 * self.pitch()
+    }
+
+    /// Mass ρ₀dL³ of a particle at rest density `rest_density` (kg/m³), kg.
+    pub fn particle_mass(&self, rest_density: f64) -> f64 {
+        let dl = self.pitch();
+        rest_density * dl * dl * dl
+    }
+
+    /// s = dL/dL_paper = 25/particles_per_ring: lengths given at the paper's resolution
+    /// (the contact cutoff) scale by s.
+    pub fn length_scale(&self) -> f64 {
+        1.0 / (self.particles_per_ring as f64 / PAPER_PARTICLES_PER_RING as f64)
+    }
+
+    /// s²: per-particle forces given at the paper's resolution (the actuator's f) scale by the
+    /// particle's wall area.
+    pub fn force_scale(&self) -> f64 {
+        let s = self.length_scale();
+        s * s
+    }
+}
+
+/// Which viscosity model the liquid uses (docs/model.md §2).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case", tag = "model")]
 pub enum ViscosityModel {
@@ -64,7 +128,7 @@ impl ViscosityModel {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Liquid {
-    /// Inside and outside the tube, in a periodic box (the paper, model-spec 1.1).
+    /// Inside and outside the tube, in a periodic box (the paper, docs/model.md §1.1).
     Bath,
     /// Inside the tube only.
     LumenOnly,
@@ -82,7 +146,7 @@ pub struct SceneParameters {
     /// Tube radius R (channel half-width), m. Default 0.025.
     pub radius: f64,
     /// Side of the periodic liquid box across the tube (bath only), in lattice pitches.
-    /// Default 11 (model-spec 1.1).
+    /// Default 11 (docs/model.md §1.1).
     pub bath_pitches: usize,
     /// Rest density ρ₀, kg/m³. Default 1000.
     pub rest_density: f64,
@@ -90,7 +154,7 @@ pub struct SceneParameters {
     pub sound_speed: f64,
     /// Viscosity model. Default LAMMPS-compatible with α = 1.
     pub viscosity: ViscosityModel,
-    /// Spring stiffness k (F = k(r − r₀)), N/m. Default 0.5 (model-spec 1.2).
+    /// Spring stiffness k (F = k(r − r₀)), N/m. Default 0.5 (docs/model.md §1.2).
     pub spring_stiffness: f64,
     /// Axial length of the luminal bolus, m: luminal liquid is placed only at
     /// x ∈ [x₀, x₀ + bolus_length) with x₀ = actuator.section_rings·dL (the receiving
@@ -113,11 +177,11 @@ impl Default for SceneParameters {
             particles_per_ring: PAPER_PARTICLES_PER_RING,
             rings: None,
             radius: PAPER_RADIUS,
-            bath_pitches: 11,
-            rest_density: 1000.0,
+            bath_pitches: BATH_PITCHES,
+            rest_density: paper::REST_DENSITY,
             sound_speed: 0.5,
-            viscosity: ViscosityModel::LammpsCompatible { alpha: 1.0 },
-            spring_stiffness: 0.5,
+            viscosity: ViscosityModel::LammpsCompatible { alpha: paper::LAMMPS_ALPHA },
+            spring_stiffness: paper::SPRING_CONSTANT,
             bolus_length: None,
             neighbour_skin: 0.1,
             world: WorldParameters::default(),
@@ -163,14 +227,19 @@ impl SceneParameters {
         Ok(())
     }
 
+    /// The scene's [`Geometry`].
+    pub fn geometry(&self) -> Geometry {
+        Geometry { radius: self.radius, ..Geometry::new(self.particles_per_ring, self.rings) }
+    }
+
     /// Lattice pitch dL = 2πR/particles_per_ring, m.
     pub fn pitch(&self) -> f64 {
-        2.0 * std::f64::consts::PI * self.radius / self.particles_per_ring as f64
+        self.geometry().pitch()
     }
 
     /// Number of rings.
     pub fn ring_count(&self) -> usize {
-        self.rings.unwrap_or(4 * self.particles_per_ring)
+        self.geometry().rings
     }
 
     /// Whether a luminal liquid site at axial position `x` (m) is part of the content: always
@@ -185,22 +254,20 @@ impl SceneParameters {
         }
     }
 
-    fn scale(&self) -> f64 {
-        self.particles_per_ring as f64 / PAPER_PARTICLES_PER_RING as f64
-    }
-
     /// The world and actuator parameters scaled to this resolution.
     fn scaled(&self) -> (WorldParameters, PeristalticActuator) {
-        let s = 1.0 / self.scale();
+        let g = self.geometry();
+        let s = g.length_scale();
         let mut world = self.world.clone();
+        // Contact energy ∝ s³, so its force ∝ s² like the actuator's; cutoff ∝ s.
         fn scale_contact(c: CosineContact, s: f64) -> CosineContact {
             CosineContact { strength: c.strength * s * s * s, cutoff: c.cutoff * s }
         }
         world.contact = scale_contact(world.contact, s);
         world.membrane_repulsion = world.membrane_repulsion.map(|c| scale_contact(c, s));
-        world.depth = self.pitch();
+        world.depth = g.pitch();
         let mut actuator = self.actuator;
-        actuator.force *= s * s;
+        actuator.force *= g.force_scale();
         (world, actuator)
     }
 }
@@ -208,15 +275,15 @@ impl SceneParameters {
 /// The tube scene, in a bath or with liquid in the lumen only.
 pub fn tube(params: &SceneParameters, liquid: Liquid) -> Result<World<3, AnyKernel, AnyViscosity>, CouplingError> {
     params.validate()?;
-    let dl = params.pitch();
-    let rings = params.ring_count();
-    let rho0 = params.rest_density;
+    let geometry = params.geometry();
+    let (dl, rings, rho0) = (geometry.pitch(), geometry.rings, params.rest_density);
+    let mass = geometry.particle_mass(rho0);
     let membrane = TubeParameters {
         rings,
         particles_per_ring: params.particles_per_ring,
         radius: params.radius,
         axial_pitch: dl,
-        particle_mass: rho0 * dl * dl * dl,
+        particle_mass: mass,
         ..TubeParameters::default()
     }
     .build()?;
@@ -247,12 +314,12 @@ pub fn tube(params: &SceneParameters, liquid: Liquid) -> Result<World<3, AnyKern
                         .any(|p| domain.minimum_image(membrane.positions[ring * params.particles_per_ring + p] - x).norm() < 0.5 * dl)
                 });
                 if !occupied {
-                    fluid.push(ParticleKind::Fluid, x, Vector::<3>::zeros(), rho0 * dl * dl * dl, rho0);
+                    fluid.push(ParticleKind::Fluid, x, Vector::<3>::zeros(), mass, rho0);
                 }
             }
         }
     }
-    let kernel = AnyKernel::new(KernelKind::Lucy, 2.0 * dl, 3)?;
+    let kernel = AnyKernel::new(KernelKind::Lucy, geometry.support_radius(), 3)?;
     let sph =
         Solver::new(kernel, Tait::new(rho0, params.sound_speed)?, params.viscosity.build()?, domain)?.with_skin(params.neighbour_skin)?;
     let (world, actuator) = params.scaled();
@@ -262,14 +329,14 @@ pub fn tube(params: &SceneParameters, liquid: Liquid) -> Result<World<3, AnyKern
 /// A 2D channel between two membrane walls at y = ±R, liquid between them.
 pub fn channel(params: &SceneParameters) -> Result<World<2, AnyKernel, AnyViscosity>, CouplingError> {
     params.validate()?;
-    let dl = params.pitch();
-    let rings = params.ring_count();
-    let rho0 = params.rest_density;
+    let geometry = params.geometry();
+    let (dl, rings, rho0) = (geometry.pitch(), geometry.rings, params.rest_density);
+    let mass = geometry.particle_mass(rho0);
     let membrane = ChannelParameters {
         columns: rings,
         axial_pitch: dl,
         half_width: params.radius,
-        particle_mass: rho0 * dl * dl * dl,
+        particle_mass: mass,
         depth: dl,
         ..ChannelParameters::default()
     }
@@ -291,7 +358,7 @@ pub fn channel(params: &SceneParameters) -> Result<World<2, AnyKernel, AnyViscos
             fluid.push(ParticleKind::Fluid, x, Vector::<2>::zeros(), rho0 * dl * dl, rho0);
         }
     }
-    let kernel = AnyKernel::new(KernelKind::Lucy, 2.0 * dl, 2)?;
+    let kernel = AnyKernel::new(KernelKind::Lucy, geometry.support_radius(), 2)?;
     let sph =
         Solver::new(kernel, Tait::new(rho0, params.sound_speed)?, params.viscosity.build()?, domain)?.with_skin(params.neighbour_skin)?;
     let (world, actuator) = params.scaled();

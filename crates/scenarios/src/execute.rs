@@ -1,12 +1,12 @@
 //! From a [`Scenario`] to a finished run, and the fixed-wave sweep (paper Fig. 2).
 
-use crate::control::{Perception, PolicyController, Sensors, SpeedRule, WaveControl};
+use crate::control::WaveControl;
 use crate::output::plot::{multi_panel, Chart, Series, SeriesStyle};
 use crate::output::{read_csv, write_atomic, OutputError, TimeSeriesWriter};
 use crate::run::{run, RunError, RunSpec, RunSummary};
 use crate::scenario::{Scenario, ScenarioError, WaveSpec};
+use peristalsis_core::paper;
 use peristalsis_enteric_nn::{Network, NnError};
-use peristalsis_rl::ActionSelection;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -49,33 +49,14 @@ pub enum ExecuteError {
     Json(#[from] serde_json::Error),
 }
 
-/// The sensors a network expects ([`Perception::of_network`]): pooled stretch sensors for
-/// the ENS network, the omniscient position input for an unpooled one-input network, position
-/// and motion for an unpooled two-input network.
-pub fn sensors_for(network: &Network, scenario: &Scenario) -> Sensors {
-    Sensors::new(Perception::of_network(network), scenario.inflammation.clone())
-}
-
-/// The wave control of a scenario (`policy` overrides the scenario's policy file).
+/// The wave control of a scenario ([`WaveSpec::controller`]; `policy` overrides the
+/// scenario's policy file).
 pub fn wave_control(scenario: &Scenario, policy: Option<&Path>) -> Result<WaveControl, ExecuteError> {
-    Ok(match &scenario.wave {
-        WaveSpec::Fixed { speed } => WaveControl::Fixed(*speed),
-        WaveSpec::Ramp { ramp_from, ramp_to, ramp_duration } => {
-            WaveControl::Ramp { from: *ramp_from, to: *ramp_to, duration: *ramp_duration }
-        }
-        WaveSpec::Policy { policy: file, decision_interval, delta_v, speed_min, speed_max, greedy, .. } => {
-            let path =
-                policy.map(Path::to_path_buf).or_else(|| file.clone()).ok_or_else(|| ExecuteError::NoPolicy(scenario.name.clone()))?;
-            let network = Network::load(&path).map_err(|source| ExecuteError::Policy { path: path.clone(), source })?;
-            let sensors = sensors_for(&network, scenario);
-            let rule = SpeedRule { delta_v: *delta_v, speed_min: *speed_min, speed_max: *speed_max };
-            let selection = if *greedy { ActionSelection::Greedy } else { ActionSelection::Sample };
-            WaveControl::Policy {
-                controller: Box::new(PolicyController::new(network, sensors, rule, selection, scenario.seed)),
-                interval: *decision_interval,
-            }
-        }
-    })
+    let load = |file: Option<&Path>| {
+        let path = policy.or(file).map(Path::to_path_buf).ok_or_else(|| ExecuteError::NoPolicy(scenario.name.clone()))?;
+        Network::load(&path).map_err(|source| ExecuteError::Policy { path, source })
+    };
+    scenario.wave.controller(load, scenario.inflammation.as_ref(), scenario.seed)
 }
 
 /// Options of a scenario run.
@@ -153,9 +134,9 @@ pub struct SweepResult {
     pub optimum: Vec<(f64, f64, f64)>,
 }
 
-/// The paper's sweep axes (Fig. 2): 1–10 cm/s × the three viscosities.
+/// The paper's sweep axes (Fig. 2): 1–10 cm/s × the three viscosities ([`paper::VISCOSITIES`]).
 pub fn paper_axes() -> (Vec<f64>, Vec<f64>) {
-    ((1..=10).map(|k| k as f64 * 0.01).collect(), vec![7.85e-3, 7.85e-2, 7.85e-1])
+    ((1..=10).map(|k| k as f64 * 0.01).collect(), paper::VISCOSITIES.to_vec())
 }
 
 /// Runs (or reuses) every point of a fixed-wave sweep based on `base`: a point whose
