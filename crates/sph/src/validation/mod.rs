@@ -13,8 +13,8 @@
 //! (steady u_max = FL²/(8ν) = 2.5e-5 m/s), Couette V₀ = 2.5e-5 m/s. The error is the
 //! relative L2 norm of the row-averaged velocity profile against the series solution.
 //!
-//! One file per case: [`plate`] (Poiseuille and Couette start-up), [`hydrostatic`],
-//! [`shear_wave`], and the prescribed-wall peristaltic [`pumping`] of the channel and tube;
+//! One file per case: [`plate`] (Poiseuille and Couette start-up), [`hydrostatic`](mod@hydrostatic),
+//! [`shear_wave`](mod@shear_wave), and the prescribed-wall peristaltic [`pumping`] of the channel and tube;
 //! this module holds the constants and helpers they share.
 //!
 //! Walls are layers of [`crate::ParticleKind::Boundary`] particles (as many as the support needs)
