@@ -1,6 +1,7 @@
 //! Scenario files: presets, validation errors, TOML round trips, the sound-speed rule and
 //! the builder.
 
+use peristalsis_scenarios::execute::{execute, read_timeseries, ExecuteOptions};
 use peristalsis_scenarios::presets;
 use peristalsis_scenarios::scenario::{
     lammps_sound_speed, physical_sound_speed, LiquidModel, Scenario, ScenarioError, SceneKind, TimeStep, WaveSpec, AUTO_TIME_STEP_MAX,
@@ -291,6 +292,20 @@ fn build_settled_starts_the_clock_with_the_wave_at_the_origin() {
     let sim = s.build_settled().unwrap();
     assert_eq!(sim.time(), 0.0);
     assert_eq!((sim.actuator().position, sim.actuator().wave_speed), (0.0, 0.05));
+}
+
+/// Guards the one episode start (`control::start_episode`): a run's wave used to move during
+/// settling at its fixed speed, so the clock started with x_c = v·settle; it now starts at
+/// x_c = 0 as `build_settled`, the training environment and the LAMMPS export do.
+#[test]
+fn a_run_starts_the_wave_at_the_origin_after_settling() {
+    let s = Scenario::builder().scene(SceneKind::Channel2d).fixed_wave(0.05).settle(0.05).duration(0.01).build().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let summary = execute(&s, dir.path(), &ExecuteOptions::default()).unwrap();
+    assert!(summary.error.is_none(), "{:?}", summary.error);
+    let (header, rows) = read_timeseries(dir.path()).unwrap();
+    let x = header.iter().position(|c| c == "x_wave").unwrap();
+    assert_eq!((rows[0][0], rows[0][x]), (0.0, 0.0));
 }
 
 /// A bolus scene holds liquid only over `scene.bolus_length` from the receiving segment:
