@@ -269,27 +269,8 @@ impl<const D: usize> CellList<D> {
         // vectorises.
         let axes: [Vec<f64>; D] = std::array::from_fn(|a| sorted_positions.iter().map(|x| x[a]).collect());
         let total: usize = self.counts.iter().product();
-        // The forward half of the stencil as runs along the last axis: for each offset of the
-        // other axes whose first non-zero component is +1, the three cells −1..=+1 along the
-        // last axis, and for the all-zero prefix the cell +1 alone. The cells of a run are
-        // adjacent in the cell order, so their members are one contiguous range of `sorted`
-        // (split only where the run crosses a periodic boundary): 5 scans per particle in 3D
-        // instead of 13, each over ~3x as many candidates (longer vectorised loops).
         let last = D - 1;
-        let mut runs: Vec<([i64; D], i64, i64)> = Vec::new();
-        for code in 0..3usize.pow(last as u32) {
-            let mut o = [0i64; D];
-            let mut c = code;
-            for a in (0..last).rev() {
-                o[a] = (c % 3) as i64 - 1;
-                c /= 3;
-            }
-            match o[..last].iter().find(|&&v| v != 0) {
-                None => runs.push((o, 1, 1)),
-                Some(&1) => runs.push((o, -1, 1)),
-                Some(_) => {}
-            }
-        }
+        let runs = forward_runs::<D>();
         let lengths: [f64; D] = std::array::from_fn(|a| self.upper[a] - self.origin[a]);
         let n_last = self.counts[last] as i64;
         const CELLS: usize = 64;
@@ -367,6 +348,31 @@ impl<const D: usize> CellList<D> {
             })
             .collect()
     }
+}
+
+/// The forward half of the cell stencil as runs along the last axis: for each offset of the
+/// other axes whose first non-zero component is +1, the three cells −1..=+1 along the last
+/// axis (`(offset, −1, +1)`), and for the all-zero prefix the cell +1 alone (`(0, 1, 1)`). The
+/// cells of a run are adjacent in the cell order, so their members are one contiguous range of
+/// the sorted particles (split only where the run crosses a periodic boundary): 5 scans per
+/// particle in 3D instead of 13, each over ~3x as many candidates (longer vectorised loops).
+fn forward_runs<const D: usize>() -> Vec<([i64; D], i64, i64)> {
+    let last = D - 1;
+    let mut runs = Vec::new();
+    for code in 0..3usize.pow(last as u32) {
+        let mut o = [0i64; D];
+        let mut c = code;
+        for a in (0..last).rev() {
+            o[a] = (c % 3) as i64 - 1;
+            c /= 3;
+        }
+        match o[..last].iter().find(|&&v| v != 0) {
+            None => runs.push((o, 1, 1)),
+            Some(&1) => runs.push((o, -1, 1)),
+            Some(_) => {}
+        }
+    }
+    runs
 }
 
 /// Appends (min, max) of (i, j) for every candidate j (coordinates `xs[axis][k]`) closer to
