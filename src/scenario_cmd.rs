@@ -1,9 +1,9 @@
 //! `peristalsis presets`, `run`, `sweep`: scenario files and presets from the command line.
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use peristalsis_scenarios::execute::{execute, paper_axes, sweep, ExecuteOptions};
 use peristalsis_scenarios::presets;
-use peristalsis_studies::load_scenario;
+use peristalsis_studies::{load_scenario, text};
 use std::path::PathBuf;
 
 /// Arguments of `peristalsis presets`.
@@ -27,10 +27,7 @@ enum PresetsAction {
 pub fn presets_cmd(args: &PresetsArgs) -> Result<()> {
     match &args.action {
         None => {
-            for name in presets::names() {
-                let s = presets::get(name).with_context(|| format!("preset {name} does not parse"))?;
-                println!("{name:<26} {}", s.description);
-            }
+            print!("{}", text::presets_list()?);
             Ok(())
         }
         Some(PresetsAction::Show { name }) => match presets::text(name) {
@@ -72,18 +69,7 @@ pub fn run_cmd(args: &RunArgs) -> Result<bool> {
     }
     let opts = ExecuteOptions { duration: args.duration, policy: args.policy.clone(), snapshots: args.snapshots, progress: true };
     let summary = execute(&scenario, &args.out, &opts)?;
-    println!(
-        "{}: {:.2} s simulated in {:.1} s wall ({:.2e} particle-steps/s); plateau v_COM {:.3} cm/s, ε {:.2}% (vs settled {:.2}%), mean v_WAVE {:.2} cm/s -> {}",
-        scenario.name,
-        summary.simulated_seconds,
-        summary.wall_seconds,
-        summary.particle_steps_per_second,
-        100.0 * summary.plateau.v_com,
-        100.0 * summary.plateau.strain,
-        100.0 * summary.plateau.strain_settled,
-        100.0 * summary.mean_wave_speed,
-        args.out.display()
-    );
+    println!("{}", text::run_line(&scenario.name, &summary, &args.out));
     if let Some(e) = &summary.error {
         eprintln!("run stopped early: {e}");
         return Ok(false);
@@ -126,22 +112,6 @@ pub fn sweep_cmd(args: &SweepArgs) -> Result<bool> {
         speeds = vec![0.02, 0.05, 0.08];
     }
     let result = sweep(&base, &speeds, &viscosities, &args.out, true)?;
-    println!("{:<12} {:>10} {:>12} {:>12} {:>10} {:>10}", "μ [Pa·s]", "v [cm/s]", "v_COM [cm/s]", "rel. [cm/s]", "ε [%]", "leak max");
-    for p in &result.points {
-        println!(
-            "{:<12.3e} {:>10.1} {:>12.4} {:>12.4} {:>10.2} {:>9.1}%{}",
-            p.viscosity,
-            100.0 * p.wave_speed,
-            100.0 * p.v_com,
-            100.0 * p.v_com_relative,
-            100.0 * p.strain,
-            100.0 * p.leaked_fraction_max,
-            if p.completed { "" } else { "  (stopped early)" }
-        );
-    }
-    for (mu, v, c) in &result.optimum {
-        println!("v* at μ = {mu:.3e} Pa·s: {:.1} cm/s (v_COM {:.3} cm/s)", 100.0 * v, 100.0 * c);
-    }
-    println!("-> {}", args.out.display());
+    println!("{}", text::sweep_table(&result, &args.out));
     Ok(true)
 }

@@ -1,11 +1,9 @@
 //! `peristalsis study`: studies of the methods themselves (where they fail, what they cost);
 //! arguments and printing (library: `peristalsis_studies::{stability, speed_accuracy}`).
 
-use anyhow::{Context, Result};
-use peristalsis_studies::speed_accuracy::{self, SpeedAccuracyConfig};
-use peristalsis_studies::stability::{boundaries_text, run_study, write_outputs, StabilityConfig};
+use anyhow::Result;
+use peristalsis_studies::text;
 use std::path::PathBuf;
-use std::time::Instant;
 
 /// Arguments of `peristalsis study`.
 #[derive(clap::Args)]
@@ -44,31 +42,13 @@ enum Study {
 
 /// Runs a study.
 pub fn study_cmd(args: &StudyArgs) -> Result<bool> {
-    match &args.study {
-        Study::Stability { quick, out } => {
-            let config = if *quick { StabilityConfig::quick() } else { StabilityConfig::full() };
-            let start = Instant::now();
-            let results = run_study(&config, true).context("running the stability map")?;
-            let wall = start.elapsed().as_secs_f64();
-            write_outputs(&config, &results, wall, out).context("writing the stability map")?;
-            print!("{}", boundaries_text(&results));
-            let non_finite = results.iter().filter(|r| !r.outputs_finite).count();
-            println!("{} points in {wall:.1} s wall -> {}", results.len(), out.display());
-            if non_finite > 0 {
-                eprintln!("{non_finite} point(s) returned non-finite StepStats before the guard tripped");
-                return Ok(false);
-            }
-            Ok(true)
-        }
-        Study::SpeedAccuracy { quick, out } => {
-            let config = if *quick { SpeedAccuracyConfig::quick() } else { SpeedAccuracyConfig::full() };
-            let start = Instant::now();
-            let results = speed_accuracy::run_study(&config, out, true).context("running the speed-accuracy study")?;
-            let wall = start.elapsed().as_secs_f64();
-            speed_accuracy::write_outputs(&config, &results, wall, out).context("writing the speed-accuracy study")?;
-            println!("{}", speed_accuracy::summary_markdown(&config, &results, wall));
-            println!("{wall:.1} s wall -> {}", out.display());
-            Ok(results.fidelities.iter().all(|r| r.error.is_none()))
-        }
+    let outcome = match &args.study {
+        Study::Stability { quick, out } => text::stability_study(*quick, out)?,
+        Study::SpeedAccuracy { quick, out } => text::speed_accuracy_study(*quick, out)?,
+    };
+    print!("{}", outcome.text);
+    if let Some(w) = &outcome.warning {
+        eprintln!("{w}");
     }
+    Ok(outcome.warning.is_none())
 }

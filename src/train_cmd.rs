@@ -6,6 +6,7 @@ use clap::builder::{PossibleValuesParser, TypedValueParser};
 use peristalsis_scenarios::control::Perception;
 use peristalsis_scenarios::environment::InitialSpeed;
 use peristalsis_scenarios::scenario::SceneKind;
+use peristalsis_studies::text;
 use peristalsis_studies::train::{evaluate, mpi_processes, train, EvaluationTarget, TrainConfig, TrainOutcome};
 use std::path::PathBuf;
 
@@ -35,7 +36,7 @@ pub struct TrainArgs {
     episode_duration: Option<f64>,
     /// Initial wave speed of every episode, m/s: `V`, or `MIN:MAX` drawn uniformly per
     /// episode (default 0: from rest, the paper).
-    #[arg(long, value_parser = parse_initial_speed)]
+    #[arg(long)]
     initial_speed: Option<InitialSpeed>,
     /// Train the omniscient baseline instead of the stretch-sensing network (the position
     /// input plus the content's v_COM: `omniscient-motion`; set `perception = "omniscient"`
@@ -60,14 +61,6 @@ pub struct TrainArgs {
     /// error instead of its episodes.
     #[arg(long, hide = true)]
     mpi_fault: Option<String>,
-}
-
-fn parse_initial_speed(text: &str) -> std::result::Result<InitialSpeed, String> {
-    let num = |t: &str| t.trim().parse::<f64>().map_err(|e| format!("`{t}`: {e} (give V or MIN:MAX in m/s)"));
-    match text.split_once(':') {
-        Some((a, b)) => Ok(InitialSpeed::Uniform { min: num(a)?, max: num(b)? }),
-        None => Ok(InitialSpeed::Fixed(num(text)?)),
-    }
 }
 
 /// The training config of the command line: the `--config` file (or the defaults) with the
@@ -115,13 +108,7 @@ pub fn train_cmd(args: &TrainArgs) -> Result<bool> {
         }
         train(&train_config(args)?, &args.out, args.resume, true)?
     };
-    println!(
-        "trained {} iterations ({}): last mean reward {:.3} cm/s -> {}",
-        outcome.iterations,
-        outcome.stop,
-        100.0 * outcome.last_mean_reward,
-        outcome.policy.display()
-    );
+    println!("{}", text::trained_line(&outcome));
     Ok(true)
 }
 
@@ -153,13 +140,6 @@ pub fn evaluate_cmd(args: &EvaluateArgs) -> Result<bool> {
         (Some(_), Some(_)) => bail!("give either a scenario or --scene, not both"),
     };
     let run = evaluate(&target, &args.policy, &args.out, args.duration)?;
-    println!(
-        "{}: plateau v_COM {:.3} cm/s, ε {:.2}%, mean v_WAVE {:.2} cm/s -> {}",
-        run.scenario.name,
-        100.0 * run.summary.plateau.v_com,
-        100.0 * run.summary.plateau.strain,
-        100.0 * run.summary.mean_wave_speed,
-        args.out.display()
-    );
+    println!("{}", text::evaluated_line(&run, &args.out));
     Ok(run.summary.error.is_none())
 }

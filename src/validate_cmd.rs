@@ -1,7 +1,7 @@
 //! `peristalsis validate`: arguments and printing (library: `peristalsis_studies::validate`).
 
-use anyhow::{bail, Result};
-use peristalsis_studies::validate::{cases, describe, select, table_header, to_json, CaseOptions};
+use anyhow::Result;
+use peristalsis_studies::validate::{list_text, run_selected, CaseOptions};
 
 /// Arguments of `peristalsis validate`.
 #[derive(clap::Args)]
@@ -37,12 +37,9 @@ pub struct Args {
 /// Runs the requested cases; `Ok(false)` if any failed.
 pub fn validate_cmd(args: &Args) -> Result<bool> {
     if args.list {
-        for c in cases() {
-            println!("{:<22} {}{}", c.name, c.about, if c.in_all { "" } else { " (not in `all`)" });
-        }
+        print!("{}", list_text());
         return Ok(true);
     }
-    let selected = select(&args.case)?;
     let options = CaseOptions {
         resolution: args.resolution.map(|r| r as usize),
         geometry: args.geometry.clone(),
@@ -50,23 +47,5 @@ pub fn validate_cmd(args: &Args) -> Result<bool> {
         steps: args.steps,
         out: args.out.clone(),
     };
-    if let Some(phi) = args.amplitude {
-        if !(0.0..=0.9).contains(&phi) {
-            bail!("--amplitude {phi} is outside [0, 0.9]");
-        }
-    }
-    let mut ok = true;
-    if !args.json {
-        println!("{}", table_header());
-    }
-    for case in selected {
-        let report = case.run(&options)?;
-        ok &= report.passed();
-        if args.json {
-            println!("{}", to_json(&report));
-        } else {
-            print!("{}", describe(&report));
-        }
-    }
-    Ok(ok)
+    run_selected(&args.case, &options, args.json, |text| print!("{text}"))
 }

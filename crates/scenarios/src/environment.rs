@@ -81,6 +81,19 @@ impl Default for InitialSpeed {
     }
 }
 
+impl std::str::FromStr for InitialSpeed {
+    type Err = String;
+
+    /// `V` (a fixed speed) or `MIN:MAX` (uniform), m/s, as the command line spells it.
+    fn from_str(text: &str) -> Result<Self, String> {
+        let num = |t: &str| t.trim().parse::<f64>().map_err(|e| format!("`{t}`: {e} (give V or MIN:MAX in m/s)"));
+        match text.split_once(':') {
+            Some((a, b)) => Ok(InitialSpeed::Uniform { min: num(a)?, max: num(b)? }),
+            None => Ok(InitialSpeed::Fixed(num(text)?)),
+        }
+    }
+}
+
 impl InitialSpeed {
     /// The initial speed of an episode reset with `seed`, on the grid of `rule.delta_v`,
     /// clamped to [`rule.speed_min`, `rule.speed_max`].

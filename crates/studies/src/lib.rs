@@ -11,6 +11,7 @@
 //!   docs/model.md §6;
 //! * [`bench`]: throughput of the solvers, the network and the training loop;
 //! * [`validate`]: the analytic validation cases behind one dispatch;
+//! * [`text`]: the summary lines and terminal tables the command line prints;
 //! * `distributed` (feature `mpi`): the episodes of every CEM iteration spread over MPI ranks.
 //!
 //! Every table is a [`peristalsis_core::table::Table`] and every file is written atomically.
@@ -33,6 +34,7 @@ mod progress;
 pub mod reproduce;
 pub mod speed_accuracy;
 pub mod stability;
+pub mod text;
 pub mod train;
 pub mod validate;
 

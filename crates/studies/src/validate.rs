@@ -211,3 +211,31 @@ pub fn select(name: &str) -> Result<Vec<Case>> {
         None => bail!("unknown validation case `{name}`; valid cases: all, {joined}"),
     }
 }
+
+/// `peristalsis validate --list`: one line per case, its name, what it checks, and whether
+/// `all` runs it.
+pub fn list_text() -> String {
+    cases().iter().map(|c| format!("{:<22} {}{}\n", c.name, c.about, if c.in_all { "" } else { " (not in `all`)" })).collect()
+}
+
+/// Runs the cases `case` selects (a name or `all`), handing each printed block to `print`
+/// (a table header first unless `json`; then one table row or one JSON object per case).
+/// Returns whether every case passed.
+pub fn run_selected(case: &str, options: &CaseOptions, json: bool, mut print: impl FnMut(String)) -> Result<bool> {
+    let selected = select(case)?;
+    if let Some(phi) = options.amplitude {
+        if !(0.0..=0.9).contains(&phi) {
+            bail!("--amplitude {phi} is outside [0, 0.9]");
+        }
+    }
+    if !json {
+        print(format!("{}\n", table_header()));
+    }
+    let mut ok = true;
+    for c in selected {
+        let report = c.run(options)?;
+        ok &= report.passed();
+        print(if json { format!("{}\n", to_json(&report)) } else { describe(&report) });
+    }
+    Ok(ok)
+}
