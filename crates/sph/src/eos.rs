@@ -1,7 +1,7 @@
 //! The Tait equation of state of weakly compressible SPH.
 //!
 //! p(ρ) = B[(ρ/ρ₀)^γ − 1], B = c₀²ρ₀/γ, γ = 7 (Batchelor 1967; Monaghan 1994).
-//! The paper prints B = c₀ρ₀/7, a typo (model-spec 2.1): with B = c₀²ρ₀/γ the sound speed
+//! The paper prints B = c₀ρ₀/7, a typo (docs/model.md §2.1): with B = c₀²ρ₀/γ the sound speed
 //! at rest is √(dp/dρ) = c₀.
 //!
 //! Negative pressures (ρ < ρ₀) drive the tensile instability; `clamp_negative` sets them to

@@ -1,6 +1,6 @@
 //! The SPH solver: force evaluation and the velocity-Verlet step of LAMMPS `fix sph`.
 //!
-//! **Force evaluation** (LAMMPS `pair sph/taitwater`, model-spec 2.1), with F = W'(r)/r:
+//! **Force evaluation** (LAMMPS `pair sph/taitwater`, docs/model.md §2.1), with F = W'(r)/r:
 //!
 //! * continuity density: dρᵢ/dt = Σⱼ mⱼ (vᵢⱼ·rᵢⱼ) F(rᵢⱼ), or summation ρᵢ = Σⱼ mⱼ Wᵢⱼ (self
 //!   included), chosen by [`DensityMethod`];
@@ -680,7 +680,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
         }
     }
 
-    /// The explicit time-step limits of model-spec 6 for the current state.
+    /// The explicit time-step limits of docs/model.md §6 for the current state.
     pub fn time_step_limits(&self, particles: &Particles<D>) -> TimeStepLimits {
         let vmax = particles
             .velocities

@@ -1,4 +1,4 @@
-//! Explicit time-step limits (model-spec 6).
+//! Explicit time-step limits (docs/model.md §6).
 //!
 //! With the smoothing length ℓ = H/2 (half the support radius):
 //! * CFL (acoustic): dt ≤ 0.25 ℓ/(c₀ + |v|max) (Monaghan 1992);
@@ -6,7 +6,7 @@
 //! * body force: dt ≤ 0.25 √(ℓ/|a|max) (Monaghan 1992).
 //!
 //! At the paper's scene (H = 0.012566 m, c₀ = 0.5 m/s, |v| ≤ 0.1 m/s) the CFL limit is 2.6e-3 s,
-//! 1.3 times the paper's 2e-3 s, as model-spec 6 says.
+//! 1.3 times the paper's 2e-3 s, as docs/model.md §6 says.
 
 use crate::SphError;
 use serde::{Deserialize, Serialize};

@@ -1,4 +1,4 @@
-//! Time-step limits (model-spec 6) and what happens past them.
+//! Time-step limits (docs/model.md §6) and what happens past them.
 
 use peristalsis_sph::scenes::{paper_fluid_box, PAPER_SPACING};
 use peristalsis_sph::viscosity::{Monaghan, Viscosity};
@@ -11,7 +11,7 @@ use peristalsis_sph::{LimitKind, SphError, TimeStepLimits};
 /// * viscous = 0.125ℓ²/ν = 0.125·3.9478e-5/7.854e-4 = 6.2832e-3 s (= ℓ/(2c₀) for this ν);
 /// * body force = 0.25√(ℓ/g) = 0.25·√(6.4049e-4) = 6.3270e-3 s.
 ///
-/// The paper's dt = 2e-3 s is inside with margin 1.31 (model-spec 6: "margin ~1.3x").
+/// The paper's dt = 2e-3 s is inside with margin 1.31 (docs/model.md §6: "margin ~1.3x").
 /// Tolerance 1e-4 relative: the hand numbers carry five digits.
 #[test]
 fn paper_scene_limits_match_hand_computation() {

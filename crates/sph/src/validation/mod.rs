@@ -1,4 +1,4 @@
-//! Validation against analytic solutions (model-spec 8).
+//! Validation against analytic solutions (docs/model.md §8).
 //!
 //! * **Poiseuille start-up** between plates at y = 0 and y = L driven by a body force F
 //!   (Morris, Fox & Zhu 1997, eq. 21):

@@ -283,7 +283,7 @@ fn plate_report(case: &str, flow: PlateFlow, particles_across: usize) -> Result<
     if flow == PlateFlow::Poiseuille {
         details.push(("fitted_viscosity_physical".into(), run.fitted_viscosity));
         // The LAMMPS-compatible viscosity on the same flow: measure what it really gives
-        // (model-spec 2.2). Theory for Π on approaching pairs only: ν_eff = αHc₀/16 in 2D,
+        // (docs/model.md §2.2). Theory for Π on approaching pairs only: ν_eff = αHc₀/16 in 2D,
         // half the label. The fit is taken at t = 1 s: > 5 e-folding times of the slowest
         // mode at ν_eff = label/2, and before the undamped lattice starts to disorder
         // (measured: from t ≈ 1.5 s u_max falls erratically; nothing damps receding pairs).

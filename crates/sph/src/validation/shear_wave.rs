@@ -110,7 +110,7 @@ fn shear_wave_with<K: Kernel, V: Viscosity>(
 
 /// The `shear-wave` case: the 3D decay rate of a shear wave with the Morris viscosity against
 /// e^{−νk²t} (tolerance 2%), and the 3D effective viscosity of the LAMMPS-compatible
-/// Monaghan viscosity (reported, not asserted; theory: label/2.5, model-spec 2.2).
+/// Monaghan viscosity (reported, not asserted; theory: label/2.5, docs/model.md §2.2).
 pub fn shear_wave(particles_along: Option<usize>) -> Result<ValidationReport, SphError> {
     let n = particles_along.unwrap_or(30);
     let physical = run_shear_wave(PlateViscosity::Physical, n)?;

@@ -57,7 +57,7 @@ pub trait Viscosity: Send + Sync {
     where
         Self: Sized;
     /// The kinematic viscosity the model is meant to represent, m²/s (for the viscous time
-    /// step limit; for Monaghan the label ν = α H c₀/8 of model-spec 2.2).
+    /// step limit; for Monaghan the label ν = α H c₀/8 of docs/model.md §2.2).
     fn kinematic_viscosity(&self, rest_density: f64, sound_speed: f64, support_radius: f64) -> f64;
     /// A short name for reports.
     fn name(&self) -> &'static str;

@@ -6,7 +6,7 @@
 //! receding pairs. Note the (cᵢ + cⱼ)/(ρᵢ + ρⱼ) form: it is Monaghan's c̄/ρ̄ with the two
 //! factors of ½ cancelled, so LAMMPS' α equals the textbook α.
 //!
-//! The label viscosity is ν = αHc₀/8 (model-spec 2.2); the effective shear viscosity of this Π
+//! The label viscosity is ν = αHc₀/8 (docs/model.md §2.2); the effective shear viscosity of this Π
 //! is lower (measured by `peristalsis validate poiseuille`, see `docs/performance.md`).
 //!
 //! References: J. J. Monaghan, Annu. Rev. Astron. Astrophys. 30 (1992) 543;

@@ -7,7 +7,7 @@
 //! η only guards the division for kernels given as ∇W; our kernels give F = W'/r in closed
 //! form, finite at r = 0, so η = 0 is safe and is the default (it is also what LAMMPS
 //! `sph/taitwater/morris` computes). Morris et al. used η = 0.1h with h their smoothing
-//! length (a third of the support); model-spec 2.3 writes 0.01h² with h the *support*, which
+//! length (a third of the support); docs/model.md §2.3 writes 0.01h² with h the *support*, which
 //! lowers the viscosity of nearest neighbours by ~8% at support = 3 spacings (measured: the
 //! Poiseuille profile then comes out 5.6% too fast). Set [`Morris1997::regularisation`] to
 //! reproduce either.

@@ -10,7 +10,7 @@ use std::fmt::Write as _;
 pub fn report(r: &Results, plan: &Plan, wall: f64) -> String {
     let mut s = String::new();
     intro(&mut s, plan, wall);
-    let _ = writeln!(s, "## Reproduction targets (model-spec 7)\n");
+    let _ = writeln!(s, "## Reproduction targets (docs/model.md §7)\n");
     s.push_str(&targets(r).to_markdown());
     reasons(&mut s, r, plan);
     in_vivo(&mut s, r);
@@ -244,7 +244,7 @@ fn in_vivo(s: &mut String, r: &Results) {
 
 /// What the liquid really is (docs/model.md §2.2), and the sweep's leak.
 fn liquid(s: &mut String, r: &Results) {
-    let _ = writeln!(s, "\n## What the liquid really is (model-spec 2.2)\n");
+    let _ = writeln!(s, "\n## What the liquid really is (docs/model.md §2.2)\n");
     for c in &r.sound_speeds {
         let _ = writeln!(
             s,
