@@ -1,5 +1,4 @@
 //! Integration tests of the coupling crate (one test binary).
 
-mod pumping;
 mod reference;
 mod world;

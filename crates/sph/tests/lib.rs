@@ -11,6 +11,7 @@ mod errors;
 mod kernel;
 mod momentum;
 mod neighbour;
+mod pumping;
 mod rest;
 mod threads;
 mod timestep;

@@ -36,7 +36,7 @@ use std::str::FromStr;
 use std::time::Instant;
 
 /// The three viscosities of the paper, Pa·s.
-pub const VISCOSITIES: [f64; 3] = [7.85e-3, 7.85e-2, 7.85e-1];
+pub const VISCOSITIES: [f64; 3] = peristalsis_core::paper::VISCOSITIES;
 
 /// Which scene the reproduction runs (`--fidelity`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]

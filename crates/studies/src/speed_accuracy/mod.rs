@@ -209,7 +209,7 @@ pub struct SpeedAccuracyConfig {
 }
 
 /// The paper's three viscosities, Pa·s.
-pub const PAPER_VISCOSITIES: [f64; 3] = [7.85e-3, 7.85e-2, 7.85e-1];
+pub const PAPER_VISCOSITIES: [f64; 3] = peristalsis_core::paper::VISCOSITIES;
 
 impl SpeedAccuracyConfig {
     /// The (reduced) full study: 3, 5, 7 cm/s × the three viscosities, 2 s after 0.5 s

@@ -65,7 +65,7 @@ fn overview(s: &mut String, config: &SpeedAccuracyConfig, results: &SpeedAccurac
     );
     let _ = writeln!(
         s,
-        "| fidelity | group | particles | dt [s] | points ran | particle-steps / run (planned) | wall [s] | v_COM err vs paper | |Δε| vs paper [pp] | |Δv*| vs paper [cm/s] | v_COM err vs finest | |Δε| vs finest [pp] | |Δv*| vs finest [cm/s] | within tol. |"
+        "| fidelity | group | particles | dt [s] | points ran | particle-steps / run (planned) | wall [s] | v_COM err vs paper | \\|Δε\\| vs paper [pp] | \\|Δv*\\| vs paper [cm/s] | v_COM err vs finest | \\|Δε\\| vs finest [pp] | \\|Δv*\\| vs finest [cm/s] | within tol. |"
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for (r, cp, cf, ok) in fidelity_rows(config, results) {
@@ -115,7 +115,7 @@ fn per_viscosity(s: &mut String, config: &SpeedAccuracyConfig, results: &SpeedAc
         let _ = writeln!(s, "## Per viscosity, against `{}`\n", paper.fidelity.label);
         let _ = write!(s, "| fidelity |");
         for mu in &config.viscosities {
-            let _ = write!(s, " μ = {mu:.2e}: v_COM err, |Δε|, |Δv*| [cm/s], ran |");
+            let _ = write!(s, " μ = {mu:.2e}: v_COM err, \\|Δε\\|, \\|Δv*\\| [cm/s], ran |");
         }
         let _ = writeln!(s);
         let _ = writeln!(s, "|---|{}", "---|".repeat(config.viscosities.len()));

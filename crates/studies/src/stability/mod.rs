@@ -24,6 +24,7 @@ mod output;
 
 pub use output::{boundaries_text, csv_text, map_charts, summary_markdown, write_outputs, COLUMNS};
 
+use peristalsis_core::paper;
 use peristalsis_coupling::scenes::{tube, Liquid, SceneParameters, ViscosityModel};
 use peristalsis_coupling::{CouplingError, StabilityLimits, StepError, StepStats};
 use peristalsis_scenarios::output::OutputError;
@@ -150,7 +151,7 @@ impl StabilityConfig {
             sound_speed_map_stiffness: 0.5,
             stiffnesses: vec![0.1, 0.5, 2.0, 10.0, 50.0],
             stiffness_map_sound_speed: 0.5,
-            models: vec![ModelSpec::lammps(), ModelSpec::morris(7.85e-3), ModelSpec::morris(7.85e-2), ModelSpec::morris(7.85e-1)],
+            models: std::iter::once(ModelSpec::lammps()).chain(paper::VISCOSITIES.map(ModelSpec::morris)).collect(),
             density_tolerance: 0.01,
             mach_tolerance: 0.1,
         }
@@ -165,7 +166,7 @@ impl StabilityConfig {
             dt_factors: vec![0.5, 4.0],
             sound_speeds: vec![0.05, 2.0],
             stiffnesses: vec![0.5, 50.0],
-            models: vec![ModelSpec::lammps(), ModelSpec::morris(7.85e-2)],
+            models: vec![ModelSpec::lammps(), ModelSpec::morris(paper::VISCOSITIES[1])],
             ..Self::full()
         }
     }

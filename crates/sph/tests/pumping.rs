@@ -1,6 +1,6 @@
 //! Prescribed-wall peristaltic pumping against Shapiro, Jaffrin & Weinberg (1969).
 
-use peristalsis_coupling::pumping::{self, theta_theory, Geometry, PumpingError, PumpingParameters, WallDensity};
+use peristalsis_sph::validation::pumping::{self, theta_theory, Geometry, PumpingError, PumpingParameters, WallDensity};
 
 fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol * b.abs().max(1e-300)
