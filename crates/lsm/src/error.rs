@@ -78,6 +78,16 @@ pub enum LsmError {
         /// The burst pressure, Pa.
         limit: f64,
     },
+    /// A force term was given a lattice of a shape it does not apply to.
+    #[error("{term} applies to {expected}, not to a {shape:?} lattice")]
+    Shape {
+        /// The force term (its `name()`).
+        term: &'static str,
+        /// The lattice's shape.
+        shape: crate::membrane::LatticeShape,
+        /// The shapes it applies to, in words.
+        expected: &'static str,
+    },
     /// The simulation box could not be built.
     #[error(transparent)]
     Domain(#[from] DomainError),

@@ -55,20 +55,24 @@
 pub mod error;
 pub mod implicit;
 pub mod lattice;
+pub mod lumen;
 pub mod membrane;
 pub mod network;
 pub mod pressure;
 pub mod spring;
+pub mod transverse;
 pub mod validation;
 pub mod verlet;
 
 pub use error::{LsmError, StepError};
 pub use implicit::{BackwardEuler, ImplicitParameters, ImplicitStepStats, LinearSolver};
 pub use lattice::{ChannelParameters, RingParameters, TubeParameters};
+pub use lumen::{LumenParameters, LumenSupport};
 pub use membrane::{Angle, Bond, BondKind, LatticeShape, Membrane, RadialAxis, RingLayout, Statistics};
 pub use network::{explicit_time_step_limit, SpringNetwork};
 pub use pressure::UniformPressure;
 pub use spring::{Hookean, SpringLaw};
+pub use transverse::{TransverseAnchor, TransverseAnchorParameters};
 pub use verlet::{VelocityVerlet, VerletParameters};
 
 use peristalsis_core::ForceTerm;

@@ -2,8 +2,10 @@
 
 mod common;
 mod lattice;
+mod lumen;
 mod properties;
 mod ring;
 mod stability;
+mod transverse;
 mod tube;
 mod validation;
