@@ -11,6 +11,7 @@ mod error;
 pub mod pumping;
 pub mod scenes;
 pub mod simulation;
+pub mod surface;
 pub mod world;
 
 pub use actuator::PeristalticActuator;

@@ -2,4 +2,5 @@
 
 mod pumping;
 mod reference;
+mod surface;
 mod world;
