@@ -15,6 +15,7 @@ pub(crate) struct ElementGrid<const D: usize> {
     periodic: [bool; D],
     offsets: Vec<u32>,
     items: Vec<u32>,
+    boxes: Vec<(Vector<D>, Vector<D>)>,
 }
 
 impl<const D: usize> ElementGrid<D> {
@@ -27,8 +28,11 @@ impl<const D: usize> ElementGrid<D> {
                 (lo.add_scalar(-margin), hi.add_scalar(margin))
             })
             .collect();
+        // Cells a third of the largest grown box (but not below the margin): an element is
+        // listed in up to 4^D cells, a query scans ~1/3^D of what one cell per box would give
+        // (the paper scene: 38 ms per evaluation with box-sized cells, see docs/sealed-wall.md).
         let extent = boxes.iter().map(|(lo, hi)| (hi - lo).max()).fold(0.0, f64::max);
-        let h = extent.max(1e-9);
+        let h = (extent / 3.0).max(margin).max(1e-9);
         let (mut origin, mut cell, mut dims) = (Vector::<D>::zeros(), Vector::<D>::zeros(), [1usize; D]);
         for a in 0..D {
             if domain.periodic[a] {
@@ -45,7 +49,7 @@ impl<const D: usize> ElementGrid<D> {
                 cell[a] = (hi - lo) / dims[a] as f64;
             }
         }
-        let mut grid = Self { origin, cell, dims, periodic: domain.periodic, offsets: Vec::new(), items: Vec::new() };
+        let mut grid = Self { origin, cell, dims, periodic: domain.periodic, offsets: Vec::new(), items: Vec::new(), boxes: Vec::new() };
         let cells = dims.iter().product::<usize>();
         let mut counts = vec![0u32; cells + 1];
         for b in &boxes {
@@ -64,6 +68,7 @@ impl<const D: usize> ElementGrid<D> {
         }
         grid.offsets = counts;
         grid.items = items;
+        grid.boxes = boxes;
         grid
     }
 
@@ -110,6 +115,13 @@ impl<const D: usize> ElementGrid<D> {
                 }
             }
         }
+    }
+
+    /// Whether `p` (in the unwrapped frame `bounds` used for element `e`) lies in e's grown box.
+    #[inline]
+    pub(crate) fn in_box(&self, e: usize, p: &Vector<D>) -> bool {
+        let (lo, hi) = &self.boxes[e];
+        (0..D).all(|a| p[a] >= lo[a] && p[a] <= hi[a])
     }
 
     /// The candidate elements of the cell holding `p` (ascending), empty outside the grid.

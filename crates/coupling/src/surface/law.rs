@@ -13,9 +13,10 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SurfaceContactParameters {
-    /// Range r0 of the wall force, m. Default 3.1416e-3 (half the paper's pitch dL: a liquid
-    /// lattice of pitch dL staggered half a pitch from the wall starts outside it, so the
-    /// scene does not start pushed). Valid: (0, 0.1].
+    /// Range r0 of the wall force, m. Default 3.1416e-3 (half the paper's pitch dL: the wall
+    /// acts within the half spacing a liquid particle keeps from its neighbours; a scene
+    /// must start with no liquid closer than r0 to the surface — the paper's bath lattice
+    /// has 2,400 of its 12,100 sites inside, the nearest 0.13 mm away). Valid: (0, 0.1].
     pub range: f64,
     /// Reference speed v_ref, the largest wall speed the scene reaches, m/s. Default 0.4
     /// (the paper scene's wall, model-spec 1.4). Valid: (0, 10].

@@ -91,9 +91,13 @@ impl SurfaceContact {
                 let mut best: Option<(f64, usize, [f64; D], Vector<D>)> = None;
                 for &e in grid.candidates(x) {
                     let e = e as usize;
-                    let corners = surface.corners(e, mpos, domain);
                     // The particle's image next to the element's first corner.
-                    let p = corners[0] + domain.minimum_image(x - corners[0]);
+                    let a = mpos[surface.elements[e][0]];
+                    let p = a + domain.minimum_image(x - a);
+                    if !grid.in_box(e, &p) {
+                        continue;
+                    }
+                    let corners = surface.corners(e, mpos, domain);
                     let c = closest_point(&p, &corners);
                     let d = (p - c.point).norm();
                     if d < range && best.as_ref().is_none_or(|b| d < b.0) {
