@@ -171,3 +171,60 @@ fn contracted_section_reopens_within_one_second() {
     );
     assert!(free.reopened.expect("every ring reopens") <= 1.0);
 }
+
+/// The recovery time behind a moving contraction on the paper's 100-ring tube alone
+/// (membrane only, dt = 2e-3 s): the 10-ring section advances at `speed` for 30 rings and is
+/// then released; for each ring that left it at least 3 s before the end, the time from leaving until its mean
+/// radius is within 5% of R for good; the worst ring's, s.
+fn recovery_behind_wave(speed: f64) -> f64 {
+    let mut tube = TubeParameters::default().build().unwrap();
+    jiggle(&mut tube, 1e-5, 5);
+    let springs = SpringNetwork::hookean(0.5).unwrap();
+    let lumen = LumenSupport::from_rule(&LumenParameters::default(), &tube, 0.5).unwrap();
+    let mut verlet = VelocityVerlet::new(VerletParameters::default(), &tube, &springs).unwrap();
+    let (pitch, radius, dt) = (tube.layout.axial_pitch, tube.reference_radius, 2e-3);
+    let travel = 30.0 * pitch / speed;
+    let steps = ((travel + 3.0) / dt) as usize;
+    let mut left_at = [None::<f64>; 100];
+    let mut last_bad = [0.0f64; 100];
+    for step in 0..steps {
+        let t = step as f64 * dt;
+        let first = ((speed * t.min(travel) / pitch).floor() as usize) % 100;
+        // After its travel the contraction ends (released), so no ring stays next to it.
+        let squeeze = Squeeze { first, count: if t < travel { 10 } else { 0 }, force: 1e-3 };
+        verlet.advance(&mut tube, &springs, &[&lumen, &squeeze]).unwrap();
+        for r in 0..100 {
+            if r >= first && r < first + 10 {
+                left_at[r] = None;
+            } else if r < first && left_at[r].is_none() && r + 11 >= first {
+                left_at[r] = Some(t);
+            }
+            if left_at[r].is_some() && (tube.ring_radius(r) / radius - 1.0).abs() > 0.05 {
+                last_bad[r] = t;
+            }
+        }
+    }
+    let end = steps as f64 * dt;
+    (0..100).filter_map(|r| left_at[r].filter(|&t0| t0 <= end - 3.0).map(|t0| last_bad[r].max(t0) - t0)).fold(0.0, f64::max)
+}
+
+/// Rings behind a moving contraction (membrane alone) reopen within 1 s of the section
+/// leaving them at 5 and 10 cm/s (measured 0.638 s and 0.674 s). The ring next to the closed
+/// section is held in by the stretched axial springs (≈ 7 mN from a closed neighbour against
+/// the hoop's 0.79 mN), so a ring recovers once the section is a few pitches away.
+#[test]
+fn rings_behind_a_moving_wave_reopen_within_one_second() {
+    for speed in [0.05, 0.1] {
+        let recovery = recovery_behind_wave(speed);
+        println!("wave {speed} m/s: worst ring back within 5% of R for good {recovery:.3} s after the section left it");
+        assert!(recovery <= 1.0, "wave {speed}: {recovery} s");
+    }
+}
+
+/// The same at 1 cm/s, a measurement, not a criterion (it does not hold on the membrane
+/// alone: 13.98 s measured, see docs/decisions.md, "Sealed wall"). Run with `--ignored`.
+#[test]
+#[ignore = "a measurement (22 s of simulated time); the slow wave's recovery is an open finding"]
+fn slow_wave_recovery_is_measured() {
+    println!("wave 0.01 m/s: worst ring back within 5% of R for good {:.3} s after the section left it", recovery_behind_wave(0.01));
+}
