@@ -221,8 +221,9 @@ fn rings_behind_a_moving_wave_reopen_within_one_second() {
     }
 }
 
-/// The same at 1 cm/s, a measurement, not a criterion (it does not hold on the membrane
-/// alone: 13.98 s measured, see docs/decisions.md, "Sealed wall"). Run with `--ignored`.
+/// The same at 1 cm/s, a measurement, not a criterion: 13.98 s on the membrane alone, the
+/// release transient of undamped lattice modes reaching a ring that had recovered (1.98 s
+/// with a 1 s⁻¹ drag; docs/sealed-wall.md). Run with `--ignored`.
 #[test]
 #[ignore = "a measurement (22 s of simulated time); the slow wave's recovery is an open finding"]
 fn slow_wave_recovery_is_measured() {
