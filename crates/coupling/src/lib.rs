@@ -17,6 +17,7 @@ mod limits;
 mod observables;
 pub mod scenes;
 pub mod simulation;
+pub mod surface;
 pub mod terms;
 pub mod world;
 
