@@ -93,6 +93,22 @@ pub enum StepError {
         /// One leaked particle.
         particle: usize,
     },
+    /// Sealed mode ([`crate::surface::CrossingGuard::sealed`]): a liquid particle crossed the
+    /// wall's surface during the step (the swept check of docs/sealed-wall.md §1). A sealed
+    /// wall must never be crossed, so this is a bug or a time step past the wall-force limit.
+    #[error("step {step}: liquid particle {particle} crossed surface element {element} (membrane particles {corners:?}) at {time_fraction:.3} of the step; a sealed wall must not be crossed")]
+    Crossing {
+        /// Step.
+        step: u64,
+        /// Liquid particle.
+        particle: usize,
+        /// Surface element (a triangle in 3D, a segment in 2D).
+        element: usize,
+        /// The element's corners (membrane particles).
+        corners: Vec<usize>,
+        /// When in the step it crossed (linearised), in [0, 1].
+        time_fraction: f64,
+    },
     /// The SPH solver failed.
     #[error("step {step}: fluid: {source}")]
     Sph {
@@ -101,4 +117,10 @@ pub enum StepError {
         /// The solver's error.
         source: SphError,
     },
+}
+
+impl From<crate::surface::CrossingError> for StepError {
+    fn from(e: crate::surface::CrossingError) -> Self {
+        StepError::Crossing { step: e.step, particle: e.particle, element: e.element, corners: e.corners, time_fraction: e.time_fraction }
+    }
 }

@@ -54,7 +54,9 @@ impl Default for GuardParameters {
 
 impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
     /// Checks the state after a step and measures it: non-finite and runaway states of
-    /// either body, then the liquid's density error and (when it stops runs) the leak.
+    /// either body, in sealed mode a crossing of the wall (the swept check's first, as
+    /// [`StepError::Crossing`]), then the liquid's density error and (when it stops runs) the
+    /// leak.
     pub(crate) fn guard(&mut self) -> Result<StepStats, StepError> {
         let step = self.step;
         let limit = self.params.guard.max_speed;
@@ -73,6 +75,11 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         }
         if let Some(bad) = first_non_finite(&f.positions, &f.velocities, &f.densities) {
             return Err(StepError::NonFinite { step, body: "fluid", particle: bad.particle, quantity: bad.quantity });
+        }
+        if self.params.crossing_guard.sealed {
+            if let Some(surface) = self.wall_surface() {
+                self.params.crossing_guard.check(&self.scratch.crossings, surface, step)?;
+            }
         }
         let stats = self.observe();
         if stats.density_error_max > self.params.guard.max_density_error {

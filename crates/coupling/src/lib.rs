@@ -16,9 +16,11 @@ mod guard;
 mod limits;
 mod observables;
 pub mod scenes;
+pub mod sealed;
 pub mod simulation;
 pub mod surface;
 pub mod terms;
+pub mod validation_sealed;
 pub mod world;
 
 pub use actuator::PeristalticActuator;

@@ -20,6 +20,16 @@ pub struct StabilityLimits {
     pub springs: f64,
     /// Contact: 2/√(k_c/m) with k_c = Aπ²/r_c² and the lightest fluid particle.
     pub contact: f64,
+    /// Sealed wall ([`WorldParameters::surface`](crate::WorldParameters::surface)): the wall
+    /// force's limit `WallForceLaw::time_step_limit(m, v_ref)` (docs/sealed-wall.md §1, "Time
+    /// step": the stiffness where a particle of the lightest liquid mass arriving at the
+    /// reference speed turns; 2.08e-3 s for the paper scene). ∞ without a surface.
+    #[serde(default = "unlimited")]
+    pub wall_force: f64,
+}
+
+fn unlimited() -> f64 {
+    f64::INFINITY
 }
 
 impl StabilityLimits {
@@ -31,6 +41,7 @@ impl StabilityLimits {
             ("body force", self.body_force),
             ("spring", self.springs),
             ("contact", self.contact),
+            ("wall force", self.wall_force),
         ];
         all.into_iter().fold(("CFL", f64::INFINITY), |best, x| if x.1 < best.1 { x } else { best })
     }
@@ -45,7 +56,9 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         let repulsion_k = self.params.membrane_repulsion.map_or(0.0, |c| c.max_stiffness());
         let w_springs = self.springs.max_angular_frequency(&self.membrane);
         let m_min = self.membrane.masses.iter().cloned().fold(f64::INFINITY, f64::min);
-        let extra = (contact_k + repulsion_k + self.params.anchor_stiffness) / m_min;
+        // The lumen support's shape stiffness κ joins the bound (docs/sealed-wall.md §4).
+        let lumen_k = self.params.lumen.as_ref().map_or(0.0, |_| self.lumen_shape_stiffness());
+        let extra = (contact_k + repulsion_k + self.params.anchor_stiffness + lumen_k) / m_min;
         let w = (w_springs * w_springs + extra).sqrt();
         let fluid_mass = self.fluid_mass_factor() * self.fluid.masses.iter().cloned().fold(f64::INFINITY, f64::min);
         StabilityLimits {
@@ -54,6 +67,9 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
             body_force: sph.body_force,
             springs: if w > 0.0 { 2.0 / w } else { f64::INFINITY },
             contact: 2.0 / (contact_k / fluid_mass).sqrt(),
+            wall_force: self.sealed_contact().map_or(f64::INFINITY, |s| {
+                s.contact.law.time_step_limit(fluid_mass, self.params.surface.map_or(0.0, |p| p.reference_speed))
+            }),
         }
     }
 

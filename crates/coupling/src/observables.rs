@@ -52,6 +52,10 @@ pub struct StepStats {
     pub receiving_reached_closed: bool,
     /// Kinetic energy of liquid and membrane, J.
     pub kinetic_energy: f64,
+    /// Liquid particles the step's swept check found crossing the wall's surface
+    /// (docs/sealed-wall.md §1; computed in every mode, 0 for a lattice without a surface).
+    #[serde(default)]
+    pub crossings: usize,
 }
 
 impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
@@ -230,6 +234,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
             closed_rings,
             receiving_reached_closed,
             kinetic_energy: fluid_ke + self.membrane.kinetic_energy(),
+            crossings: self.scratch.crossings.len(),
         }
     }
 }

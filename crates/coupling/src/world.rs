@@ -21,10 +21,11 @@
 
 use crate::actuator::PeristalticActuator;
 use crate::contact::CosineContact;
-use crate::terms::{AxialAnchor, ContactScratch, CoupledState, FluidMembraneContact, MembraneRepulsion};
+use crate::surface::{swept_crossings, Crossing, CrossingGuard, SurfaceContact, SurfaceContactParameters, WallForceLaw, WallSurface};
+use crate::terms::{AxialAnchor, ContactScratch, CoupledState, FluidMembraneContact, MembraneRepulsion, SealedWallContact};
 use crate::{CouplingError, StepError};
 use peristalsis_core::{paper, ForceTerm, Vector};
-use peristalsis_lsm::{Membrane, SpringNetwork};
+use peristalsis_lsm::{LumenParameters, LumenSupport, Membrane, SpringNetwork, TransverseAnchor, TransverseAnchorParameters};
 use peristalsis_sph::kernel::Kernel;
 use peristalsis_sph::neighbour::CellList;
 use peristalsis_sph::viscosity::Viscosity;
@@ -57,6 +58,32 @@ pub struct WorldParameters {
     /// is m·depth, so the contact, given in N, makes the same accelerations as in 3D).
     /// Ignored in 3D. Default 6.2832e-3 (the paper's pitch).
     pub depth: f64,
+    /// The sealed wall's surface contact (docs/sealed-wall.md §1, issue #16): when set, the
+    /// wall is its surface ([`WallSurface::from_membrane`]) and the liquid feels the
+    /// [`WallForceLaw`] of these parameters (law from the heaviest liquid particle's 3D mass)
+    /// **in place of** the cosine `contact`. Default `None` (the paper's model, unchanged).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub surface: Option<SurfaceContactParameters>,
+    /// What a step does with the liquid particles its swept check finds crossing the wall
+    /// (docs/sealed-wall.md §1, "The swept crossing check"): counted in
+    /// [`StepStats::crossings`] always; with `sealed = true` the first one stops the run with
+    /// [`StepError::Crossing`]. Default: count only.
+    #[serde(default, skip_serializing_if = "is_count_only")]
+    pub crossing_guard: CrossingGuard,
+    /// Rings that reopen (docs/sealed-wall.md §2): [`LumenSupport`] from these parameters and
+    /// the wall's axial spring stiffness, added to the wall's terms after the anchor. Tubes
+    /// and 2D rings only. Default `None` (off, as the paper).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lumen: Option<LumenParameters>,
+    /// A channel wall that means stretch (docs/sealed-wall.md §3): [`TransverseAnchor`] from
+    /// these parameters (stiffness rule from the wall's spring stiffness), added to the wall's
+    /// terms after the anchor (and the lumen support). Channels only. Default `None` (off).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub transverse_anchor: Option<TransverseAnchorParameters>,
+}
+
+fn is_count_only(guard: &CrossingGuard) -> bool {
+    !guard.sealed
 }
 
 impl Default for WorldParameters {
@@ -69,6 +96,10 @@ impl Default for WorldParameters {
             guard: GuardParameters::default(),
             allow_unstable_time_step: false,
             depth: paper::LATTICE_PITCH,
+            surface: None,
+            crossing_guard: CrossingGuard::default(),
+            lumen: None,
+            transverse_anchor: None,
         }
     }
 }
@@ -105,6 +136,15 @@ impl WorldParameters {
         }
         if !(self.depth.is_finite() && self.depth > 0.0) {
             return Err(CouplingError::Invalid { field: "depth", value: self.depth, limit: "must be positive (m)" });
+        }
+        if let Some(s) = &self.surface {
+            s.validate()?;
+        }
+        if let Some(l) = &self.lumen {
+            l.validate()?;
+        }
+        if let Some(t) = &self.transverse_anchor {
+            t.validate()?;
         }
         Ok(())
     }
@@ -145,6 +185,11 @@ pub struct World<const D: usize, K: Kernel, V: Viscosity> {
     wall_terms: Vec<Box<dyn ForceTerm<D, Membrane<D>>>>,
     /// Further two-body terms, added after the contact ([`World::add_coupled_term`]).
     coupled_terms: Vec<Box<CoupledTerm<D>>>,
+    /// The wall as a surface, for the swept crossing check (every mode; `None` only for a
+    /// lattice without a surface, then no check runs and the count stays 0).
+    wall_surface: Option<WallSurface<D>>,
+    /// The sealed wall's contact ([`WorldParameters::surface`]), in place of the cosine one.
+    sealed_contact: Option<SealedWallContact<D>>,
 }
 
 /// A two-body force term as the world stores it: one that reads a [`CoupledState`] of any
@@ -156,6 +201,11 @@ pub type CoupledTerm<const D: usize> = dyn for<'a> ForceTerm<D, CoupledState<'a,
 pub(crate) struct StepScratch<const D: usize> {
     pub(crate) envelope: Vec<f64>,
     contact: ContactScratch<D>,
+    /// Liquid and membrane positions before the step's drift (the swept check's start).
+    liquid_start: Vec<Vector<D>>,
+    membrane_start: Vec<Vector<D>>,
+    /// The crossings the swept check found in the last step.
+    pub(crate) crossings: Vec<Crossing>,
 }
 
 impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
@@ -205,13 +255,68 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
             time: 0.0,
             wall_origin: 0.0,
             strains: Vec::new(),
-            scratch: StepScratch { envelope: Vec::new(), contact: ContactScratch::default() },
+            scratch: StepScratch {
+                envelope: Vec::new(),
+                contact: ContactScratch::default(),
+                liquid_start: Vec::new(),
+                membrane_start: Vec::new(),
+                crossings: Vec::new(),
+            },
             wall_terms: Vec::new(),
             coupled_terms: Vec::new(),
+            wall_surface: None,
+            sealed_contact: None,
         };
+        world.build_sealed_wall()?;
         world.wall_origin = world.wall_com();
         world.check_time_step()?;
         Ok(world)
+    }
+
+    /// The wall's surface, the swept check's and the sealed contact's, from
+    /// [`WallSurface::from_membrane`], then the optional support terms of the wall
+    /// (docs/sealed-wall.md §4, "Wiring"): the sealed contact when `params.surface` is set (its
+    /// law from the heaviest liquid particle's 3D mass), [`LumenSupport`] when `params.lumen`
+    /// is set, [`TransverseAnchor`] when `params.transverse_anchor` is set.
+    fn build_sealed_wall(&mut self) -> Result<(), CouplingError> {
+        let surface = WallSurface::from_membrane(&self.membrane);
+        if let Some(p) = &self.params.surface {
+            let surface = surface.clone()?;
+            let heaviest = self.fluid.masses.iter().cloned().fold(0.0, f64::max) * self.fluid_mass_factor();
+            let law = WallForceLaw::from_rule(p, heaviest)?;
+            self.sealed_contact = Some(SealedWallContact { contact: SurfaceContact::new(law), surface, depth: self.params.depth });
+        }
+        self.wall_surface = surface.ok();
+        let hoop = self.springs.law.stiffness;
+        if let Some(p) = &self.params.lumen {
+            self.wall_terms.push(Box::new(LumenSupport::from_rule(p, &self.membrane, hoop)?));
+        }
+        if let Some(p) = &self.params.transverse_anchor {
+            self.wall_terms.push(Box::new(TransverseAnchor::new(p, &self.membrane, hoop)?));
+        }
+        Ok(())
+    }
+
+    /// The lumen support's ring shape stiffness κ, N/m (0 without `params.lumen`).
+    pub(crate) fn lumen_shape_stiffness(&self) -> f64 {
+        let lumen = self.params.lumen.as_ref().and_then(|p| LumenSupport::from_rule(p, &self.membrane, self.springs.law.stiffness).ok());
+        lumen.map_or(0.0, |l| l.shape_stiffness)
+    }
+
+    /// The wall's surface (`None` for a lattice without one).
+    pub fn wall_surface(&self) -> Option<&WallSurface<D>> {
+        self.wall_surface.as_ref()
+    }
+
+    /// The sealed wall's contact, when [`WorldParameters::surface`] is set.
+    pub fn sealed_contact(&self) -> Option<&SealedWallContact<D>> {
+        self.sealed_contact.as_ref()
+    }
+
+    /// The liquid particles the last step's swept check found crossing the wall, sorted by
+    /// (particle, element).
+    pub fn crossings(&self) -> &[Crossing] {
+        &self.scratch.crossings
     }
 
     /// Number of luminal liquid particles.
@@ -336,7 +441,11 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         if let Some(law) = self.params.membrane_repulsion {
             MembraneRepulsion { law }.add_accelerations(&state, &mut self.accelerations);
         }
-        FluidMembraneContact { law: self.params.contact, depth: self.params.depth }.add_accelerations(&state, &mut self.accelerations);
+        match &self.sealed_contact {
+            Some(sealed) => sealed.add_accelerations(&state, &mut self.accelerations),
+            None => FluidMembraneContact { law: self.params.contact, depth: self.params.depth }
+                .add_accelerations(&state, &mut self.accelerations),
+        }
         for term in &self.coupled_terms {
             term.add_accelerations(&state, &mut self.accelerations);
         }
@@ -379,8 +488,13 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         }
         let dt = self.params.time_step;
         let step = self.step + 1;
+        if self.wall_surface.is_some() {
+            self.scratch.liquid_start.clone_from(&self.fluid.positions);
+            self.scratch.membrane_start.clone_from(&self.membrane.positions);
+        }
         self.sph.initial_integrate(&mut self.fluid, dt).map_err(|source| StepError::Sph { step, source })?;
         self.kick_membrane(dt, true);
+        self.sweep();
         self.sph.compute_forces_extrapolated(&mut self.fluid).map_err(|source| StepError::Sph { step, source })?;
         self.evaluate_interactions();
         self.sph.final_integrate(&mut self.fluid, dt);
@@ -391,6 +505,17 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         self.step = step;
         self.time += dt;
         self.guard()
+    }
+
+    /// The swept crossing check of the drift just made (docs/sealed-wall.md §1): the liquid
+    /// and the membrane moved on straight lines from the saved start positions.
+    fn sweep(&mut self) {
+        let Some(surface) = &self.wall_surface else { return };
+        let s = &mut self.scratch;
+        s.crossings =
+            swept_crossings(surface, &self.sph.domain, &s.liquid_start, &self.fluid.positions, &s.membrane_start, &self.membrane.positions);
+        let kinds = &self.fluid.kinds;
+        s.crossings.retain(|c| kinds[c.particle] == ParticleKind::Fluid);
     }
 
     /// Runs `duration` seconds with the actuator off, then records the settled radius and

@@ -2,5 +2,6 @@
 
 mod pumping;
 mod reference;
+mod sealed;
 mod surface;
 mod world;

@@ -297,7 +297,7 @@ pub enum StabilityError {
 }
 
 /// A short name of what stopped a run: `non-finite-fluid`, `non-finite-membrane`,
-/// `runaway-fluid`, `runaway-membrane`, `density`, `leak` or `sph`.
+/// `runaway-fluid`, `runaway-membrane`, `density`, `leak`, `sph` or `crossing` (a sealed wall crossed).
 pub fn step_error_cause(e: &StepError) -> &'static str {
     match e {
         StepError::NonFinite { body: "fluid", .. } => "non-finite-fluid",
@@ -307,6 +307,7 @@ pub fn step_error_cause(e: &StepError) -> &'static str {
         StepError::DensityError { .. } => "density",
         StepError::Leak { .. } => "leak",
         StepError::Sph { .. } => "sph",
+        StepError::Crossing { .. } => "crossing",
     }
 }
 

@@ -71,10 +71,12 @@
 mod anchor;
 mod contact;
 mod repulsion;
+mod sealed;
 
 pub use anchor::AxialAnchor;
 pub use contact::FluidMembraneContact;
 pub use repulsion::MembraneRepulsion;
+pub use sealed::SealedWallContact;
 
 use peristalsis_core::{Domain, Vector};
 use peristalsis_lsm::Membrane;

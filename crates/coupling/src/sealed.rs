@@ -1,0 +1,147 @@
+//! Sealed scenes (issue #16, docs/sealed-wall.md §4 "Wiring"): a world of [`crate::scenes`]
+//! turned into one whose wall liquid cannot cross.
+//!
+//! [`seal`] takes a built world and
+//! * sets [`WorldParameters::surface`](crate::WorldParameters::surface) (the surface contact
+//!   in place of the cosine one; range r0 = dL/2 of the scene's lattice unless given), the
+//!   sealed [`CrossingGuard`], the lumen support (tubes) or the transverse anchor
+//!   (channels), the membrane repulsion off and the time step (default 1e-3 s: the wall-force
+//!   limit at v_ref = 0.4 m/s is 2.08e-3 s, docs/sealed-wall.md §1 "Time step");
+//! * removes every liquid particle that starts within the wall force's range of the surface
+//!   ([`liquid_within_range`]; the paper's bath has ~2,400 such sites, where U would be up to
+//!   10⁵ times the barrier) and rebuilds the world, which recomputes the luminal set.
+
+use crate::surface::{CrossingGuard, SurfaceContact, SurfaceContactParameters, SurfaceState, WallForceLaw, WallSurface};
+use crate::{CouplingError, World};
+use peristalsis_core::{Domain, Vector};
+use peristalsis_lsm::{LatticeShape, LumenParameters, TransverseAnchorParameters};
+use peristalsis_sph::kernel::Kernel;
+use peristalsis_sph::viscosity::Viscosity;
+use peristalsis_sph::{ParticleKind, Particles};
+use serde::{Deserialize, Serialize};
+
+/// How [`seal`] makes a world sealed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SealOptions {
+    /// The surface contact. Default `None` = [`SurfaceContactParameters::default`] with its
+    /// range r0 set to half the scene's lattice pitch (3.1416e-3 m at the paper's resolution,
+    /// docs/sealed-wall.md §1 "The wall force").
+    pub surface: Option<SurfaceContactParameters>,
+    /// Liquid particles closer to the surface than `(1 + clearance_margin)·r0` are removed.
+    /// Default 0 (exactly the range); valid [0, 1].
+    pub clearance_margin: f64,
+    /// Lumen support of a tube (ignored for a channel). Default the rule's
+    /// ([`LumenParameters::default`]), its `design_force` given at the paper's resolution
+    /// and scaled by (dL_paper/dL)² like the actuator's force; `None` = off.
+    pub lumen: Option<LumenParameters>,
+    /// Transverse anchor of a channel (ignored for a tube). Default the rule's; `None` = off.
+    pub transverse_anchor: Option<TransverseAnchorParameters>,
+    /// Keep the membrane–membrane repulsion. Default false (the lumen support keeps the
+    /// rings open, docs/sealed-wall.md §4 "Presets").
+    pub membrane_repulsion: bool,
+    /// Time step, s. Default 1e-3; valid (0, ∞), checked against the world's limits (which
+    /// include the wall force's).
+    pub time_step: f64,
+}
+
+impl Default for SealOptions {
+    fn default() -> Self {
+        Self {
+            surface: None,
+            clearance_margin: 0.0,
+            lumen: Some(LumenParameters::default()),
+            transverse_anchor: Some(TransverseAnchorParameters::default()),
+            membrane_repulsion: false,
+            time_step: 1e-3,
+        }
+    }
+}
+
+impl SealOptions {
+    /// Checks the fields (the rest is checked when the world is rebuilt).
+    pub fn validate(&self) -> Result<(), CouplingError> {
+        if !(self.clearance_margin.is_finite() && (0.0..=1.0).contains(&self.clearance_margin)) {
+            return Err(CouplingError::Invalid {
+                field: "seal.clearance_margin",
+                value: self.clearance_margin,
+                limit: "must lie in [0, 1]",
+            });
+        }
+        if !(self.time_step.is_finite() && self.time_step > 0.0) {
+            return Err(CouplingError::Invalid { field: "seal.time_step", value: self.time_step, limit: "must be positive (s)" });
+        }
+        Ok(())
+    }
+}
+
+/// The liquid particles ([`ParticleKind::Fluid`]) within `range` (m) of the surface, in
+/// ascending order (nearest-point distance, as the surface contact measures it).
+pub fn liquid_within_range<const D: usize>(
+    surface: &WallSurface<D>,
+    domain: &Domain<D>,
+    liquid: &Particles<D>,
+    membrane_positions: &[Vector<D>],
+    range: f64,
+) -> Result<Vec<usize>, CouplingError> {
+    let probe = SurfaceContactParameters { range, ..SurfaceContactParameters::default() };
+    let contact = SurfaceContact::new(WallForceLaw::from_rule(&probe, 1.0)?);
+    let ones = vec![1.0; membrane_positions.len().max(liquid.len())];
+    let state = SurfaceState {
+        liquid_positions: &liquid.positions,
+        liquid_masses: &ones[..liquid.len()],
+        membrane_positions,
+        membrane_masses: &ones[..membrane_positions.len()],
+        surface,
+        domain,
+    };
+    Ok(contact.hits(&state).into_iter().map(|h| h.particle).filter(|&i| liquid.kinds[i] == ParticleKind::Fluid).collect())
+}
+
+/// The liquid without the particles listed in `remove` (ascending).
+fn without<const D: usize>(liquid: &Particles<D>, remove: &[usize]) -> Particles<D> {
+    let mut out = Particles::<D>::new();
+    let mut skip = remove.iter().peekable();
+    for i in 0..liquid.len() {
+        if skip.peek() == Some(&&i) {
+            skip.next();
+            continue;
+        }
+        let k = out.push(liquid.kinds[i], liquid.positions[i], liquid.velocities[i], liquid.masses[i], liquid.densities[i]);
+        out.pressures[k] = liquid.pressures[i];
+        out.images[k] = liquid.images[i];
+    }
+    out
+}
+
+/// A sealed world from a built one (see the module docs) and the number of liquid particles
+/// removed from the wall force's range. Call it on a fresh world (before settling): the
+/// world is rebuilt, its clock and observables start again.
+pub fn seal<const D: usize, K: Kernel, V: Viscosity>(
+    world: World<D, K, V>,
+    options: &SealOptions,
+) -> Result<(World<D, K, V>, usize), CouplingError> {
+    options.validate()?;
+    let World { fluid, sph, membrane, springs, actuator, mut params, .. } = world;
+    let surface = options
+        .surface
+        .unwrap_or(SurfaceContactParameters { range: 0.5 * membrane.layout.axial_pitch, ..SurfaceContactParameters::default() });
+    surface.validate()?;
+    let wall = WallSurface::from_membrane(&membrane)?;
+    let remove = liquid_within_range(&wall, &sph.domain, &fluid, &membrane.positions, surface.range * (1.0 + options.clearance_margin))?;
+    let fluid = without(&fluid, &remove);
+    params.surface = Some(surface);
+    params.crossing_guard = CrossingGuard { sealed: true };
+    let channel = membrane.layout.shape == LatticeShape::Channel;
+    // The lumen's design load is the actuator's force per particle, scaled with the
+    // resolution as the scenes scale the actuator: (dL_paper/dL)² (crate::scenes).
+    let load_scale = (peristalsis_core::paper::LATTICE_PITCH / membrane.layout.axial_pitch).powi(2);
+    params.lumen =
+        if channel { None } else { options.lumen.clone().map(|l| LumenParameters { design_force: l.design_force * load_scale, ..l }) };
+    params.transverse_anchor = if channel { options.transverse_anchor.clone() } else { None };
+    if !options.membrane_repulsion {
+        params.membrane_repulsion = None;
+    }
+    params.time_step = options.time_step;
+    Ok((World::new(fluid, sph, membrane, springs, actuator, params)?, remove.len()))
+}

@@ -1,0 +1,64 @@
+//! The sealed wall's contact in the coupled world (docs/sealed-wall.md §1, "The force term";
+//! issue #16): the [`SurfaceContact`] of [`crate::surface`] acting on the liquid and the wall
+//! of a [`CoupledState`], in place of the cosine [`FluidMembraneContact`](super::FluidMembraneContact)
+//! when [`WorldParameters::surface`](crate::WorldParameters::surface) is set.
+//!
+//! Each liquid particle ([`ParticleKind::Fluid`] only) within r0 of the surface gets
+//! a_i += F(d) n̂ / (m_i·depth) (depth = 1 in 3D, as for the cosine contact) and the corners
+//! of the element holding its nearest surface point a_k −= w_k F(d) n̂ / m_k, so the coupled
+//! momentum is conserved to round-off. Hits are computed per particle in parallel and summed
+//! serially in particle order: bit-identical for any thread count.
+
+use super::CoupledState;
+use crate::surface::{SurfaceContact, SurfaceState, WallSurface};
+use peristalsis_core::{ForceTerm, Vector};
+use peristalsis_sph::ParticleKind;
+
+/// The surface contact between the liquid and the wall's [`WallSurface`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SealedWallContact<const D: usize> {
+    /// The force term (its law from the rule of
+    /// [`SurfaceContactParameters`](crate::surface::SurfaceContactParameters)).
+    pub contact: SurfaceContact,
+    /// The wall's elements (membrane particle indices: built once, they follow the wall).
+    pub surface: WallSurface<D>,
+    /// 2D only: the out-of-plane depth a liquid particle stands for, m (its 3D mass is
+    /// m·depth); ignored in 3D.
+    pub depth: f64,
+}
+
+impl<const D: usize> SealedWallContact<D> {
+    /// The state the [`SurfaceContact`] reads, borrowed from a coupled state. The liquid
+    /// masses are the per-depth ones (the hits do not read them).
+    pub fn surface_state<'a>(&'a self, state: &CoupledState<'a, D>) -> SurfaceState<'a, D> {
+        SurfaceState {
+            liquid_positions: &state.fluid.positions,
+            liquid_masses: &state.fluid.masses,
+            membrane_positions: &state.membrane.positions,
+            membrane_masses: &state.membrane.masses,
+            surface: &self.surface,
+            domain: state.domain,
+        }
+    }
+}
+
+impl<const D: usize> ForceTerm<D, CoupledState<'_, D>> for SealedWallContact<D> {
+    fn name(&self) -> &str {
+        "sealed-wall-contact"
+    }
+
+    fn add_accelerations(&self, state: &CoupledState<'_, D>, accelerations: &mut [Vector<D>]) {
+        let factor = if D == 2 { self.depth } else { 1.0 };
+        let (fluid, m) = (state.fluid, state.membrane);
+        let (liquid, wall) = accelerations.split_at_mut(state.membrane_offset());
+        for h in self.contact.hits(&self.surface_state(state)) {
+            if fluid.kinds[h.particle] != ParticleKind::Fluid {
+                continue;
+            }
+            liquid[h.particle] += h.force / (fluid.masses[h.particle] * factor);
+            for (k, &corner) in self.surface.elements[h.element].iter().enumerate() {
+                wall[corner] -= h.force * (h.weights[k] / m.masses[corner]);
+            }
+        }
+    }
+}

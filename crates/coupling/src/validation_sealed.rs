@@ -1,0 +1,305 @@
+//! Validation cases of the sealed wall (issue #16, docs/sealed-wall.md §4 "Validation"):
+//! [`sealed_tube`], [`ring_reopens`] and [`channel_stretch`], each a
+//! [`ValidationReport`]. Not registered in the CLI yet (see docs/sealed-wall.md §4).
+
+use crate::scenes::{channel, tube, Liquid, SceneParameters};
+use crate::sealed::{seal, SealOptions};
+use crate::{CouplingError, StepError, World};
+use peristalsis_core::{Check, ValidationReport};
+use peristalsis_lsm::{
+    MembraneIntegrator, SpringNetwork, TransverseAnchor, TransverseAnchorParameters, UniformPressure, VelocityVerlet, VerletParameters,
+};
+use peristalsis_sph::kernel::AnyKernel;
+use peristalsis_sph::viscosity::AnyViscosity;
+use std::time::Instant;
+
+/// The paper's three sound speeds (m/s), each a viscosity of the LAMMPS-compatible liquid
+/// (label μ = ρ₀αHc₀/8, docs/model.md §2).
+pub const PAPER_SOUND_SPEEDS: [f64; 3] = [0.005, 0.05, 0.5];
+
+/// Largest |R_ring/R − 1| of a reopened ring (issue #16).
+pub const REOPEN_TOLERANCE: f64 = 0.05;
+
+/// The time a ring has to reopen after the section leaves it, s (issue #16).
+pub const REOPEN_TIME: f64 = 1.0;
+
+type Tube = World<3, AnyKernel, AnyViscosity>;
+
+/// Why a sealed-wall case could not produce a report.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SealedValidationError {
+    /// The scene could not be built.
+    #[error(transparent)]
+    Coupling(#[from] CouplingError),
+    /// A run the case needs to finish stopped.
+    #[error("the run stopped: {0}")]
+    Step(#[from] StepError),
+    /// The wall-alone run failed.
+    #[error("membrane: {0}")]
+    Lsm(#[from] peristalsis_lsm::LsmError),
+    /// The wall-alone run stopped.
+    #[error("membrane run: {0}")]
+    MembraneStep(#[from] peristalsis_lsm::StepError),
+}
+
+/// The scene of a case: the paper's (25 per ring, 100 rings) or the CI-sized coarse tube
+/// (12 per ring, 24 rings).
+fn scene(quick: bool, sound_speed: f64) -> SceneParameters {
+    let mut p = SceneParameters { sound_speed, ..SceneParameters::default() };
+    if quick {
+        p.particles_per_ring = 12;
+        p.rings = Some(24);
+    }
+    p
+}
+
+/// Luminal liquid farther from the axis than the farthest particle of the two rings around
+/// it (no margin: stricter than the leak count of [`crate::StepStats::leaks`]).
+pub fn luminal_outside_wall(world: &Tube) -> usize {
+    let m = &world.membrane;
+    let (ppr, rings) = (m.layout.particles_per_ring, m.layout.rings);
+    let envelope: Vec<f64> = (0..rings).map(|r| (r * ppr..(r + 1) * ppr).map(|p| m.radial_distance(p)).fold(0.0, f64::max)).collect();
+    (0..world.fluid.len())
+        .filter(|&i| {
+            let x = world.fluid.positions[i];
+            let r = m.ring_at_axial_position(x[0] - 0.5 * m.layout.axial_pitch);
+            world.is_luminal(i) && m.axis.distance(&x) > envelope[r].max(envelope[(r + 1) % rings])
+        })
+        .count()
+}
+
+/// What one sealed run under a wave measured.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SealedRun {
+    /// Steps taken.
+    pub steps: usize,
+    /// Crossings the swept check found (a sealed run stops at the first).
+    pub crossings: usize,
+    /// Largest number of luminal particles outside the wall at any step.
+    pub outside: usize,
+    /// Whether a guard other than the crossing guard stopped the run.
+    pub stopped: bool,
+    /// Liquid particles and membrane particles.
+    pub particles: usize,
+    /// Liquid removed from the wall force's range by the sealed builder.
+    pub removed: usize,
+    /// Wall-clock seconds per step.
+    pub seconds_per_step: f64,
+}
+
+/// The sealed bath tube of `scene` under a wave of `speed` (m/s) for `duration` s.
+pub fn sealed_run(scene: &SceneParameters, speed: f64, duration: f64) -> Result<SealedRun, CouplingError> {
+    let mut p = scene.clone();
+    p.actuator.wave_speed = speed;
+    let (mut world, removed) = seal(tube(&p, Liquid::Bath)?, &SealOptions::default())?;
+    let steps = (duration / world.params.time_step).round() as usize;
+    let mut run = SealedRun { particles: world.particle_count(), removed, ..SealedRun::default() };
+    let clock = Instant::now();
+    for _ in 0..steps {
+        match world.step() {
+            Ok(s) => run.crossings += s.crossings,
+            Err(StepError::Crossing { .. }) => {
+                run.crossings += 1;
+                break;
+            }
+            Err(_) => {
+                run.stopped = true;
+                break;
+            }
+        }
+        run.steps += 1;
+        run.outside = run.outside.max(luminal_outside_wall(&world));
+    }
+    run.seconds_per_step = clock.elapsed().as_secs_f64() / run.steps.max(1) as f64;
+    Ok(run)
+}
+
+/// The `sealed-tube` case: the sealed paper scene (bath, `quick`: the coarse 12 × 24 tube)
+/// under a 10 cm/s wave for 10 s (`quick`: 0.5 s) at each of the paper's sound speeds;
+/// `error` = crossings + the most luminal particles outside the wall at any step, summed over
+/// the viscosities, tolerance 0; a run a guard stopped counts as ∞.
+pub fn sealed_tube(quick: bool) -> Result<ValidationReport, SealedValidationError> {
+    let clock = Instant::now();
+    let duration = if quick { 0.5 } else { 10.0 };
+    let (mut error, mut steps, mut particles, mut details, mut checks) = (0.0, 0, 0, Vec::new(), Vec::new());
+    for c0 in PAPER_SOUND_SPEEDS {
+        let run = sealed_run(&scene(quick, c0), 0.1, duration)?;
+        let e = if run.stopped { f64::INFINITY } else { (run.crossings + run.outside) as f64 };
+        error += e;
+        steps += run.steps;
+        particles = run.particles;
+        details.push((format!("crossings_c{c0}"), run.crossings as f64));
+        details.push((format!("outside_c{c0}"), run.outside as f64));
+        details.push((format!("removed_c{c0}"), run.removed as f64));
+        details.push((format!("seconds_per_step_c{c0}"), run.seconds_per_step));
+        checks.push(Check { name: format!("sealed_c{c0}"), error: e, tolerance: 0.0 });
+    }
+    Ok(ValidationReport {
+        case: "sealed-tube".into(),
+        error,
+        tolerance: 0.0,
+        particles,
+        steps,
+        wall_seconds: clock.elapsed().as_secs_f64(),
+        details,
+        checks,
+    })
+}
+
+/// Recovery times behind a moving contraction ([`recovery_behind_wave`]), worst ring, s.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Recovery {
+    /// From a ring leaving the section until its mean radius is first within 5% of R.
+    pub reopened: f64,
+    /// Until it is within 5% of R for good while the wave still runs (rings that left at
+    /// least 1 s before the release; the release transient excluded).
+    pub settled_running: f64,
+    /// Until it is within 5% of R for good to the end of the run, release transient
+    /// included (the membrane-alone measure of docs/sealed-wall.md §2).
+    pub settled: f64,
+}
+
+/// The recovery behind a moving contraction, coupled: the sealed tube of `scene` (liquid
+/// `liquid`), its section moving at `speed` (m/s) for `travel_rings` ring pitches and then
+/// released, run `window` s more (≥ 1 s). Rings are counted from leaving the section; see
+/// [`Recovery`] for the three times.
+pub fn recovery_behind_wave(
+    scene: &SceneParameters,
+    liquid: Liquid,
+    speed: f64,
+    travel_rings: usize,
+    window: f64,
+) -> Result<Recovery, SealedValidationError> {
+    let mut p = scene.clone();
+    p.actuator.wave_speed = speed;
+    let (mut world, _) = seal(tube(&p, liquid)?, &SealOptions::default())?;
+    let rings = world.membrane.layout.rings;
+    let (pitch, radius, dt) = (world.membrane.layout.axial_pitch, world.membrane.reference_radius, world.params.time_step);
+    let section = world.actuator.section_rings;
+    let travel = travel_rings as f64 * pitch / speed;
+    let steps = ((travel + window) / dt).round() as usize;
+    let mut in_section = vec![false; rings];
+    let mut left_at = vec![None::<f64>; rings];
+    let mut first_within = vec![None::<f64>; rings];
+    let (mut last_bad, mut last_bad_running) = (vec![0.0f64; rings], vec![0.0f64; rings]);
+    for step in 0..steps {
+        let t = step as f64 * dt;
+        world.actuator.enabled = t < travel;
+        world.step()?;
+        let first = world.actuator.propulsive_ring(&world.membrane);
+        for r in 0..rings {
+            let now = world.actuator.enabled && (r + rings - first) % rings < section;
+            if now {
+                (left_at[r], first_within[r]) = (None, None);
+            } else if in_section[r] && world.actuator.enabled {
+                // Passed by the section (rings still in it at the release are not counted).
+                left_at[r] = Some(t);
+            }
+            in_section[r] = now;
+            if left_at[r].is_some() {
+                if (world.membrane.ring_radius(r) / radius - 1.0).abs() > REOPEN_TOLERANCE {
+                    last_bad[r] = t;
+                    if world.actuator.enabled {
+                        last_bad_running[r] = t;
+                    }
+                } else {
+                    first_within[r].get_or_insert(t);
+                }
+            }
+        }
+    }
+    let end = steps as f64 * dt;
+    let worst = |f: &dyn Fn(usize, f64) -> Option<f64>, latest: f64| {
+        (0..rings).filter_map(|r| left_at[r].filter(|&t0| t0 <= latest).and_then(|t0| f(r, t0))).fold(0.0, f64::max)
+    };
+    Ok(Recovery {
+        reopened: worst(&|r, t0| Some(first_within[r].unwrap_or(end) - t0), end - REOPEN_TIME),
+        settled_running: worst(&|r, t0| Some(last_bad_running[r].max(t0) - t0), travel - REOPEN_TIME),
+        settled: worst(&|r, t0| Some(last_bad[r].max(t0) - t0), end - REOPEN_TIME),
+    })
+}
+
+/// The `ring-reopens` case: behind a wave at 1, 5 and 10 cm/s on the sealed tube (paper bath
+/// at the three sound speeds; `quick`: the coarse lumen-only tube at c₀ = 0.5 m/s, 5 and 10
+/// cm/s checked, 1 cm/s measured only), every ring's mean radius is back within 5% of R
+/// within 1 s of the section leaving it; `error` = the worst recovery time over the checked
+/// runs, tolerance 1 s.
+pub fn ring_reopens(quick: bool) -> Result<ValidationReport, SealedValidationError> {
+    let clock = Instant::now();
+    let (speeds, sounds, liquid, travel, window): (&[f64], &[f64], Liquid, usize, f64) = if quick {
+        (&[0.05, 0.1], &[0.5], Liquid::LumenOnly, 8, 2.0)
+    } else {
+        (&[0.01, 0.05, 0.1], &PAPER_SOUND_SPEEDS, Liquid::Bath, 30, 3.0)
+    };
+    let (mut worst, mut details, mut checks) = (0.0f64, Vec::new(), Vec::new());
+    let mut particles = 0;
+    for &c0 in sounds {
+        let p = scene(quick, c0);
+        for &v in speeds {
+            let t = recovery_behind_wave(&p, liquid, v, travel, window)?;
+            worst = worst.max(t.settled_running);
+            details.push((format!("reopened_v{v}_c{c0}"), t.reopened));
+            details.push((format!("settled_running_v{v}_c{c0}"), t.settled_running));
+            details.push((format!("settled_with_release_v{v}_c{c0}"), t.settled));
+            checks.push(Check { name: format!("settled_running_v{v}_c{c0}"), error: t.settled_running, tolerance: REOPEN_TIME });
+        }
+        particles = tube(&p, liquid)?.particle_count();
+    }
+    if quick {
+        let t = recovery_behind_wave(&scene(true, 0.5), liquid, 0.01, travel, window)?;
+        details.push(("reopened_v0.01_c0.5_measured".into(), t.reopened));
+        details.push(("settled_running_v0.01_c0.5_measured".into(), t.settled_running));
+        details.push(("settled_with_release_v0.01_c0.5_measured".into(), t.settled));
+    }
+    Ok(ValidationReport {
+        case: "ring-reopens".into(),
+        error: worst,
+        tolerance: REOPEN_TIME,
+        particles,
+        steps: 0,
+        wall_seconds: clock.elapsed().as_secs_f64(),
+        details,
+        checks,
+    })
+}
+
+/// The `channel-stretch` case: the sealed channel scene's wall (the paper-sized 2D channel,
+/// its springs and the [`TransverseAnchor`] of the rule `k_t = 4k sin²(pitch/(2a))`,
+/// docs/sealed-wall.md §3) under a uniform pressure p = 0.5 Pa (ε ≈ 2.5%), settled by the
+/// velocity Verlet with a 5/s drag for 5000 steps; `error` = the worst particle's relative
+/// error against the analytic δ = p·pitch·depth/k_t, tolerance 2%. The wall alone: the
+/// liquid of a closed channel would carry part of the load (its Tait pressure).
+pub fn channel_stretch() -> Result<ValidationReport, SealedValidationError> {
+    let clock = Instant::now();
+    let (world, _) = seal(channel(&SceneParameters::default())?, &SealOptions::default())?;
+    let mut wall = world.membrane.clone();
+    let springs: SpringNetwork = world.springs.clone();
+    let anchor = TransverseAnchor::new(&TransverseAnchorParameters::default(), &wall, springs.law.stiffness)?;
+    let pressure = 0.5;
+    let load = UniformPressure::new(pressure)?;
+    let expected = anchor.pressure_displacement(&wall, pressure);
+    let steps = 5000;
+    let mut verlet = VelocityVerlet::new(VerletParameters { damping_rate: 5.0, ..VerletParameters::default() }, &wall, &springs)?;
+    verlet.run(&mut wall, &springs, &[&anchor, &load], steps)?;
+    let worst = (0..wall.len())
+        .map(|p| {
+            let sign = if p % 2 == 0 { -1.0 } else { 1.0 };
+            (sign * anchor.displacement(&wall, p) - expected).abs() / expected
+        })
+        .fold(0.0, f64::max);
+    Ok(ValidationReport {
+        case: "channel-stretch".into(),
+        error: worst,
+        tolerance: 0.02,
+        particles: wall.len(),
+        steps: steps as usize,
+        wall_seconds: clock.elapsed().as_secs_f64(),
+        details: vec![
+            ("expected_displacement".into(), expected),
+            ("strain".into(), expected / wall.reference_radius),
+            ("anchor_stiffness".into(), anchor.stiffness),
+            ("pressure".into(), pressure),
+        ],
+        checks: Vec::new(),
+    })
+}
