@@ -53,7 +53,8 @@ pub struct StepStats {
     /// Kinetic energy of liquid and membrane, J.
     pub kinetic_energy: f64,
     /// Liquid particles the step's swept check found crossing the wall's surface
-    /// (docs/sealed-wall.md §1; computed in every mode, 0 for a lattice without a surface).
+    /// (docs/sealed-wall.md §1; computed where the check runs: a sealed world, or
+    /// [`WorldParameters::count_crossings`](crate::WorldParameters::count_crossings); else 0).
     #[serde(default)]
     pub crossings: usize,
 }

@@ -220,21 +220,26 @@ pub fn recovery_behind_wave(
 }
 
 /// The `ring-reopens` case: behind a wave at 1, 5 and 10 cm/s on the sealed tube (paper bath
-/// at the three sound speeds; `quick`: the coarse lumen-only tube at c₀ = 0.5 m/s, 5 and 10
-/// cm/s checked, 1 cm/s measured only), every ring's mean radius is back within 5% of R
-/// within 1 s of the section leaving it; `error` = the worst recovery time over the checked
-/// runs, tolerance 1 s.
+/// at the three sound speeds, the section travelling 30 pitches; `quick`: the coarse
+/// lumen-only tube of 48 rings at c₀ = 0.5 m/s, 5 and 10 cm/s, 20 pitches), every ring's
+/// mean radius is back within 5% of R for good (while the wave runs) within 1 s of the
+/// section leaving it; `error` = the worst such time over the runs, tolerance 1 s. The
+/// details add the first-reopening time and the time with the release transient.
 pub fn ring_reopens(quick: bool) -> Result<ValidationReport, SealedValidationError> {
     let clock = Instant::now();
     let (speeds, sounds, liquid, travel, window): (&[f64], &[f64], Liquid, usize, f64) = if quick {
-        (&[0.05, 0.1], &[0.5], Liquid::LumenOnly, 8, 2.0)
+        (&[0.05, 0.1], &[0.5], Liquid::LumenOnly, 20, 2.0)
     } else {
         (&[0.01, 0.05, 0.1], &PAPER_SOUND_SPEEDS, Liquid::Bath, 30, 3.0)
     };
     let (mut worst, mut details, mut checks) = (0.0f64, Vec::new(), Vec::new());
     let mut particles = 0;
     for &c0 in sounds {
-        let p = scene(quick, c0);
+        let mut p = scene(quick, c0);
+        if quick {
+            // Room for the section to travel 20 pitches with rings ahead of it.
+            p.rings = Some(48);
+        }
         for &v in speeds {
             let t = recovery_behind_wave(&p, liquid, v, travel, window)?;
             worst = worst.max(t.settled_running);
@@ -244,12 +249,6 @@ pub fn ring_reopens(quick: bool) -> Result<ValidationReport, SealedValidationErr
             checks.push(Check { name: format!("settled_running_v{v}_c{c0}"), error: t.settled_running, tolerance: REOPEN_TIME });
         }
         particles = tube(&p, liquid)?.particle_count();
-    }
-    if quick {
-        let t = recovery_behind_wave(&scene(true, 0.5), liquid, 0.01, travel, window)?;
-        details.push(("reopened_v0.01_c0.5_measured".into(), t.reopened));
-        details.push(("settled_running_v0.01_c0.5_measured".into(), t.settled_running));
-        details.push(("settled_with_release_v0.01_c0.5_measured".into(), t.settled));
     }
     Ok(ValidationReport {
         case: "ring-reopens".into(),

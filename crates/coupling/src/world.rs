@@ -66,10 +66,16 @@ pub struct WorldParameters {
     pub surface: Option<SurfaceContactParameters>,
     /// What a step does with the liquid particles its swept check finds crossing the wall
     /// (docs/sealed-wall.md §1, "The swept crossing check"): counted in
-    /// [`StepStats::crossings`] always; with `sealed = true` the first one stops the run with
+    /// [`StepStats::crossings`]; with `sealed = true` the first one stops the run with
     /// [`StepError::Crossing`]. Default: count only.
     #[serde(default, skip_serializing_if = "is_count_only")]
     pub crossing_guard: CrossingGuard,
+    /// Run the swept crossing check even without a `surface` (the paper's model: its
+    /// crossings become an observable). The check runs whenever `surface` is set or the guard
+    /// is sealed; otherwise only with this flag, as it costs ≈ 3 ms of a 13 ms paper step
+    /// (docs/sealed-wall.md §4). Default false ([`StepStats::crossings`] then stays 0).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub count_crossings: bool,
     /// Rings that reopen (docs/sealed-wall.md §2): [`LumenSupport`] from these parameters and
     /// the wall's axial spring stiffness, added to the wall's terms after the anchor. Tubes
     /// and 2D rings only. Default `None` (off, as the paper).
@@ -98,6 +104,7 @@ impl Default for WorldParameters {
             depth: paper::LATTICE_PITCH,
             surface: None,
             crossing_guard: CrossingGuard::default(),
+            count_crossings: false,
             lumen: None,
             transverse_anchor: None,
         }
@@ -185,8 +192,9 @@ pub struct World<const D: usize, K: Kernel, V: Viscosity> {
     wall_terms: Vec<Box<dyn ForceTerm<D, Membrane<D>>>>,
     /// Further two-body terms, added after the contact ([`World::add_coupled_term`]).
     coupled_terms: Vec<Box<CoupledTerm<D>>>,
-    /// The wall as a surface, for the swept crossing check (every mode; `None` only for a
-    /// lattice without a surface, then no check runs and the count stays 0).
+    /// The wall as a surface, for the swept crossing check (`None` where it does not run:
+    /// no surface contact, guard not sealed, `count_crossings` off, or a lattice without a
+    /// surface; the count then stays 0).
     wall_surface: Option<WallSurface<D>>,
     /// The sealed wall's contact ([`WorldParameters::surface`]), in place of the cosine one.
     sealed_contact: Option<SealedWallContact<D>>,
@@ -286,7 +294,9 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
             let law = WallForceLaw::from_rule(p, heaviest)?;
             self.sealed_contact = Some(SealedWallContact { contact: SurfaceContact::new(law), surface, depth: self.params.depth });
         }
-        self.wall_surface = surface.ok();
+        // The swept check's surface: only where it runs (see `count_crossings`).
+        let check = self.params.surface.is_some() || self.params.crossing_guard.sealed || self.params.count_crossings;
+        self.wall_surface = surface.ok().filter(|_| check);
         let hoop = self.springs.law.stiffness;
         if let Some(p) = &self.params.lumen {
             self.wall_terms.push(Box::new(LumenSupport::from_rule(p, &self.membrane, hoop)?));
@@ -303,7 +313,8 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         lumen.map_or(0.0, |l| l.shape_stiffness)
     }
 
-    /// The wall's surface (`None` for a lattice without one).
+    /// The wall's surface of the swept check (`None` where the check does not run, see
+    /// [`WorldParameters::count_crossings`]).
     pub fn wall_surface(&self) -> Option<&WallSurface<D>> {
         self.wall_surface.as_ref()
     }

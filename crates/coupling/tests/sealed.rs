@@ -5,7 +5,7 @@ use peristalsis_core::Vector;
 use peristalsis_coupling::scenes::{channel, tube, Liquid, SceneParameters};
 use peristalsis_coupling::sealed::{seal, SealOptions};
 use peristalsis_coupling::surface::{SurfaceState, WallForceLaw};
-use peristalsis_coupling::validation_sealed::{channel_stretch, recovery_behind_wave, Recovery};
+use peristalsis_coupling::validation_sealed::{channel_stretch, recovery_behind_wave, sealed_tube, Recovery};
 use peristalsis_coupling::{StepError, World, WorldParameters};
 use peristalsis_sph::kernel::AnyKernel;
 use peristalsis_sph::viscosity::AnyViscosity;
@@ -61,10 +61,18 @@ fn defaults_leave_the_paper_model_unchanged() {
     let json = serde_json::to_string(&p).unwrap();
     assert!(!json.contains("surface") && !json.contains("crossing_guard") && !json.contains("lumen"), "{json}");
     assert_eq!(serde_json::from_str::<WorldParameters>(&json).unwrap(), p);
-    // Without a surface the world still counts crossings; the limit is infinite.
+    // Without a surface no check runs (unless asked) and the limit is infinite.
     let w = tube(&coarse(24), Liquid::LumenOnly).unwrap();
-    assert!(w.wall_surface().is_some() && w.sealed_contact().is_none());
+    assert!(w.wall_surface().is_none() && w.sealed_contact().is_none());
     assert!(w.stability_limits().wall_force.is_infinite());
+    // Asked: the paper's model counts its crossings (its wall leaks, model-spec 1.4).
+    let mut p = coarse(24);
+    p.world.count_crossings = true;
+    p.actuator.wave_speed = 0.1;
+    let mut w = tube(&p, Liquid::Bath).unwrap();
+    assert!(w.wall_surface().is_some() && w.sealed_contact().is_none());
+    let crossings: usize = (0..200).map(|_| w.step().unwrap().crossings).sum();
+    println!("paper model (coarse bath, cosine contact), 200 steps at 10 cm/s: {crossings} crossings");
 }
 
 /// The sealed builder clears the wall force's range, recomputes the luminal set and sets the
@@ -250,6 +258,15 @@ fn sealed_channel_steps_without_crossings() {
 #[test]
 fn channel_stretch_case_passes() {
     let r = channel_stretch().unwrap();
+    println!("{r:?}");
+    assert!(r.passed(), "{r:?}");
+}
+
+/// The CI variant of the `sealed-tube` case: the coarse sealed bath under a 10 cm/s wave,
+/// 0.5 s at each paper sound speed: no crossing, no liquid outside.
+#[test]
+fn sealed_tube_quick_case_passes() {
+    let r = sealed_tube(true).unwrap();
     println!("{r:?}");
     assert!(r.passed(), "{r:?}");
 }
