@@ -5,7 +5,7 @@ use peristalsis_core::Vector;
 use peristalsis_coupling::scenes::{channel, tube, Liquid, SceneParameters};
 use peristalsis_coupling::sealed::{seal, SealOptions};
 use peristalsis_coupling::surface::{SurfaceState, WallForceLaw};
-use peristalsis_coupling::validation_sealed::{channel_stretch, recovery_behind_wave, sealed_tube, Recovery};
+use peristalsis_coupling::validation_sealed::{channel_stretch, luminal_outside_wall, recovery_behind_wave, sealed_tube, Recovery};
 use peristalsis_coupling::{StepError, World, WorldParameters};
 use peristalsis_sph::kernel::AnyKernel;
 use peristalsis_sph::viscosity::AnyViscosity;
@@ -37,20 +37,6 @@ fn in_contact(w: &Tube) -> usize {
         domain: &w.sph.domain,
     };
     s.contact.hits(&state).len()
-}
-
-/// Luminal liquid farther from the axis than the local ring's farthest particle (no margin).
-fn outside_tube(w: &Tube) -> usize {
-    let m = &w.membrane;
-    let (ppr, rings) = (m.layout.particles_per_ring, m.layout.rings);
-    let envelope: Vec<f64> = (0..rings).map(|r| (r * ppr..(r + 1) * ppr).map(|p| m.radial_distance(p)).fold(0.0, f64::max)).collect();
-    (0..w.fluid.len())
-        .filter(|&i| {
-            let x = w.fluid.positions[i];
-            let r = m.ring_at_axial_position(x[0] - 0.5 * m.layout.axial_pitch);
-            w.is_luminal(i) && m.axis.distance(&x) > envelope[r].max(envelope[(r + 1) % rings])
-        })
-        .count()
 }
 
 #[test]
@@ -112,7 +98,7 @@ fn sealed_tube_under_a_wave_has_no_crossings() {
     for _ in 0..600 {
         let s = w.step().unwrap();
         crossings += s.crossings;
-        outside = outside.max(outside_tube(&w));
+        outside = outside.max(luminal_outside_wall(&w));
         contacts = contacts.max(in_contact(&w));
     }
     println!(
