@@ -69,7 +69,7 @@ pub fn luminal_outside_wall(world: &Tube) -> usize {
 }
 
 /// What one sealed run under a wave measured.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct SealedRun {
     /// Steps taken.
     pub steps: usize,
@@ -77,8 +77,8 @@ pub struct SealedRun {
     pub crossings: usize,
     /// Largest number of luminal particles outside the wall at any step.
     pub outside: usize,
-    /// Whether a guard other than the crossing guard stopped the run.
-    pub stopped: bool,
+    /// What stopped the run, if a guard other than the crossing guard did.
+    pub stopped: Option<StepError>,
     /// Liquid particles and membrane particles.
     pub particles: usize,
     /// Liquid removed from the wall force's range by the sealed builder.
@@ -102,8 +102,8 @@ pub fn sealed_run(scene: &SceneParameters, speed: f64, duration: f64) -> Result<
                 run.crossings += 1;
                 break;
             }
-            Err(_) => {
-                run.stopped = true;
+            Err(e) => {
+                run.stopped = Some(e);
                 break;
             }
         }
@@ -124,7 +124,8 @@ pub fn sealed_tube(quick: bool) -> Result<ValidationReport, SealedValidationErro
     let (mut error, mut steps, mut particles, mut details, mut checks) = (0.0, 0, 0, Vec::new(), Vec::new());
     for c0 in PAPER_SOUND_SPEEDS {
         let run = sealed_run(&scene(quick, c0), 0.1, duration)?;
-        let e = if run.stopped { f64::INFINITY } else { (run.crossings + run.outside) as f64 };
+        let e = if run.stopped.is_some() { f64::INFINITY } else { (run.crossings + run.outside) as f64 };
+        details.push((format!("steps_c{c0}"), run.steps as f64));
         error += e;
         steps += run.steps;
         particles = run.particles;
