@@ -4,7 +4,7 @@
 //! [`seal`] takes a built world and
 //! * sets [`WorldParameters::surface`](crate::WorldParameters::surface) (the surface contact
 //!   in place of the cosine one; range r0 = dL/2 of the scene's lattice unless given), the
-//!   sealed [`CrossingGuard`], the lumen support (tubes) or the transverse anchor
+//!   sealed [`CrossingGuard`] in place of the leak guard (`guard.stop_on_leak = false`), the lumen support (tubes) or the transverse anchor
 //!   (channels), the membrane repulsion off and the time step (default 1e-3 s: the wall-force
 //!   limit at v_ref = 0.4 m/s is 2.08e-3 s, docs/sealed-wall.md §1 "Time step");
 //! * removes every liquid particle that starts within the wall force's range of the surface
@@ -132,6 +132,11 @@ pub fn seal<const D: usize, K: Kernel, V: Viscosity>(
     let fluid = without(&fluid, &remove);
     params.surface = Some(surface);
     params.crossing_guard = CrossingGuard { sealed: true };
+    // The crossing guard replaces the leak guard: the leak count assigns liquid to rings by
+    // axial position, and a sealed wall shears axially (paper scene, c0 = 0.05 m/s, 10 cm/s,
+    // 2,100 steps: rings up to 12 pitches from their slots, 558 "leaked", all inside the
+    // surface), so it stops sealed runs that hold. It is still measured (StepStats::leaks).
+    params.guard.stop_on_leak = false;
     let channel = membrane.layout.shape == LatticeShape::Channel;
     // The lumen's design load is the actuator's force per particle, scaled with the
     // resolution as the scenes scale the actuator: (dL_paper/dL)² (crate::scenes).

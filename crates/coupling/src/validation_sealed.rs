@@ -68,6 +68,48 @@ pub fn luminal_outside_wall(world: &Tube) -> usize {
         .count()
 }
 
+/// Luminal liquid outside the wall's surface: for each luminal particle the nearest point c
+/// of the surface over all elements (brute force, in parallel) and the sign of
+/// `N · (x − c)`, N the sum of the (area-weighted) outward normals of every element whose
+/// nearest point is c (within 1e-9 of the distance): the face normal on a face, a
+/// pseudo-normal at an edge or vertex (Bærentzen & Aanæs 2005, exact at edges; at vertices
+/// the area weighting stands in for their angle weighting). Cost ∝ luminal × elements
+/// (paper scene ≈ 0.5 s): for checkpoints, not every step. Unlike [`luminal_outside_wall`] it
+/// does not assign rings by axial position, so a wall that shears axially makes no false
+/// leaks.
+pub fn luminal_outside_surface(world: &Tube) -> usize {
+    use crate::surface::geometry::{closest_point, scaled_normal};
+    use rayon::prelude::*;
+    let Some(surface) = world.wall_surface() else { return 0 };
+    let (domain, wall) = (&world.sph.domain, &world.membrane.positions);
+    let near = |x: &peristalsis_core::Vector<3>, e: usize| {
+        let c = surface.corners(e, wall, domain);
+        let p = c[0] + domain.minimum_image(x - c[0]);
+        let q = closest_point(&p, &c).point;
+        ((p - q).norm(), p - q, scaled_normal(&c))
+    };
+    (0..world.fluid.len())
+        .into_par_iter()
+        .filter(|&i| world.is_luminal(i))
+        .filter(|&i| {
+            let x = world.fluid.positions[i];
+            let d_min = (0..surface.len()).map(|e| near(&x, e).0).fold(f64::INFINITY, f64::min);
+            let (mut normal, mut offset) = (peristalsis_core::Vector::<3>::zeros(), peristalsis_core::Vector::<3>::zeros());
+            for e in 0..surface.len() {
+                let (d, v, n) = near(&x, e);
+                if d <= d_min * (1.0 + 1e-9) + 1e-15 {
+                    normal += n;
+                    offset = v;
+                }
+            }
+            normal.dot(&offset) > 0.0
+        })
+        .count()
+}
+
+/// Steps between the surface-based outside checks of [`sealed_run`].
+const OUTSIDE_CHECK_EVERY: usize = 500;
+
 /// What one sealed run under a wave measured.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct SealedRun {
@@ -75,8 +117,12 @@ pub struct SealedRun {
     pub steps: usize,
     /// Crossings the swept check found (a sealed run stops at the first).
     pub crossings: usize,
-    /// Largest number of luminal particles outside the wall at any step.
+    /// Largest number of luminal particles outside the wall's surface
+    /// ([`luminal_outside_surface`]) at the checkpoints (every 500 steps and the end).
     pub outside: usize,
+    /// Largest number outside the ring envelope ([`luminal_outside_wall`]) at any step: a
+    /// proxy that misassigns rings when the wall shears axially (docs/sealed-wall.md §4).
+    pub outside_envelope: usize,
     /// What stopped the run, if a guard other than the crossing guard did.
     pub stopped: Option<StepError>,
     /// Liquid particles and membrane particles.
@@ -108,16 +154,20 @@ pub fn sealed_run(scene: &SceneParameters, speed: f64, duration: f64) -> Result<
             }
         }
         run.steps += 1;
-        run.outside = run.outside.max(luminal_outside_wall(&world));
+        run.outside_envelope = run.outside_envelope.max(luminal_outside_wall(&world));
+        if run.steps % OUTSIDE_CHECK_EVERY == 0 {
+            run.outside = run.outside.max(luminal_outside_surface(&world));
+        }
     }
+    run.outside = run.outside.max(luminal_outside_surface(&world));
     run.seconds_per_step = clock.elapsed().as_secs_f64() / run.steps.max(1) as f64;
     Ok(run)
 }
 
 /// The `sealed-tube` case: the sealed paper scene (bath, `quick`: the coarse 12 × 24 tube)
 /// under a 10 cm/s wave for 10 s (`quick`: 0.5 s) at each of the paper's sound speeds;
-/// `error` = crossings + the most luminal particles outside the wall at any step, summed over
-/// the viscosities, tolerance 0; a run a guard stopped counts as ∞.
+/// `error` = crossings + the most luminal particles outside the wall's surface at the
+/// checkpoints, summed over the viscosities, tolerance 0; a run a guard stopped counts as ∞.
 pub fn sealed_tube(quick: bool) -> Result<ValidationReport, SealedValidationError> {
     let clock = Instant::now();
     let duration = if quick { 0.5 } else { 10.0 };
@@ -131,6 +181,7 @@ pub fn sealed_tube(quick: bool) -> Result<ValidationReport, SealedValidationErro
         particles = run.particles;
         details.push((format!("crossings_c{c0}"), run.crossings as f64));
         details.push((format!("outside_c{c0}"), run.outside as f64));
+        details.push((format!("outside_envelope_c{c0}"), run.outside_envelope as f64));
         details.push((format!("removed_c{c0}"), run.removed as f64));
         details.push((format!("seconds_per_step_c{c0}"), run.seconds_per_step));
         checks.push(Check { name: format!("sealed_c{c0}"), error: e, tolerance: 0.0 });

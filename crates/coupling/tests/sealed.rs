@@ -5,7 +5,9 @@ use peristalsis_core::Vector;
 use peristalsis_coupling::scenes::{channel, tube, Liquid, SceneParameters};
 use peristalsis_coupling::sealed::{seal, SealOptions};
 use peristalsis_coupling::surface::{SurfaceState, WallForceLaw};
-use peristalsis_coupling::validation_sealed::{channel_stretch, luminal_outside_wall, recovery_behind_wave, sealed_tube, Recovery};
+use peristalsis_coupling::validation_sealed::{
+    channel_stretch, luminal_outside_surface, luminal_outside_wall, recovery_behind_wave, sealed_tube, Recovery,
+};
 use peristalsis_coupling::{StepError, World, WorldParameters};
 use peristalsis_sph::kernel::AnyKernel;
 use peristalsis_sph::viscosity::AnyViscosity;
@@ -101,12 +103,14 @@ fn sealed_tube_under_a_wave_has_no_crossings() {
         outside = outside.max(luminal_outside_wall(&w));
         contacts = contacts.max(in_contact(&w));
     }
+    let per_step = clock.elapsed().as_secs_f64() * 1e3 / 600.0;
+    let beyond = luminal_outside_surface(&w);
     println!(
-        "sealed coarse lumen tube, 10 cm/s, 600 steps: crossings {crossings}, max outside {outside}, max in contact {contacts}, {:.2} ms/step (incl. checks)",
-        clock.elapsed().as_secs_f64() * 1e3 / 600.0
+        "sealed coarse lumen tube, 10 cm/s, 600 steps: crossings {crossings}, max outside the envelope {outside}, outside the surface at the end {beyond}, max in contact {contacts}, {per_step:.2} ms/step (incl. checks)"
     );
     assert_eq!(crossings, 0);
     assert_eq!(outside, 0);
+    assert_eq!(beyond, 0);
     assert!(contacts > 0, "the wall force must have acted");
 }
 
