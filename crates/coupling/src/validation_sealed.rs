@@ -81,7 +81,10 @@ pub fn luminal_outside_surface(world: &Tube) -> usize {
     use crate::surface::geometry::{closest_point, scaled_normal};
     use rayon::prelude::*;
     let Some(surface) = world.wall_surface() else { return 0 };
-    let (domain, wall) = (&world.sph.domain, &world.membrane.positions);
+    // The wall's own box (periodic along the axis only): the liquid's bath box is periodic
+    // across the tube too, and there the minimum image of a particle near the axis and an
+    // element on the far side (farther than half the box) is an image outside the tube.
+    let (domain, wall) = (&world.membrane.domain, &world.membrane.positions);
     let near = |x: &peristalsis_core::Vector<3>, e: usize| {
         let c = surface.corners(e, wall, domain);
         let p = c[0] + domain.minimum_image(x - c[0]);
