@@ -259,4 +259,6 @@ fn sealed_tube_quick_case_passes() {
     let r = sealed_tube(true).unwrap();
     println!("{r:?}");
     assert!(r.passed(), "{r:?}");
+    // The coarse runs have no liquid outside the surface either (by the inside test).
+    assert!(r.details.iter().filter(|(k, _)| k.starts_with("outside_c")).all(|(_, v)| *v == 0.0), "{r:?}");
 }
