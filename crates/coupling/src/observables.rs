@@ -52,6 +52,11 @@ pub struct StepStats {
     pub receiving_reached_closed: bool,
     /// Kinetic energy of liquid and membrane, J.
     pub kinetic_energy: f64,
+    /// Liquid particles the step's swept check found crossing the wall's surface
+    /// (docs/sealed-wall.md §1; computed where the check runs: a sealed world, or
+    /// [`WorldParameters::count_crossings`](crate::WorldParameters::count_crossings); else 0).
+    #[serde(default)]
+    pub crossings: usize,
 }
 
 impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
@@ -230,6 +235,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
             closed_rings,
             receiving_reached_closed,
             kinetic_energy: fluid_ke + self.membrane.kinetic_energy(),
+            crossings: self.scratch.crossings.len(),
         }
     }
 }
