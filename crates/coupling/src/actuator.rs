@@ -1,4 +1,4 @@
-//! The peristaltic actuator (model-spec 3).
+//! The peristaltic actuator (docs/model.md §3).
 //!
 //! A propulsive segment of `section_rings` rings starts at the axial position x_c, which
 //! moves at the wave speed and wraps around the periodic tube: x_c += v_WAVE·dt. Every

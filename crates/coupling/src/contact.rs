@@ -2,7 +2,7 @@
 //!
 //! LAMMPS `pair_style soft`: U(r) = A[1 + cos(πr/r_c)] for r < r_c, zero beyond, so
 //! F(r) = −dU/dr = (Aπ/r_c) sin(πr/r_c) ≥ 0, a purely repulsive, bounded force that vanishes
-//! smoothly at r = 0 and at r_c. The paper uses A = 2e-6 J, r_c = 6e-3 m (model-spec 1).
+//! smoothly at r = 0 and at r_c. The paper uses A = 2e-6 J, r_c = 6e-3 m (docs/model.md §1).
 //! Its largest stiffness |dF/dr| = Aπ²/r_c² (at r = 0) sets the contact time-step limit.
 
 use crate::CouplingError;

@@ -16,7 +16,7 @@ pub enum CouplingError {
         /// The valid range.
         limit: &'static str,
     },
-    /// The time step is past a stability limit (model-spec 6) and no override was given.
+    /// The time step is past a stability limit (docs/model.md §6) and no override was given.
     #[error("time step {time_step} s exceeds the {binding} stability limit {limit:.4e} s (set allow_unstable_time_step to override)")]
     UnstableTimeStep {
         /// Requested time step, s.

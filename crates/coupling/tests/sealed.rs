@@ -53,7 +53,7 @@ fn defaults_leave_the_paper_model_unchanged() {
     let w = tube(&coarse(24), Liquid::LumenOnly).unwrap();
     assert!(w.wall_surface().is_none() && w.sealed_contact().is_none());
     assert!(w.stability_limits().wall_force.is_infinite());
-    // Asked: the paper's model counts its crossings (its wall leaks, model-spec 1.4).
+    // Asked: the paper's model counts its crossings (its wall leaks, docs/model.md §1.4).
     let mut p = coarse(24);
     p.world.count_crossings = true;
     p.actuator.wave_speed = 0.1;

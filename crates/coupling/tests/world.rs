@@ -22,11 +22,11 @@ fn noise(seed: &mut u64) -> f64 {
 fn paper_scene_has_the_paper_counts() {
     let world = tube(&SceneParameters::default(), Liquid::Bath).unwrap();
     assert_eq!(world.membrane.len(), 2500);
-    // 100 slices × 11 × 11 sites (model-spec 1.1): no site falls within half a pitch of the wall.
+    // 100 slices × 11 × 11 sites (docs/model.md §1.1): no site falls within half a pitch of the wall.
     assert_eq!(world.fluid.len(), 12_100);
     let lumen = tube(&SceneParameters::default(), Liquid::LumenOnly).unwrap();
     assert_eq!(lumen.fluid.len(), world.luminal_count());
-    // The mass follows the pitch: m = ρ₀dL³ = 2.48e-4 kg (model-spec 1.1).
+    // The mass follows the pitch: m = ρ₀dL³ = 2.48e-4 kg (docs/model.md §1.1).
     assert!((world.fluid.masses[0] - 2.4805e-4).abs() < 1e-7);
 }
 
@@ -205,7 +205,7 @@ fn settling_records_the_radius_and_restarts_the_clock() {
     world.settle(0.1).unwrap();
     assert_eq!(world.steps(), 0);
     assert_eq!(world.time(), 0.0);
-    assert!(world.settled_radius() < world.membrane.reference_radius, "the initial contact pushes the wall in (model-spec 1.4)");
+    assert!(world.settled_radius() < world.membrane.reference_radius, "the initial contact pushes the wall in (docs/model.md §1.4)");
     let s = world.step().unwrap();
     // ε against the settled radius is ε against R corrected by R/R_s.
     let expected = (1.0 + s.strain) * world.membrane.reference_radius / world.settled_radius() - 1.0;
@@ -251,7 +251,7 @@ fn coarse_scene_runs_at_each_sound_speed() {
 }
 
 /// A luminal particle moved far outside the wall is a leak: with `stop_on_leak` (a wall meant
-/// to seal) the guard stops the step; without it (the paper's model, model-spec 1.4) the step
+/// to seal) the guard stops the step; without it (the paper's model, docs/model.md §1.4) the step
 /// succeeds and reports the leaked fraction (1 of the luminal count, exactly).
 #[test]
 fn leak_stops_a_run_only_when_asked() {

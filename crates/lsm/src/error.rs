@@ -58,7 +58,7 @@ pub enum LsmError {
         /// Rings the membrane has.
         rings: usize,
     },
-    /// An explicit time step past the stability limit dt < 2/ω_max (model-spec 6).
+    /// An explicit time step past the stability limit dt < 2/ω_max (docs/model.md §6).
     #[error(
         "{field} = {dt} s exceeds the explicit stability limit {limit} s (2/omega_max); use a smaller step or the implicit integrator"
     )]

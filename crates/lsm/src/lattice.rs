@@ -1,7 +1,7 @@
 //! Lattice builders: a cylindrical tube (3D), a ring (2D) and a planar channel (2D).
 //!
 //! Bonds come from the geometry: each particle is bonded to its two axial and two
-//! circumferential neighbours (model-spec 1.2), optionally to its four diagonal neighbours
+//! circumferential neighbours (docs/model.md §1.2), optionally to its four diagonal neighbours
 //! (shear springs) and optionally with bending (angle) triples along both lattice directions.
 //! Rest lengths are the initial lattice distances unless given, so the default lattice starts
 //! stress-free. The bond across the periodic end of a tube uses the domain's minimum image.
@@ -62,7 +62,7 @@ pub struct TubeParameters {
     pub axial_origin: f64,
     /// Periodic along the axis (the last ring bonds to the first). Default true.
     pub periodic: bool,
-    /// Add both diagonal (shear) springs of every lattice square. Default false (model-spec 1.2).
+    /// Add both diagonal (shear) springs of every lattice square. Default false (docs/model.md §1.2).
     pub shear_springs: bool,
     /// Add bending (angle) triples around the rings and along the axis. Default false.
     pub bending: bool,

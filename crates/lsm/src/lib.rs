@@ -1,6 +1,6 @@
 //! Lattice-spring membrane (LSM) of the peristalsis workspace: the intestinal wall.
 //!
-//! The wall of the paper (Alexiadis et al. 2021, model-spec 1.2) is a lattice of particles
+//! The wall of the paper (Alexiadis et al. 2021, docs/model.md §1.2) is a lattice of particles
 //! joined by springs: a tube of `rings × particles_per_ring` particles (100 × 25, R = 0.025 m,
 //! axial pitch 2πR/25, 2.5e-4 kg each), periodic along its axis (x). This crate builds such
 //! lattices ([`TubeParameters`], [`RingParameters`] for 2D rings, [`ChannelParameters`] for
@@ -15,10 +15,10 @@
 //!   `bond_style harmonic` `K` is `k/2`).
 //! * Optional bending of a triple (i, j, k): `E = ½ k_b (θ − θ0)²` ([`SpringNetwork`]).
 //! * Radial Cauchy strain of particle i: `εi = (ri − R)/R`, ri its distance from the axis
-//!   ([`Membrane::radial_strains`]; model-spec 3).
+//!   ([`Membrane::radial_strains`]; docs/model.md §3).
 //! * Uniform internal pressure: `F_i = p (2π ri/n) depth r̂_i` ([`UniformPressure`]).
 //! * Explicit stability: `dt < 2/ω_max`, `ω_max ≈ √(z k/m)` ([`explicit_time_step_limit`];
-//!   model-spec 6), or the conservative Gershgorin bound of a given network
+//!   docs/model.md §6), or the conservative Gershgorin bound of a given network
 //!   ([`SpringNetwork::explicit_time_step_limit`]).
 //! * Ring checks ([`validation`]): breathing mode `ω² = (k/m) 4 sin²(π/n)`; Laplace
 //!   equilibrium `p (2πR/n) depth = 2 k (2R sin(π/n) − c0) sin(π/n)`.

@@ -3,7 +3,7 @@
 //! The paper's ring of 25 Hookean hoop springs gives back at most `2k c0 sin(π/n)` ≈ 0.79 mN
 //! per particle at full collapse, less than the actuator's 1 mN, and has no bending
 //! stiffness: a contracted section closes onto the axis, folds and tangles, and never reopens
-//! (model-spec 1.3–1.4). [`LumenSupport`] adds three per-ring terms, each computed in the
+//! (docs/model.md §1.3–1.4). [`LumenSupport`] adds three per-ring terms, each computed in the
 //! ring's cross-section plane (the (y, z) components of a tube, the (x, y) plane of a 2D
 //! ring), each translation invariant so each ring's forces sum to zero (momentum conserved):
 //!
@@ -81,7 +81,7 @@ pub struct LumenParameters {
     /// Minimum lumen radius over the reference radius, r_min/R. Default 0.25. Valid: (0, 1).
     pub minimum_lumen_fraction: f64,
     /// Radial force per particle the minimum lumen must hold (sets P0), N. Default 1e-3 (the
-    /// actuator's force, model-spec 3). Valid: positive.
+    /// actuator's force, docs/model.md §3). Valid: positive.
     pub design_force: f64,
     /// Ring shape (roundness and planarity) stiffness κ, N/m; `None` (default) = the rule
     /// `8 k (R/r_min − 1)`. Valid: non-negative.

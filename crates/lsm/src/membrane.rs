@@ -326,7 +326,7 @@ impl<const D: usize> Membrane<D> {
         self.axis.distance(&self.positions[particle])
     }
 
-    /// Radial Cauchy strain of one particle, ε = (r − R)/R (model-spec 3).
+    /// Radial Cauchy strain of one particle, ε = (r − R)/R (docs/model.md §3).
     #[inline]
     pub fn radial_strain(&self, particle: usize) -> f64 {
         (self.radial_distance(particle) - self.reference_radius) / self.reference_radius

@@ -27,7 +27,7 @@ pub struct SpringNetwork<L: SpringLaw = Hookean> {
     /// Law of shear (diagonal) bonds.
     pub shear_law: L,
     /// Bending stiffness k_b of angle triples, J/rad² (E = ½ k_b (θ − θ0)²). Default 0 (off,
-    /// model-spec 1.2). Valid: non-negative.
+    /// docs/model.md §1.2). Valid: non-negative.
     pub bending_stiffness: f64,
 }
 
@@ -177,7 +177,7 @@ impl<L: SpringLaw> SpringNetwork<L> {
     /// state, rad/s: Gershgorin's theorem on `M⁻¹K` gives
     /// `ω_max² ≤ max_i (2/m_i) (Σ_bonds k_b + Σ_angles 8 k_bend/ℓ²)` (ℓ the shortest rest length).
     /// For a ring this is exact (`4k/m`, the zigzag mode); for the tube (z = 4) it is √2 above
-    /// the model-spec estimate `√(zk/m)` (see [`explicit_time_step_limit`]).
+    /// the docs/model.md estimate `√(zk/m)` (see [`explicit_time_step_limit`]).
     pub fn max_angular_frequency<const D: usize>(&self, membrane: &Membrane<D>) -> f64 {
         let mut row = vec![0.0; membrane.len()];
         let mut shortest = f64::INFINITY;
@@ -254,7 +254,7 @@ impl<const D: usize, L: SpringLaw> ForceTerm<D, Membrane<D>> for SpringNetwork<L
     }
 }
 
-/// The model-spec 6 estimate of the explicit stability limit, s: `dt < 2/ω_max` with
+/// The docs/model.md §6 estimate of the explicit stability limit, s: `dt < 2/ω_max` with
 /// `ω_max ≈ √(z·k/m)` for `z` neighbours of stiffness `k` (N/m) and mass `m` (kg).
 ///
 /// For the paper tube (z = 4, k = 0.5 N/m, m = 2.5e-4 kg) this is 2.24e-2 s, 11x the paper's

@@ -25,7 +25,7 @@ use crate::membrane::{LatticeShape, Membrane};
 /// ring further off-centre (`U = −(c/2) Σ r_i²` falls under a rigid shift), an instability of
 /// rate `√(2πp·depth/(n m))` that round-off alone triggers within seconds.
 ///
-/// Equilibrium of a ring (model-spec 8, Laplace's law): the radial load per particle
+/// Equilibrium of a ring (docs/model.md §8, Laplace's law): the radial load per particle
 /// `F_p = p (2πR/n)·depth` is balanced by the two circumferential springs, `F_p = 2T sin(π/n)`,
 /// with `T = k(2R sin(π/n) − c0)`; see [`crate::validation::ring_laplace_radius`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -30,7 +30,7 @@ pub trait SpringLaw: Send + Sync + std::fmt::Debug {
 
 /// Linear (Hookean) spring: `T = stiffness·(r − rest_length)`, `E = ½·stiffness·(r − rest_length)²`.
 ///
-/// Convention (model-spec 1.2): the paper's Table 1 writes `F = k(r − r0)` with k = 0.5 N/m;
+/// Convention (docs/model.md §1.2): the paper's Table 1 writes `F = k(r − r0)` with k = 0.5 N/m;
 /// LAMMPS `bond_style harmonic` writes `E = K(r − r0)²`, so a LAMMPS `K` equals `stiffness/2`
 /// (the paper's k = 0.5 N/m is LAMMPS `K = 0.25`; a LAMMPS `K = 0.5` is stiffness 1.0 N/m).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

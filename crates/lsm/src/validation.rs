@@ -12,7 +12,7 @@
 //!   `F_p = 2T sin(π/n)`, `T = k(2R sin(π/n) − c0)`, the equilibrium radius is
 //!   `R = 2k c0 sin(π/n) / (4k sin²(π/n) − 2πpd/n)`; no equilibrium exists (the ring
 //!   bursts) when the denominator is ≤ 0. For large n this is Laplace's law `T = p R d` (hoop
-//!   tension `pR` per unit length, model-spec 8).
+//!   tension `pR` per unit length, docs/model.md §8).
 
 use std::f64::consts::PI;
 use std::time::Instant;

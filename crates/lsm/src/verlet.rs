@@ -9,7 +9,7 @@
 //! bounded, O((ω dt)²), instead of drifting. The damping term (mass-proportional, rate γ) is
 //! split half explicit, half implicit so that it stays stable for any γdt < 2; it is there to
 //! settle a membrane to equilibrium (Laplace tests), not as a physical model.
-//! The scheme is stable only for `dt < 2/ω_max` (model-spec 6): past that a bond's stretch
+//! The scheme is stable only for `dt < 2/ω_max` (docs/model.md §6): past that a bond's stretch
 //! grows geometrically, which the state check reports as [`StepError::Runaway`].
 
 use peristalsis_core::{ForceTerm, Vector};

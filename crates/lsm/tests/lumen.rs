@@ -9,7 +9,7 @@ use peristalsis_lsm::{
 
 use crate::common::jiggle;
 
-/// The actuator of model-spec 3 on rings `first..first + count`: `force` (N) toward the axis.
+/// The actuator of docs/model.md §3 on rings `first..first + count`: `force` (N) toward the axis.
 struct Squeeze {
     first: usize,
     count: usize,

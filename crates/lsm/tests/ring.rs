@@ -145,7 +145,7 @@ fn energy_drift(mut ring: Membrane<2>, params: &RingParameters, time_step: f64, 
 ///   scales as dt², not a secular drift.
 ///
 /// The ring is inflated by 1 Pa so that its springs stay in tension: a ring of springs without
-/// bending is unstable in compression (it folds, model-spec 1.3); an unpressurised ring
+/// bending is unstable in compression (it folds, docs/model.md §1.3); an unpressurised ring
 /// oscillating about its rest radius moves energy into folding modes (measured windowed
 /// drift 2–4e-4 of the total at dt = 2e-3, 2e-5 at 5e-4).
 #[test]

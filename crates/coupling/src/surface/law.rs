@@ -19,7 +19,7 @@ pub struct SurfaceContactParameters {
     /// has 2,400 of its 12,100 sites inside, the nearest 0.13 mm away). Valid: (0, 0.1].
     pub range: f64,
     /// Reference speed v_ref, the largest wall speed the scene reaches, m/s. Default 0.4
-    /// (the paper scene's wall, model-spec 1.4). Valid: (0, 10].
+    /// (the paper scene's wall, docs/model.md §1.4). Valid: (0, 10].
     pub reference_speed: f64,
     /// Barrier over the reference kinetic energy ½ m v_ref². Default 10 (issue #16). Valid: [10, 1e6].
     pub safety_factor: f64,

@@ -3,7 +3,7 @@
 //!
 //! The paper's contact ([`crate::CosineContact`]) acts between particle centres with a
 //! bounded force and a cut-off below the lattice pitch, so liquid tunnels through the mesh
-//! (model-spec 1.4). This module treats the wall as its surface instead:
+//! (docs/model.md §1.4). This module treats the wall as its surface instead:
 //!
 //! * [`WallSurface`]: the lattice as triangles (3D tube: two per lattice cell, periodic along
 //!   the axis, normals outward) or segments (2D ring and channel walls), each element a
