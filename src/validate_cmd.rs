@@ -15,6 +15,9 @@ pub struct Args {
     /// Resolution (particles across the gap / column height / ring size; case-specific).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100_000))]
     resolution: Option<u64>,
+    /// `sealed-tube`, `ring-reopens`: the full-size case (paper scene, every viscosity).
+    #[arg(long)]
+    full: bool,
     /// List the cases and exit.
     #[arg(long)]
     list: bool,
@@ -46,6 +49,7 @@ pub fn validate_cmd(args: &Args) -> Result<bool> {
         amplitude: args.amplitude,
         steps: args.steps,
         out: args.out.clone(),
+        full: args.full,
     };
     run_selected(&args.case, &options, args.json, |text| print!("{text}"))
 }

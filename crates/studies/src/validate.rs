@@ -18,6 +18,9 @@ pub struct CaseOptions {
     pub steps: Option<u64>,
     /// `lammps-paper-scene` only: where to keep the decks (default: a temporary directory).
     pub out: Option<std::path::PathBuf>,
+    /// `sealed-tube`, `ring-reopens`: the full-size case (the paper scene, every viscosity)
+    /// instead of the quick CI-sized one.
+    pub full: bool,
 }
 
 type CaseFn = fn(&CaseOptions) -> Result<ValidationReport>;
@@ -84,6 +87,24 @@ pub fn cases() -> Vec<Case> {
             about: "free breathing mode of a spring ring: frequency within 1% of ω² = 4(k/m)sin²(π/n)",
             run: |o| Ok(peristalsis_lsm::validation::ring_breathing(o.resolution)?),
             in_all: true,
+        },
+        Case {
+            name: "channel-stretch",
+            about: "sealed 2D channel wall under a uniform pressure: transverse displacement within 2% of p·pitch·depth/k_t",
+            run: |_| Ok(peristalsis_coupling::validation_sealed::channel_stretch()?),
+            in_all: true,
+        },
+        Case {
+            name: "sealed-tube",
+            about: "sealed tube under a 10 cm/s wave: zero crossings (quick: a small tube for 0.5 s; --full: the paper scene, 10 s per viscosity)",
+            run: |o| Ok(peristalsis_coupling::validation_sealed::sealed_tube(!o.full)?),
+            in_all: true,
+        },
+        Case {
+            name: "ring-reopens",
+            about: "sealed tube: every ring back within 5% of R within 1 s after the section passed (open finding: fails at 5 cm/s, docs/sealed-wall.md)",
+            run: |o| Ok(peristalsis_coupling::validation_sealed::ring_reopens(!o.full)?),
+            in_all: false,
         },
         Case {
             name: "lammps-paper-scene",
