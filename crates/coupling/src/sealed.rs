@@ -43,6 +43,14 @@ pub struct SealOptions {
     /// Time step, s. Default 1e-3; valid (0, ∞), checked against the world's limits (which
     /// include the wall force's).
     pub time_step: f64,
+    /// The guard's largest tolerated |ρ/ρ₀ − 1| in the sealed world (replaces
+    /// [`GuardParameters::max_density_error`](crate::GuardParameters::max_density_error), a
+    /// runaway detector). Default `None` = the rule `(R/r_min)² − 1` with r_min/R the lumen
+    /// support's `minimum_lumen_fraction` (its default 0.25, also for a channel or without a
+    /// lumen support): 15. The densest a closing section's content can become is all of it
+    /// squeezed into the minimum lumen, which the paper's wall never reached because that
+    /// content leaked out (docs/decisions.md, "Sealed wall: the density guard"). Valid (0, ∞).
+    pub max_density_error: Option<f64>,
 }
 
 impl Default for SealOptions {
@@ -54,11 +62,18 @@ impl Default for SealOptions {
             transverse_anchor: Some(TransverseAnchorParameters::default()),
             membrane_repulsion: false,
             time_step: 1e-3,
+            max_density_error: None,
         }
     }
 }
 
 impl SealOptions {
+    /// The sealed guard's density limit: `max_density_error`, or the rule `(R/r_min)² − 1`.
+    pub fn density_limit(&self) -> f64 {
+        let fraction = self.lumen.as_ref().map_or(LumenParameters::default().minimum_lumen_fraction, |l| l.minimum_lumen_fraction);
+        self.max_density_error.unwrap_or(fraction.powi(-2) - 1.0)
+    }
+
     /// Checks the fields (the rest is checked when the world is rebuilt).
     pub fn validate(&self) -> Result<(), CouplingError> {
         if !(self.clearance_margin.is_finite() && (0.0..=1.0).contains(&self.clearance_margin)) {
@@ -67,6 +82,10 @@ impl SealOptions {
                 value: self.clearance_margin,
                 limit: "must lie in [0, 1]",
             });
+        }
+        let density = self.density_limit();
+        if !(density.is_finite() && density > 0.0) {
+            return Err(CouplingError::Invalid { field: "seal.max_density_error", value: density, limit: "must be positive" });
         }
         if !(self.time_step.is_finite() && self.time_step > 0.0) {
             return Err(CouplingError::Invalid { field: "seal.time_step", value: self.time_step, limit: "must be positive (s)" });
@@ -137,6 +156,7 @@ pub fn seal<const D: usize, K: Kernel, V: Viscosity>(
     // 2,100 steps: rings up to 12 pitches from their slots, 558 "leaked", all inside the
     // surface), so it stops sealed runs that hold. It is still measured (StepStats::leaks).
     params.guard.stop_on_leak = false;
+    params.guard.max_density_error = options.density_limit();
     let channel = membrane.layout.shape == LatticeShape::Channel;
     // The lumen's design load is the actuator's force per particle, scaled with the
     // resolution as the scenes scale the actuator: (dL_paper/dL)² (crate::scenes).

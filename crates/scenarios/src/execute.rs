@@ -95,6 +95,7 @@ pub fn execute(scenario: &Scenario, out: &Path, options: &ExecuteOptions) -> Res
         every: scenario.outputs.every,
         snapshots: scenario.outputs.snapshots,
         plots: scenario.outputs.plots,
+        count_crossings: scenario.sealed.is_some() || scenario.outputs.count_crossings,
         scenario: serde_json::to_value(&scenario)?,
         progress: options.progress,
         plateau_window: scenario.outputs.plateau,
@@ -121,6 +122,9 @@ pub struct SweepPoint {
     pub completed: bool,
     /// Largest leaked fraction of the luminal liquid during the run.
     pub leaked_fraction_max: f64,
+    /// Liquid particles that crossed the wall during the run (NaN: not measured, the paper's
+    /// wall without `outputs.count_crossings`; docs/sealed-wall.md §1).
+    pub crossings: f64,
     /// Wall seconds of the point.
     pub wall_seconds: f64,
 }
@@ -171,6 +175,7 @@ pub fn sweep(base: &Scenario, speeds: &[f64], viscosities: &[f64], out: &Path, p
                     strain_settled: summary.plateau.strain_settled,
                     completed: summary.error.is_none(),
                     leaked_fraction_max: summary.leaked_fraction_max,
+                    crossings: summary.crossings_total.map_or(f64::NAN, |c| c as f64),
                     wall_seconds: summary.wall_seconds,
                 })
             };
@@ -209,6 +214,7 @@ fn read_point(path: &Path, mu: f64, v: f64) -> Option<SweepPoint> {
         strain_settled: f("strain_settled")?,
         completed: json.get("error").is_none_or(serde_json::Value::is_null),
         leaked_fraction_max: json.get("leaked_fraction_max").and_then(serde_json::Value::as_f64).unwrap_or(f64::NAN),
+        crossings: json.get("crossings_total").and_then(serde_json::Value::as_f64).unwrap_or(f64::NAN),
         wall_seconds: json.get("wall_seconds").and_then(serde_json::Value::as_f64).unwrap_or(0.0),
     })
 }
@@ -216,7 +222,18 @@ fn read_point(path: &Path, mu: f64, v: f64) -> Option<SweepPoint> {
 fn write_sweep(result: &SweepResult, viscosities: &[f64], out: &Path) -> Result<(), ExecuteError> {
     let mut csv = TimeSeriesWriter::create(
         out.join("sweep.csv"),
-        &["viscosity", "v_wave", "v_com", "v_com_relative", "strain", "strain_settled", "completed", "leaked_fraction_max", "wall_seconds"],
+        &[
+            "viscosity",
+            "v_wave",
+            "v_com",
+            "v_com_relative",
+            "strain",
+            "strain_settled",
+            "completed",
+            "leaked_fraction_max",
+            "crossings",
+            "wall_seconds",
+        ],
     )?;
     for p in &result.points {
         csv.push_row(&[
@@ -228,6 +245,7 @@ fn write_sweep(result: &SweepResult, viscosities: &[f64], out: &Path) -> Result<
             p.strain_settled,
             f64::from(u8::from(p.completed)),
             p.leaked_fraction_max,
+            p.crossings,
             p.wall_seconds,
         ])?;
     }

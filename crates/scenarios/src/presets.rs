@@ -10,6 +10,7 @@
 //! | `healthy-*-fast`, `fixed-wave-sweep-fast`, `training-fast` | channel-2d | fast variants |
 //! | `training-bolus-fast` | channel-2d | a CEM episode with a bolus of 2ΔL in the lumen (the omniscient baseline's scene) |
 //! | `fixed-wave-sweep-lumen` | lumen-3d | sweep base with liquid in the lumen only (docs/model.md §1.1) |
+//! | `*-sealed` (of `healthy-*`, `fixed-wave-sweep`, `-lumen`, `-fast`, `training`, `training-fast`) | as the base | the same with the sealed wall (`[sealed]`, docs/sealed-wall.md): no leak, rings that reopen, dt ≤ 1e-3 s |
 //!
 //! Policy presets carry no policy file: the caller supplies one (the trainer during
 //! training). The fast fidelity is `channel-2d`: the speed-accuracy study
@@ -42,6 +43,14 @@ const PRESETS: &[(&str, &str)] = &[
     ("training-fast", include_str!("../presets/training-fast.toml")),
     ("training-bolus-fast", include_str!("../presets/training-bolus-fast.toml")),
     ("fixed-wave-sweep-lumen", include_str!("../presets/fixed-wave-sweep-lumen.toml")),
+    ("healthy-low-sealed", include_str!("../presets/healthy-low-sealed.toml")),
+    ("healthy-mid-sealed", include_str!("../presets/healthy-mid-sealed.toml")),
+    ("healthy-high-sealed", include_str!("../presets/healthy-high-sealed.toml")),
+    ("fixed-wave-sweep-sealed", include_str!("../presets/fixed-wave-sweep-sealed.toml")),
+    ("fixed-wave-sweep-lumen-sealed", include_str!("../presets/fixed-wave-sweep-lumen-sealed.toml")),
+    ("fixed-wave-sweep-fast-sealed", include_str!("../presets/fixed-wave-sweep-fast-sealed.toml")),
+    ("training-sealed", include_str!("../presets/training-sealed.toml")),
+    ("training-fast-sealed", include_str!("../presets/training-fast-sealed.toml")),
 ];
 
 /// Every preset as (name, TOML text), in documentation order.

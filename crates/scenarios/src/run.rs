@@ -19,7 +19,9 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// The columns of `timeseries.csv`.
-pub const COLUMNS: [&str; 17] = [
+/// `crossings` is the running total of liquid particles the swept check found crossing the
+/// wall since the clock started (docs/sealed-wall.md §1), `nan` where the check does not run.
+pub const COLUMNS: [&str; 18] = [
     "t",
     "v_wave",
     "x_wave",
@@ -37,6 +39,7 @@ pub const COLUMNS: [&str; 17] = [
     "leaked_fraction",
     "closed_rings",
     "kinetic_energy",
+    "crossings",
 ];
 
 /// What to run.
@@ -57,6 +60,9 @@ pub struct RunSpec {
     pub plots: bool,
     /// The scenario as run, for `summary.json` (any serialisable value).
     pub scenario: serde_json::Value,
+    /// Whether the world runs the swept crossing check (a sealed wall, or
+    /// `outputs.count_crossings`): else the `crossings` column reads `nan`.
+    pub count_crossings: bool,
     /// Show a progress bar.
     pub progress: bool,
     /// Plateau window: the last this many seconds of the run; `None` = its second half.
@@ -107,6 +113,9 @@ pub struct RunSummary {
     /// Largest leaked fraction of the luminal liquid at any row (docs/model.md §1.4: the
     /// paper's wall leaks by design; measured, and in `lammps-compatible` mode never a stop).
     pub leaked_fraction_max: f64,
+    /// Liquid particles that crossed the wall during the run (`None`: not measured, see
+    /// [`RunSpec::count_crossings`]). A sealed wall's guard stops the run on the first.
+    pub crossings_total: Option<u64>,
     /// Whether the receiving segment reached rings the wave closed on an earlier pass.
     pub receiving_reached_closed: bool,
     /// Wall seconds (settling included).
@@ -136,8 +145,9 @@ pub enum RunError {
     Json(#[from] serde_json::Error),
 }
 
-/// One `timeseries.csv` row ([`COLUMNS`]) of a step's observables.
-pub fn row(s: &StepStats) -> [f64; 17] {
+/// One `timeseries.csv` row ([`COLUMNS`]) of a step's observables and the running crossing
+/// total (`nan` when not measured).
+pub fn row(s: &StepStats, crossings: f64) -> [f64; 18] {
     [
         s.time,
         s.wave_speed,
@@ -156,6 +166,7 @@ pub fn row(s: &StepStats) -> [f64; 17] {
         s.leaked_fraction,
         s.closed_rings as f64,
         s.kinetic_energy,
+        crossings,
     ]
 }
 
@@ -182,8 +193,8 @@ impl Recorder {
         Ok(Self { series, decisions, rows: Vec::new(), snapshot_dir: out.join("snapshots"), snapshots: Vec::new() })
     }
 
-    fn push(&mut self, stats: StepStats) -> Result<(), RunError> {
-        self.series.push_row(&row(&stats))?;
+    fn push(&mut self, stats: StepStats, crossings: f64) -> Result<(), RunError> {
+        self.series.push_row(&row(&stats, crossings))?;
         self.rows.push(stats);
         Ok(())
     }
@@ -234,6 +245,7 @@ fn progress_bar(show: bool, total: u64) -> indicatif::ProgressBar {
 struct Stepped {
     steps: u64,
     wave_sum: f64,
+    crossings: u64,
     error: Option<String>,
 }
 
@@ -242,21 +254,27 @@ struct Stepped {
 fn step_loop(spec: &mut RunSpec, recorder: &mut Recorder, bar: &indicatif::ProgressBar, total: u64) -> Result<Stepped, RunError> {
     let sim = spec.simulation.as_mut();
     let every = spec.every.max(1);
-    let (mut steps, mut wave_sum) = (0u64, 0.0);
+    let (mut steps, mut wave_sum, mut crossings) = (0u64, 0.0, 0u64);
+    let counted = |total: u64| if spec.count_crossings { total as f64 } else { f64::NAN };
     while steps < total {
         match spec.control.before_step(sim, steps) {
             Ok(Some(action)) => recorder.decision(sim, &spec.control, action)?,
             Ok(None) => {}
-            Err(e) => return Ok(Stepped { steps, wave_sum, error: Some(format!("wave controller: {e}")) }),
+            Err(e) => return Ok(Stepped { steps, wave_sum, crossings, error: Some(format!("wave controller: {e}")) }),
         }
         wave_sum += sim.actuator().wave_speed;
         let last = match sim.step() {
             Ok(s) => s,
-            Err(e) => return Ok(Stepped { steps, wave_sum, error: Some(e.to_string()) }),
+            Err(e) => {
+                // A sealed wall's guard stops on the first crossing: it counts.
+                crossings += u64::from(matches!(e, peristalsis_coupling::StepError::Crossing { .. }));
+                return Ok(Stepped { steps, wave_sum, crossings, error: Some(e.to_string()) });
+            }
         };
         steps += 1;
+        crossings += last.crossings as u64;
         if steps % every == 0 || steps == total {
-            recorder.push(last)?;
+            recorder.push(last, counted(crossings))?;
         }
         if spec.snapshots > 0 && steps % spec.snapshots == 0 {
             recorder.snapshot(sim, steps)?;
@@ -266,7 +284,7 @@ fn step_loop(spec: &mut RunSpec, recorder: &mut Recorder, bar: &indicatif::Progr
             bar.set_message(format!("{:.2} / {:.2} s  v_wave {:.2} cm/s", sim.time(), spec.duration, 100.0 * sim.actuator().wave_speed));
         }
     }
-    Ok(Stepped { steps, wave_sum, error: None })
+    Ok(Stepped { steps, wave_sum, crossings, error: None })
 }
 
 /// Runs `spec`, writing every output into `out`. The episode starts as a training episode
@@ -286,9 +304,9 @@ pub fn run(mut spec: RunSpec, out: &Path) -> Result<RunSummary, RunError> {
     let mut recorder = Recorder::create(out, &spec.control)?;
     let com0 = spec.simulation.luminal_com();
     let stepped = match settled {
-        Err(e) => Stepped { steps: 0, wave_sum: 0.0, error: Some(format!("during settling: {e}")) },
+        Err(e) => Stepped { steps: 0, wave_sum: 0.0, crossings: 0, error: Some(format!("during settling: {e}")) },
         Ok(()) => {
-            recorder.push(spec.simulation.observe())?;
+            recorder.push(spec.simulation.observe(), if spec.count_crossings { 0.0 } else { f64::NAN })?;
             step_loop(&mut spec, &mut recorder, &bar, total)?
         }
     };
@@ -323,6 +341,7 @@ fn summarize(spec: &RunSpec, rows: &[StepStats], stepped: &Stepped, com0: f64, w
         v_com_run: if simulated > 0.0 { (sim.luminal_com() - com0) / simulated } else { 0.0 },
         leaks_max: rows.iter().map(|r| r.leaks).max().unwrap_or(0),
         leaked_fraction_max: rows.iter().map(|r| r.leaked_fraction).fold(0.0, f64::max),
+        crossings_total: spec.count_crossings.then_some(stepped.crossings),
         receiving_reached_closed: rows.iter().any(|r| r.receiving_reached_closed),
         wall_seconds: wall,
         particle_steps_per_second: sim.particle_count() as f64 * (steps + settle_steps) as f64 / wall.max(1e-9),

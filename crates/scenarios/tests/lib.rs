@@ -4,3 +4,4 @@ mod environment;
 mod lammps;
 mod output;
 mod scenario;
+mod sealed;

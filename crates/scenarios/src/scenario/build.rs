@@ -4,6 +4,7 @@ use super::error::invalid;
 use super::{LiquidModel, Scenario, ScenarioError, TimeStep, AUTO_TIME_STEP_FRACTION, AUTO_TIME_STEP_MAX, LAMMPS_ALPHA, REST_DENSITY};
 use crate::control::start_episode;
 use peristalsis_coupling::scenes::{self, SceneParameters, ViscosityModel, PAPER_RADIUS};
+use peristalsis_coupling::sealed::seal;
 use peristalsis_coupling::{CosineContact, Simulation, StabilityLimits, World};
 use peristalsis_sph::kernel::{AnyKernel, Kernel};
 use peristalsis_sph::viscosity::{AnyViscosity, Viscosity};
@@ -29,6 +30,7 @@ impl Scenario {
         };
         p.world.membrane_repulsion = self.membrane.repulsion.then(CosineContact::default);
         p.world.anchor_stiffness = self.membrane.anchor_stiffness;
+        p.world.count_crossings = self.outputs.count_crossings;
         // The paper's wall leaks by design (docs/model.md §1.4; LAMMPS leaks the same way): in its
         // model the leak is measured and reported, never a stop.
         p.world.guard.stop_on_leak = self.liquid.model != LiquidModel::LammpsCompatible;
@@ -55,8 +57,8 @@ impl Scenario {
         // Provisional: the limits are only known once the world exists; checked below.
         params.world.allow_unstable_time_step = true;
         Ok(match self.scene.kind.liquid() {
-            Some(liquid) => Box::new(self.set_time_step(scenes::tube(&params, liquid)?)?),
-            None => Box::new(self.set_time_step(scenes::channel(&params)?)?),
+            Some(liquid) => Box::new(self.finish(scenes::tube(&params, liquid)?)?),
+            None => Box::new(self.finish(scenes::channel(&params)?)?),
         })
     }
 
@@ -70,7 +72,7 @@ impl Scenario {
         };
         let mut params = self.scene_parameters();
         params.world.allow_unstable_time_step = true;
-        self.set_time_step(scenes::tube(&params, liquid)?)
+        self.finish(scenes::tube(&params, liquid)?)
     }
 
     /// [`Scenario::build`], then the episode start every run and training episode takes
@@ -103,10 +105,25 @@ impl Scenario {
         self.anticipated_limits().into_iter().fold(limits.binding(), |best, x| if x.1 < best.1 { x } else { best })
     }
 
+    /// A freshly built scene as this scenario runs it: sealed when `[sealed]` is given
+    /// ([`peristalsis_coupling::sealed::seal`]: the liquid within the wall force's range is
+    /// removed and the world rebuilt), then its time step set.
+    fn finish<const D: usize, K: Kernel, V: Viscosity>(&self, world: World<D, K, V>) -> Result<World<D, K, V>, ScenarioError> {
+        let world = match &self.sealed {
+            Some(options) => seal(world, options)?.0,
+            None => world,
+        };
+        self.set_time_step(world)
+    }
+
     fn set_time_step<const D: usize, K: Kernel, V: Viscosity>(&self, mut world: World<D, K, V>) -> Result<World<D, K, V>, ScenarioError> {
         let (binding, limit) = self.binding_limit(&world.stability_limits());
+        // A sealed wall's `auto` step is also at most its own (`sealed.time_step`, 1e-3 s by
+        // default: the wall force's limit holds for particles at the reference speed only,
+        // docs/sealed-wall.md §1 "Time step").
+        let largest = self.sealed.as_ref().map_or(AUTO_TIME_STEP_MAX, |o| o.time_step.min(AUTO_TIME_STEP_MAX));
         let dt = match self.time_step {
-            TimeStep::Auto if limit.is_finite() => (AUTO_TIME_STEP_FRACTION * limit).min(AUTO_TIME_STEP_MAX),
+            TimeStep::Auto if limit.is_finite() => (AUTO_TIME_STEP_FRACTION * limit).min(largest),
             TimeStep::Auto => return Err(invalid("time_step", "auto", "", "a fixed time step (this world has no finite stability limit)")),
             TimeStep::Fixed(dt) if dt > limit => return Err(ScenarioError::UnstableTimeStep { time_step: dt, binding, limit }),
             TimeStep::Fixed(dt) => dt,

@@ -110,6 +110,11 @@ impl ScenarioBuilder {
         self.scenario.outputs = outputs;
         self
     }
+    /// `[sealed]`: the sealed wall with these options (`None`: the paper's wall).
+    pub fn sealed(mut self, options: Option<super::SealOptions>) -> Self {
+        self.scenario.sealed = options;
+        self
+    }
     /// The scenario, validated.
     pub fn build(self) -> Result<Scenario, ScenarioError> {
         self.scenario.validate()?;

@@ -54,6 +54,7 @@ pub use wave::WaveSpec;
 
 use peristalsis_core::paper;
 use peristalsis_coupling::scenes::Geometry;
+pub use peristalsis_coupling::sealed::SealOptions;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -112,6 +113,14 @@ pub struct Scenario {
     /// `[outputs]`. Default: a row every 10 steps, no snapshots, plots.
     #[serde(default)]
     pub outputs: OutputSpec,
+    /// `[sealed]`: the sealed wall (docs/sealed-wall.md): a surface contact liquid cannot
+    /// cross, the crossing guard, rings that reopen (tubes) or a transverse anchor (the
+    /// channel), the wall's own time step. Its fields are
+    /// [`SealOptions`](peristalsis_coupling::sealed::SealOptions)'; an empty `[sealed]` table
+    /// takes every default. Default none: the paper's wall (`lammps-compatible`'s cosine
+    /// contact, which leaks, docs/model.md §1.4).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sealed: Option<SealOptions>,
 }
 
 impl Default for Scenario {
@@ -132,6 +141,7 @@ impl Default for Scenario {
             wave: WaveSpec::Fixed { speed: 0.05 },
             inflammation: None,
             outputs: OutputSpec::default(),
+            sealed: None,
         }
     }
 }

@@ -267,10 +267,16 @@ pub struct OutputSpec {
     /// seconds of the run. Default none = the second half of the run; range (0, duration].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub plateau: Option<f64>,
+    /// Run the swept crossing check (docs/sealed-wall.md §1) on the paper's wall too, so
+    /// `timeseries.csv`'s `crossings` column counts the liquid that crossed it. Default false:
+    /// it costs ~30% of a paper-scene step, and the leak count already measures that wall;
+    /// without it the column reads `nan` (not measured). A sealed scenario always counts.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub count_crossings: bool,
 }
 
 impl Default for OutputSpec {
     fn default() -> Self {
-        Self { every: 10, snapshots: 0, plots: true, plateau: None }
+        Self { every: 10, snapshots: 0, plots: true, plateau: None, count_crossings: false }
     }
 }

@@ -57,6 +57,9 @@ impl Scenario {
             return Err(invalid("actuator.section_rings", sr, "", &format!("[1, {}] (rings/2)", rings / 2)));
         }
         check("actuator.force", self.actuator.force, "N", "[0, 1] N", |v| (0.0..=1.0).contains(&v))?;
+        if let Some(sealed) = &self.sealed {
+            sealed.validate()?;
+        }
 
         match &self.wave {
             WaveSpec::Fixed { speed } => check("wave.speed", *speed, "m/s", SPEED_RANGE, |v| v.abs() <= 1.0)?,

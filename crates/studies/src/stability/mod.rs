@@ -315,7 +315,7 @@ pub fn step_error_cause(e: &StepError) -> &'static str {
 
 /// Whether every floating-point field of `s` is finite.
 pub fn stats_are_finite(s: &StepStats) -> bool {
-    peristalsis_scenarios::run::row(s).iter().all(|v| v.is_finite())
+    peristalsis_scenarios::run::row(s, 0.0).iter().all(|v| v.is_finite())
 }
 
 /// The predicted limits of a scene's rest state (what the up-front check uses).

@@ -1,0 +1,86 @@
+//! The `[sealed]` scenario table and the `*-sealed` presets (docs/sealed-wall.md): the world
+//! a sealed scenario builds, the `crossings` column and total, and the table's errors.
+
+use peristalsis_scenarios::execute::{execute, read_timeseries, ExecuteOptions};
+use peristalsis_scenarios::presets;
+use peristalsis_scenarios::scenario::{Scenario, SealOptions};
+
+/// The paper scene sealed: `seal` removes the 2,400 bath sites within r0 = dL/2 of the
+/// surface (docs/sealed-wall.md §4: 12,100 → 9,700 liquid, plus 2,500 membrane particles),
+/// and the `auto` step is the wall's own 1e-3 s (below 0.9 × the wall-force limit 2.08e-3 s).
+#[test]
+fn the_sealed_paper_preset_builds_the_sealed_world() {
+    let scenario = presets::get("healthy-low-sealed").expect("a shipped preset");
+    assert_eq!(scenario.sealed, Some(SealOptions::default()));
+    let sim = scenario.build().unwrap();
+    assert_eq!(sim.particle_count(), 9_700 + 2_500);
+    assert_eq!(sim.time_step(), 1e-3);
+    let paper = presets::get("healthy-low").unwrap().build().unwrap();
+    assert_eq!(paper.particle_count(), 12_100 + 2_500);
+}
+
+/// Every `*-sealed` preset is its base with `[sealed]`, the wall's `auto` step and no membrane
+/// repulsion: the same scene, liquid, actuator and wave, so the two models differ by the wall.
+#[test]
+fn each_sealed_preset_differs_from_its_base_by_the_wall_only() {
+    let sealed: Vec<_> = presets::names().filter(|n| n.ends_with("-sealed")).collect();
+    assert_eq!(sealed.len(), 8, "{sealed:?}");
+    for name in sealed {
+        let s = presets::get(name).unwrap();
+        let base = presets::get(name.trim_end_matches("-sealed")).unwrap();
+        assert_eq!((s.scene.kind, &s.liquid, &s.actuator, &s.wave), (base.scene.kind, &base.liquid, &base.actuator, &base.wave), "{name}");
+        assert_eq!((s.duration, s.settle), (base.duration, base.settle), "{name}");
+        assert!(s.sealed.is_some() && !s.membrane.repulsion, "{name}");
+    }
+}
+
+/// A sealed channel run counts crossings (its guard would stop on the first: the total of a
+/// finished run is 0 and every row reads 0); the paper's wall without
+/// `outputs.count_crossings` does not measure them (`nan`, and no total).
+#[test]
+fn crossings_are_a_column_and_a_total() {
+    let dir = tempfile::tempdir().unwrap();
+    let options = ExecuteOptions { duration: Some(0.2), ..ExecuteOptions::default() };
+    let mut sealed = presets::get("fixed-wave-sweep-fast-sealed").unwrap();
+    sealed.settle = 0.05;
+    sealed.wave = peristalsis_scenarios::scenario::WaveSpec::Fixed { speed: 0.1 };
+    let summary = execute(&sealed, &dir.path().join("sealed"), &options).unwrap();
+    assert!(summary.error.is_none(), "{:?}", summary.error);
+    assert_eq!(summary.crossings_total, Some(0));
+    let (header, rows) = read_timeseries(&dir.path().join("sealed")).unwrap();
+    let c = header.iter().position(|h| h == "crossings").expect("a crossings column");
+    assert!(rows.iter().all(|r| r[c] == 0.0));
+
+    let mut paper = presets::get("fixed-wave-sweep-fast").unwrap();
+    paper.settle = 0.05;
+    let summary = execute(&paper, &dir.path().join("paper"), &options).unwrap();
+    assert_eq!(summary.crossings_total, None);
+    let (_, rows) = read_timeseries(&dir.path().join("paper")).unwrap();
+    assert!(rows.iter().all(|r| r[c].is_nan()));
+
+    paper.outputs.count_crossings = true;
+    let summary = execute(&paper, &dir.path().join("counted"), &options).unwrap();
+    let total = summary.crossings_total.expect("counted");
+    let (_, rows) = read_timeseries(&dir.path().join("counted")).unwrap();
+    assert_eq!(rows.last().unwrap()[c], total as f64);
+}
+
+/// A bad `[sealed]` field is refused naming it; an unknown one too (deny_unknown_fields).
+#[test]
+fn sealed_table_errors_name_the_field() {
+    let text = presets::text("fixed-wave-sweep-fast-sealed").unwrap();
+    let bad = format!("{text}time_step = -1.0\n");
+    let err = Scenario::from_toml_str(&bad).unwrap_err().to_string();
+    assert!(err.contains("seal.time_step"), "{err}");
+    let unknown = format!("{text}stiffness = 1.0\n");
+    let err = Scenario::from_toml_str(&unknown).unwrap_err().to_string();
+    assert!(err.contains("stiffness"), "{err}");
+}
+
+/// A sealed scenario written back to TOML parses to the same scenario.
+#[test]
+fn sealed_scenarios_round_trip() {
+    let s = presets::get("healthy-mid-sealed").unwrap();
+    let back = Scenario::from_toml_str(&s.to_toml_string().unwrap()).unwrap();
+    assert_eq!(back, s);
+}
