@@ -61,6 +61,21 @@ fn quick_study_writes_every_output_with_the_documented_columns() {
     assert!(results.analytic.iter().all(|a| a.error.is_finite() && a.error > 0.0));
     let md = std::fs::read_to_string(dir.path().join("speed_accuracy.md")).unwrap();
     assert!(md.contains("**Fast fidelity.**") && md.contains("Tolerance"), "the choice and its tolerance are stated");
+    // The sealed rungs are a section of their own, compared with the sealed paper stand-in:
+    // `coarse-3d-sealed` against itself has error exactly 0 (against the paper's wall,
+    // `coarse-3d`, it would not), and the sealed channel's reference is not the unsealed one.
+    assert!(md.contains("## The paper's wall") && md.contains("## The sealed wall"), "{md}");
+    let csv = std::fs::read_to_string(dir.path().join("speed_accuracy.csv")).unwrap();
+    let column = FIDELITY_COLUMNS.iter().position(|c| *c == "err_v_com_vs_paper").unwrap();
+    let err = |label: &str| -> f64 {
+        let line = csv.lines().find(|l| l.starts_with(&format!("{label},"))).unwrap_or_else(|| panic!("{label} row"));
+        line.split(',').nth(column).unwrap().parse().unwrap()
+    };
+    assert_eq!(err("coarse-3d-sealed"), 0.0);
+    assert_eq!(err("coarse-3d"), 0.0);
+    assert!(err("channel-2d-sealed").is_finite());
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("speed_accuracy.json")).unwrap()).unwrap();
+    assert!(json.get("choice").is_some() && json.get("choice_sealed").is_some(), "a choice per wall model");
     // A rerun reuses the points (no new runs: fast, same values).
     let again = run_study(&config, dir.path(), false).unwrap();
     for (a, b) in results.fidelities.iter().zip(&again.fidelities) {

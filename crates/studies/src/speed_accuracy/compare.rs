@@ -114,15 +114,24 @@ pub(super) fn fidelity_rows<'a>(
     config: &'a SpeedAccuracyConfig,
     results: &'a SpeedAccuracyResults,
 ) -> impl Iterator<Item = (&'a FidelityResult, Comparison, Comparison, bool)> + 'a {
-    let paper = find(results, &config.paper);
-    let finest = find(results, &config.finest);
     let nan = Comparison { v_com: f64::NAN, strain: f64::NAN, v_star: f64::NAN, points: 0 };
     results.fidelities.iter().map(move |r| {
+        let paper = reference_of(config, results, r);
+        let finest = if r.fidelity.sealed { paper } else { find(results, &config.finest) };
         let cp = paper.map_or(nan, |p| compare(r, p));
         let cf = finest.map_or(nan, |p| compare(r, p));
         let ok = paper.is_some_and(|p| r.fidelity.group == Group::Ladder && within_tolerance(config, r, p));
         (r, cp, cf, ok)
     })
+}
+
+/// The paper fidelity of `r`'s wall model: `paper_sealed` for a sealed rung, else `paper`.
+pub(super) fn reference_of<'a>(
+    config: &SpeedAccuracyConfig,
+    results: &'a SpeedAccuracyResults,
+    r: &FidelityResult,
+) -> Option<&'a FidelityResult> {
+    find(results, if r.fidelity.sealed { &config.paper_sealed } else { &config.paper })
 }
 
 pub(super) fn find<'a>(results: &'a SpeedAccuracyResults, label: &str) -> Option<&'a FidelityResult> {
@@ -243,7 +252,11 @@ pub fn time_order(results: &SpeedAccuracyResults, kind: SceneKind) -> Option<(Ve
         .fidelities
         .iter()
         .filter(|r| {
-            r.fidelity.kind == kind && r.fidelity.particles_per_ring.is_none() && r.fidelity.group != Group::Model && !r.points.is_empty()
+            r.fidelity.kind == kind
+                && r.fidelity.particles_per_ring.is_none()
+                && r.fidelity.group != Group::Model
+                && !r.fidelity.sealed
+                && !r.points.is_empty()
         })
         .collect();
     if runs.len() < 3 {

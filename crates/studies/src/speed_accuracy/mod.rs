@@ -38,7 +38,7 @@ pub use summary::summary_markdown;
 
 use peristalsis_scenarios::execute::SweepPoint;
 use peristalsis_scenarios::output::OutputError;
-use peristalsis_scenarios::scenario::{LiquidModel, Scenario, SceneKind, TimeStep};
+use peristalsis_scenarios::scenario::{LiquidModel, Scenario, SceneKind, SealOptions, TimeStep};
 use serde::Serialize;
 
 /// Columns of `speed_accuracy.csv` (one row per fidelity).
@@ -115,6 +115,10 @@ pub struct Rung {
     pub model: LiquidModel,
     /// Viscosities to run (`None`: all of the study's).
     pub viscosities: Option<Vec<f64>>,
+    /// The sealed wall (`[sealed]` with its defaults, docs/sealed-wall.md) instead of the
+    /// paper's. Sealed rungs are compared with the sealed paper fidelity
+    /// ([`SpeedAccuracyConfig::paper_sealed`]), never with the paper's wall.
+    pub sealed: bool,
 }
 
 impl Rung {
@@ -128,7 +132,14 @@ impl Rung {
             time_step: TimeStep::Auto,
             model: LiquidModel::LammpsCompatible,
             viscosities: None,
+            sealed: false,
         }
+    }
+
+    /// The ladder rung `kind` with the sealed wall, labelled `<kind>-sealed` (auto time step:
+    /// at most the wall's 1e-3 s).
+    pub fn sealed(kind: SceneKind) -> Self {
+        Self { sealed: true, ..Self::ladder(&format!("{}-sealed", kind.name()), kind, None) }
     }
 
     /// The same scene at a fixed time step dt (s), on `viscosities` only (`None`: all).
@@ -171,6 +182,7 @@ impl Rung {
             .duration(config.duration)
             .settle(config.settle)
             .time_step(self.time_step)
+            .sealed(self.sealed.then(SealOptions::default))
             .build()
             .expect("the study's scenarios are valid");
         s.scene.particles_per_ring = self.particles_per_ring;
@@ -195,6 +207,10 @@ pub struct SpeedAccuracyConfig {
     pub paper: String,
     /// Label of the finest run (the reference of the "vs finest" errors).
     pub finest: String,
+    /// Label of the sealed paper fidelity: the reference of the sealed rungs (both "vs paper"
+    /// and "vs finest") and the target of their fast-fidelity choice ([`model_view`]). Empty:
+    /// no sealed rungs.
+    pub paper_sealed: String,
     /// Largest mean relative error of plateau v_COM against the paper fidelity for the fast
     /// fidelity. Default 0.25.
     pub tolerance_v_com: f64,
@@ -217,8 +233,10 @@ impl SpeedAccuracyConfig {
     /// (auto time step: 2e-3 s, or 0.9 × the binding limit where smaller); the paper scene at
     /// dt = 1e-3 and 5e-4 s (low viscosity only: 2x and 4x the paper's cost per point); the
     /// coarse tube at dt = 1e-3, 5e-4, 2.5e-4 s; the physical viscosity on the coarse and the
-    /// lumen tube. The paper fidelity is `paper-3d`, the finest run `lumen-3d-32`. Measured:
-    /// 96 runs and 7 analytic cases in 546 s on 2 cores.
+    /// lumen tube; the sealed wall on `channel-2d`, `coarse-3d`, `lumen-3d` and `paper-3d`
+    /// (issue 16; each `-sealed` rung against `paper-3d-sealed`). The paper fidelity is
+    /// `paper-3d`, the finest run `lumen-3d-32`. Measured before the sealed rungs: 96 runs and 7
+    /// analytic cases in 546 s on 2 cores (docs/speed-accuracy.md has the current figures).
     pub fn full() -> Self {
         let low = Some(vec![PAPER_VISCOSITIES[0]]);
         Self {
@@ -239,9 +257,14 @@ impl SpeedAccuracyConfig {
                 Rung::with_time_step(SceneKind::Coarse3d, 2.5e-4, None),
                 Rung::physical(SceneKind::Coarse3d),
                 Rung::physical(SceneKind::Lumen3d),
+                Rung::sealed(SceneKind::Channel2d),
+                Rung::sealed(SceneKind::Coarse3d),
+                Rung::sealed(SceneKind::Lumen3d),
+                Rung::sealed(SceneKind::Paper3d),
             ],
             paper: "paper-3d".into(),
             finest: "lumen-3d-32".into(),
+            paper_sealed: "paper-3d-sealed".into(),
             tolerance_v_com: 0.25,
             tolerance_v_star: 0.02,
             poiseuille_resolutions: vec![10, 20, 30, 40],
@@ -250,18 +273,25 @@ impl SpeedAccuracyConfig {
         }
     }
 
-    /// A tiny version for CI (≤ 60 s on 2 cores): the channel and the coarse tube, 2 speeds,
-    /// 1 viscosity, 1 s runs, Poiseuille at 2 resolutions, no pumping. The coarse tube stands
-    /// in for the paper fidelity and the finest run.
+    /// A tiny version for CI (≤ 60 s on 2 cores): the channel and the coarse tube, each with
+    /// the paper's and the sealed wall, 2 speeds, 1 viscosity, 1 s runs, Poiseuille at 2
+    /// resolutions, no pumping. The coarse tube stands in for the paper fidelity and the finest
+    /// run (`coarse-3d-sealed` for the sealed rungs).
     pub fn quick() -> Self {
         Self {
             speeds: vec![0.03, 0.05],
             viscosities: vec![PAPER_VISCOSITIES[1]],
             duration: 1.0,
             settle: 0.2,
-            fidelities: vec![Rung::ladder("channel-2d", SceneKind::Channel2d, None), Rung::ladder("coarse-3d", SceneKind::Coarse3d, None)],
+            fidelities: vec![
+                Rung::ladder("channel-2d", SceneKind::Channel2d, None),
+                Rung::ladder("coarse-3d", SceneKind::Coarse3d, None),
+                Rung::sealed(SceneKind::Channel2d),
+                Rung::sealed(SceneKind::Coarse3d),
+            ],
             paper: "coarse-3d".into(),
             finest: "coarse-3d".into(),
+            paper_sealed: "coarse-3d-sealed".into(),
             tolerance_v_com: 0.25,
             tolerance_v_star: 0.02,
             poiseuille_resolutions: vec![10, 20],
@@ -376,6 +406,30 @@ pub enum SpeedAccuracyError {
     /// JSON serialisation.
     #[error("serialising the study's JSON")]
     Json(#[from] serde_json::Error),
+}
+
+/// One wall model's part of the study: its rungs, and the config whose `paper` (and `finest`)
+/// is that model's paper fidelity (the sealed rungs against `paper-3d-sealed`, the paper's
+/// wall against `paper-3d`). `None` when no rung of that model ran.
+pub fn model_view(
+    config: &SpeedAccuracyConfig,
+    results: &SpeedAccuracyResults,
+    sealed: bool,
+) -> Option<(SpeedAccuracyConfig, SpeedAccuracyResults)> {
+    let fidelities: Vec<FidelityResult> = results.fidelities.iter().filter(|r| r.fidelity.sealed == sealed).cloned().collect();
+    if fidelities.is_empty() {
+        return None;
+    }
+    let mut view = config.clone();
+    view.fidelities.retain(|f| f.sealed == sealed);
+    if sealed {
+        view.paper.clone_from(&config.paper_sealed);
+        view.finest.clone_from(&config.paper_sealed);
+    }
+    Some((
+        view,
+        SpeedAccuracyResults { fidelities, analytic: results.analytic.clone(), analytic_wall_seconds: results.analytic_wall_seconds },
+    ))
 }
 
 /// The fast-fidelity choice.

@@ -1,9 +1,9 @@
 //! The study's files: the CSV tables, the charts and [`write_outputs`].
 
-use super::compare::{fidelity_rows, find};
+use super::compare::{fidelity_rows, reference_of};
 use super::{
-    analytic_orders, choose_fast, choose_per_viscosity, compare, pareto_front, summary_markdown, AnalyticPoint, SpeedAccuracyConfig,
-    SpeedAccuracyError, SpeedAccuracyResults, ANALYTIC_COLUMNS, FIDELITY_COLUMNS, POINT_COLUMNS,
+    analytic_orders, choose_fast, choose_per_viscosity, compare, model_view, pareto_front, summary_markdown, AnalyticPoint,
+    SpeedAccuracyConfig, SpeedAccuracyError, SpeedAccuracyResults, ANALYTIC_COLUMNS, FIDELITY_COLUMNS, POINT_COLUMNS,
 };
 use peristalsis_core::table::Table;
 use peristalsis_scenarios::output::plot::{line_chart, Chart, Series, SeriesStyle};
@@ -109,15 +109,17 @@ fn log_chart(title: &str, x_label: &str, y_label: &str, studies: Vec<(String, Ve
 /// planned particle-steps per run, one series per fidelity (the paper fidelity itself, error 0,
 /// is left out), and the Pareto front.
 pub fn reproduction_chart(config: &SpeedAccuracyConfig, results: &SpeedAccuracyResults) -> Chart {
-    let paper = find(results, &config.paper);
     let studies = results
         .fidelities
         .iter()
-        .filter(|r| r.fidelity.label != config.paper)
-        .filter_map(|r| paper.map(|p| (r.fidelity.label.clone(), vec![(r.planned_particle_steps(config.duration), compare(r, p).v_com)])))
+        .filter(|r| r.fidelity.label != config.paper && r.fidelity.label != config.paper_sealed)
+        .filter_map(|r| {
+            reference_of(config, results, r)
+                .map(|p| (r.fidelity.label.clone(), vec![(r.planned_particle_steps(config.duration), compare(r, p).v_com)]))
+        })
         .collect();
     log_chart(
-        &format!("reproduction: v_COM error vs `{}` against cost", config.paper),
+        &format!("reproduction: v_COM error vs `{}` (sealed rungs: vs `{}`) against cost", config.paper, config.paper_sealed),
         "log10 particle-steps per run",
         "log10 mean relative error of plateau v_COM",
         studies,
@@ -160,11 +162,14 @@ pub fn write_outputs(
         paths.push(p);
     }
     let json = out.join("speed_accuracy.json");
-    let choice = choose_fast(config, results);
-    write_atomic(
-        &json,
-        serde_json::to_string_pretty(&serde_json::json!({ "config": config, "results": results, "choice": choice, "choice_per_viscosity": choose_per_viscosity(config, results) }))?.as_bytes(),
-    )?;
+    let mut doc = serde_json::json!({ "config": config, "results": results });
+    for (sealed, suffix) in [(false, ""), (true, "_sealed")] {
+        if let Some((c, r)) = model_view(config, results, sealed) {
+            doc[format!("choice{suffix}")] = serde_json::to_value(choose_fast(&c, &r))?;
+            doc[format!("choice_per_viscosity{suffix}")] = serde_json::to_value(choose_per_viscosity(&c, &r))?;
+        }
+    }
+    write_atomic(&json, serde_json::to_string_pretty(&doc)?.as_bytes())?;
     paths.push(json);
     paths.extend(line_chart(out.join("speed_accuracy"), &reproduction_chart(config, results))?);
     paths.extend(line_chart(out.join("analytic"), &analytic_chart(&results.analytic))?);

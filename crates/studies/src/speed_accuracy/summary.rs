@@ -2,8 +2,8 @@
 
 use super::compare::{fidelity_rows, find};
 use super::{
-    analytic_orders, choose_fast, choose_per_viscosity, compare, compare_at, time_order, FidelityResult, Group, SpeedAccuracyConfig,
-    SpeedAccuracyResults,
+    analytic_orders, choose_fast, choose_per_viscosity, compare, compare_at, model_view, time_order, FidelityResult, Group,
+    SpeedAccuracyConfig, SpeedAccuracyResults,
 };
 use peristalsis_core::table::Table;
 use peristalsis_scenarios::scenario::SceneKind;
@@ -36,9 +36,15 @@ fn fmt_cm(x: f64) -> String {
 /// models, the analytic cases and the choice.
 pub fn summary_markdown(config: &SpeedAccuracyConfig, results: &SpeedAccuracyResults, wall_seconds: f64) -> String {
     let mut s = String::new();
-    overview(&mut s, config, results, wall_seconds);
-    per_viscosity(&mut s, config, results);
-    plateau_table(&mut s, config, results);
+    let _ = writeln!(s, "# Speed and accuracy\n");
+    for (sealed, title) in [(false, "The paper's wall"), (true, "The sealed wall (issue 16)")] {
+        if let Some((config, results)) = model_view(config, results, sealed) {
+            let _ = writeln!(s, "## {title}\n");
+            overview(&mut s, &config, &results, wall_seconds);
+            per_viscosity(&mut s, &config, &results);
+            plateau_table(&mut s, &config, &results);
+        }
+    }
     comparisons(&mut s, results);
     analytic(&mut s, results);
     s
@@ -47,7 +53,6 @@ pub fn summary_markdown(config: &SpeedAccuracyConfig, results: &SpeedAccuracyRes
 /// The method, the fidelity table and the fast-fidelity choice.
 fn overview(s: &mut String, config: &SpeedAccuracyConfig, results: &SpeedAccuracyResults, wall_seconds: f64) {
     let choice = choose_fast(config, results);
-    let _ = writeln!(s, "# Speed and accuracy\n");
     let _ = writeln!(
         s,
         "Fixed waves at {:?} cm/s × μ = {:?} Pa·s (LAMMPS-compatible unless noted), {} s after {} s settling; plateau = the \
@@ -112,7 +117,7 @@ fn overview(s: &mut String, config: &SpeedAccuracyConfig, results: &SpeedAccurac
 /// Per viscosity against the paper fidelity, and the cheapest rung within tolerance at each.
 fn per_viscosity(s: &mut String, config: &SpeedAccuracyConfig, results: &SpeedAccuracyResults) {
     if let Some(paper) = find(results, &config.paper) {
-        let _ = writeln!(s, "## Per viscosity, against `{}`\n", paper.fidelity.label);
+        let _ = writeln!(s, "### Per viscosity, against `{}`\n", paper.fidelity.label);
         let _ = write!(s, "| fidelity |");
         for mu in &config.viscosities {
             let _ = write!(s, " μ = {mu:.2e}: v_COM err, \\|Δε\\|, \\|Δv*\\| [cm/s], ran |");
@@ -147,7 +152,7 @@ fn per_viscosity(s: &mut String, config: &SpeedAccuracyConfig, results: &SpeedAc
 
 /// v* and the plateau values of every rung and point.
 fn plateau_table(s: &mut String, config: &SpeedAccuracyConfig, results: &SpeedAccuracyResults) {
-    let _ = writeln!(s, "## v* and plateau values [cm/s, %]\n");
+    let _ = writeln!(s, "### v* and plateau values [cm/s, %]\n");
     let mut header = vec!["fidelity".to_string()];
     header.extend(config.viscosities.iter().map(|mu| format!("v* μ={mu:.2e}")));
     for mu in &config.viscosities {
@@ -182,6 +187,7 @@ fn plateau_table(s: &mut String, config: &SpeedAccuracyConfig, results: &SpeedAc
 fn ladder_twin<'a>(results: &'a SpeedAccuracyResults, r: &FidelityResult) -> Option<&'a FidelityResult> {
     results.fidelities.iter().find(|l| {
         l.fidelity.group == Group::Ladder
+            && l.fidelity.sealed == r.fidelity.sealed
             && l.fidelity.kind == r.fidelity.kind
             && l.fidelity.particles_per_ring == r.fidelity.particles_per_ring
     })
@@ -189,12 +195,17 @@ fn ladder_twin<'a>(results: &'a SpeedAccuracyResults, r: &FidelityResult) -> Opt
 
 /// Bath against lumen, the viscosity models, the time steps and the order in time.
 fn comparisons(s: &mut String, results: &SpeedAccuracyResults) {
-    if let (Some(bath), Some(lumen)) = (find(results, "paper-3d"), find(results, "lumen-3d")) {
+    for wall in ["", "-sealed"] {
+        let (Some(bath), Some(lumen)) = (find(results, &format!("paper-3d{wall}")), find(results, &format!("lumen-3d{wall}"))) else {
+            continue;
+        };
         let c = compare(lumen, bath);
         let _ = writeln!(
             s,
-            "\n**Bath vs lumen only** (`lumen-3d` against `paper-3d`, same resolution and dt): v_COM differs by {} on average, ε by {}, \
+            "\n**Bath vs lumen only** (`{}` against `{}`, same resolution and dt): v_COM differs by {} on average, ε by {}, \
              max |Δv*| = {} cm/s; the lumen-only tube costs {:.1}x fewer particle-steps.",
+            lumen.fidelity.label,
+            bath.fidelity.label,
             fmt_pct(c.v_com),
             fmt_pp(c.strain),
             fmt_cm(c.v_star),
