@@ -27,18 +27,23 @@ pub fn run_line(name: &str, summary: &RunSummary, out: &Path) -> String {
 /// `peristalsis sweep`'s table: one row per point (a point the guard stopped is marked), then
 /// v* per viscosity, then the output directory.
 pub fn sweep_table(result: &SweepResult, out: &Path) -> String {
-    let mut s =
-        format!("{:<12} {:>10} {:>12} {:>12} {:>10} {:>10}\n", "μ [Pa·s]", "v [cm/s]", "v_COM [cm/s]", "rel. [cm/s]", "ε [%]", "leak max");
+    let mut s = format!(
+        "{:<12} {:>10} {:>12} {:>12} {:>10} {:>10} {:>10}\n",
+        "μ [Pa·s]", "v [cm/s]", "v_COM [cm/s]", "rel. [cm/s]", "ε [%]", "leak max", "crossings"
+    );
     for p in &result.points {
+        // Crossings: counted on a sealed wall (or with outputs.count_crossings), else "–".
+        let crossings = if p.crossings.is_finite() { format!("{}", p.crossings) } else { "–".into() };
         let _ = writeln!(
             s,
-            "{:<12.3e} {:>10.1} {:>12.4} {:>12.4} {:>10.2} {:>9.1}%{}",
+            "{:<12.3e} {:>10.1} {:>12.4} {:>12.4} {:>10.2} {:>9.1}% {:>10}{}",
             p.viscosity,
             100.0 * p.wave_speed,
             100.0 * p.v_com,
             100.0 * p.v_com_relative,
             100.0 * p.strain,
             100.0 * p.leaked_fraction_max,
+            crossings,
             if p.completed { "" } else { "  (stopped early)" }
         );
     }
@@ -52,9 +57,10 @@ pub fn sweep_table(result: &SweepResult, out: &Path) -> String {
 /// `peristalsis presets`: one line per shipped preset, its name and description.
 pub fn presets_list() -> Result<String> {
     let mut s = String::new();
+    let width = presets::names().map(str::len).max().unwrap_or(0);
     for name in presets::names() {
         let scenario = presets::get(name).with_context(|| format!("preset {name} does not parse"))?;
-        let _ = writeln!(s, "{name:<26} {}", scenario.description);
+        let _ = writeln!(s, "{name:<width$} {}", scenario.description);
     }
     Ok(s)
 }
