@@ -27,11 +27,18 @@ pub struct PeristalticActuator {
     pub position: f64,
     /// Whether the force is applied (off during settling). Default true.
     pub enabled: bool,
+    /// Bounded occlusion: the push on a particle stops once its distance from the axis is at
+    /// most this fraction of the reference radius R, r_occ = fraction·R. Default `None` (the
+    /// paper's actuator pushes all the way to the axis; not serialised when `None`, so the
+    /// paper model's files are unchanged). Valid: (0, 1). The sealed mode sets it to the lumen
+    /// support's minimum lumen fraction (crate::sealed, docs/decisions.md "Rings that reopen").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub occlusion_fraction: Option<f64>,
 }
 
 impl Default for PeristalticActuator {
     fn default() -> Self {
-        Self { section_rings: paper::SECTION_RINGS, force: paper::CONTRACTION_FORCE, wave_speed: 0.0, position: 0.0, enabled: true }
+        Self { section_rings: paper::SECTION_RINGS, force: paper::CONTRACTION_FORCE, wave_speed: 0.0, position: 0.0, enabled: true, occlusion_fraction: None }
     }
 }
 
@@ -52,6 +59,11 @@ impl PeristalticActuator {
             return Err(CouplingError::Invalid {
                 field: "actuator.wave_speed", value: self.wave_speed, limit: "must lie in [−1, 1] m/s"
             });
+        }
+        if let Some(f) = self.occlusion_fraction {
+            if !(f.is_finite() && f > 0.0 && f < 1.0) {
+                return Err(CouplingError::Invalid { field: "actuator.occlusion_fraction", value: f, limit: "must lie in (0, 1)" });
+            }
         }
         if !self.position.is_finite() {
             return Err(CouplingError::Invalid { field: "actuator.position", value: self.position, limit: "must be finite (m)" });
@@ -99,13 +111,15 @@ impl<const D: usize> ForceTerm<D, Membrane<D>> for PeristalticActuator {
         let ppr = membrane.layout.particles_per_ring;
         let rings = membrane.layout.rings;
         let start = self.propulsive_ring(membrane);
+        let r_occ = self.occlusion_fraction.map_or(0.0, |f| f * membrane.reference_radius);
         for k in 0..self.section_rings {
             let ring = (start + k) % rings;
             for p in ring * ppr..(ring + 1) * ppr {
                 let radial = membrane.axis.radial_vector(&membrane.positions[p]);
                 let r = radial.norm();
                 // A particle on the axis has no inward direction: the ring is closed there.
-                if r > 0.0 {
+                // With a bounded occlusion the push stops at r_occ.
+                if r > r_occ {
                     acc[p] -= radial * (self.force / (r * membrane.masses[p]));
                 }
             }

@@ -43,6 +43,13 @@ pub struct SealOptions {
     /// Time step, s. Default 1e-3; valid (0, ∞), checked against the world's limits (which
     /// include the wall force's).
     pub time_step: f64,
+    /// Bound the occlusion of a tube (ignored for a channel): the actuator's push on a particle
+    /// stops at the occlusion radius r_occ ([`PeristalticActuator::occlusion_fraction`](crate::PeristalticActuator)).
+    /// Default true (docs/decisions.md "Rings that reopen (issue #16, session 3)").
+    pub bounded_occlusion: bool,
+    /// r_occ/R when `bounded_occlusion`; `None` (default) = the rule [`occlusion_fraction`]
+    /// `max(r_min, r0 + dL/2)/R`. Valid: (0, 1).
+    pub occlusion_fraction: Option<f64>,
 }
 
 impl Default for SealOptions {
@@ -54,6 +61,8 @@ impl Default for SealOptions {
             transverse_anchor: Some(TransverseAnchorParameters::default()),
             membrane_repulsion: false,
             time_step: 1e-3,
+            bounded_occlusion: true,
+            occlusion_fraction: None,
         }
     }
 }
@@ -71,8 +80,24 @@ impl SealOptions {
         if !(self.time_step.is_finite() && self.time_step > 0.0) {
             return Err(CouplingError::Invalid { field: "seal.time_step", value: self.time_step, limit: "must be positive (s)" });
         }
+        if let Some(f) = self.occlusion_fraction {
+            if !(f.is_finite() && f > 0.0 && f < 1.0) {
+                return Err(CouplingError::Invalid { field: "seal.occlusion_fraction", value: f, limit: "must lie in (0, 1)" });
+            }
+        }
         Ok(())
     }
+}
+
+/// The rule for the bounded occlusion, r_occ/R = max(r_min, r0 + dL/2)/R: the section closes
+/// no further than the lumen support's minimum lumen `r_min = minimum_lumen_fraction·R`, nor
+/// than the narrowest lumen that still lets a liquid particle (spacing dL) pass on the axis
+/// outside the wall force's range r0, so the occlusion never seals the lumen by the
+/// numerics alone (docs/decisions.md "Rings that reopen (issue #16, session 3)"). Paper
+/// tube (R = 0.025 m, dL = 6.283e-3 m, r0 = dL/2, r_min = R/4): 0.2513; the coarse tube of
+/// 12 per ring (dL = 1.309e-2 m): 0.5236.
+pub fn occlusion_fraction(minimum_lumen_fraction: f64, range: f64, pitch: f64, radius: f64) -> f64 {
+    minimum_lumen_fraction.max((range + 0.5 * pitch) / radius)
 }
 
 /// The liquid particles ([`ParticleKind::Fluid`]) within `range` (m) of the surface, in
@@ -122,7 +147,7 @@ pub fn seal<const D: usize, K: Kernel, V: Viscosity>(
     options: &SealOptions,
 ) -> Result<(World<D, K, V>, usize), CouplingError> {
     options.validate()?;
-    let World { fluid, sph, membrane, springs, actuator, mut params, .. } = world;
+    let World { fluid, sph, membrane, springs, mut actuator, mut params, .. } = world;
     let surface = options
         .surface
         .unwrap_or(SurfaceContactParameters { range: 0.5 * membrane.layout.axial_pitch, ..SurfaceContactParameters::default() });
@@ -143,6 +168,19 @@ pub fn seal<const D: usize, K: Kernel, V: Viscosity>(
     let load_scale = (peristalsis_core::paper::LATTICE_PITCH / membrane.layout.axial_pitch).powi(2);
     params.lumen =
         if channel { None } else { options.lumen.clone().map(|l| LumenParameters { design_force: l.design_force * load_scale, ..l }) };
+    if !channel && options.bounded_occlusion {
+        let r_min = options.lumen.as_ref().map_or(0.0, |l| l.minimum_lumen_fraction);
+        let rule = occlusion_fraction(r_min, surface.range, membrane.layout.axial_pitch, membrane.reference_radius);
+        let fraction = options.occlusion_fraction.unwrap_or(rule);
+        if fraction >= 1.0 {
+            return Err(CouplingError::Invalid {
+                field: "seal.occlusion_fraction",
+                value: fraction,
+                limit: "the occlusion radius must lie inside the tube (r_occ < R; the lattice is too coarse)",
+            });
+        }
+        actuator.occlusion_fraction = Some(fraction);
+    }
     params.transverse_anchor = if channel { options.transverse_anchor.clone() } else { None };
     if !options.membrane_repulsion {
         params.membrane_repulsion = None;

@@ -204,12 +204,13 @@ pub fn sealed_tube(quick: bool) -> Result<ValidationReport, SealedValidationErro
     })
 }
 
-/// Recovery times behind a moving contraction ([`recovery_behind_wave`]), worst ring, s.
+/// Recovery times of the worst ring behind a moving contraction, s, each counted from the
+/// ring's start (see [`Recovery`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Recovery {
-    /// From a ring leaving the section until its mean radius is first within 5% of R.
+pub struct RecoveryTimes {
+    /// Until the ring's mean radius is first within 5% of R.
     pub reopened: f64,
-    /// Until it is within 5% of R for good while the wave still runs (rings that left at
+    /// Until it is within 5% of R for good while the wave still runs (rings that started at
     /// least 1 s before the release; the release transient excluded).
     pub settled_running: f64,
     /// Until it is within 5% of R for good to the end of the run, release transient
@@ -217,64 +218,117 @@ pub struct Recovery {
     pub settled: f64,
 }
 
-/// The recovery behind a moving contraction, coupled: the sealed tube of `scene` (liquid
-/// `liquid`), its section moving at `speed` (m/s) for `travel_rings` ring pitches and then
-/// released, run `window` s more (≥ 1 s). Rings are counted from leaving the section; see
-/// [`Recovery`] for the three times.
+/// Recovery behind a moving contraction ([`recovery_behind_wave`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Recovery {
+    /// Counted from the ring leaving the section.
+    pub left: RecoveryTimes,
+    /// Counted from the section having passed the ring: its rear [`PASSED_PITCHES`] pitch
+    /// past it, i.e. the ring's axially bonded neighbour has left the section too (the
+    /// criterion of `ring-reopens`; docs/decisions.md "Rings that reopen (issue #16,
+    /// session 3)").
+    pub passed: RecoveryTimes,
+    /// Steps the run took.
+    pub steps: usize,
+}
+
+/// Ring pitches the section's rear must be past a ring for the section to have passed it:
+/// 1, the ring's axial springs join it to the next ring only, so from then on no ring it is
+/// bonded to is pushed.
+pub const PASSED_PITCHES: usize = 1;
+
+/// The per-ring bookkeeping of one of [`Recovery`]'s references.
+struct Tracker {
+    held: Vec<bool>,
+    start: Vec<Option<f64>>,
+    first_within: Vec<Option<f64>>,
+    last_bad: Vec<f64>,
+    last_bad_running: Vec<f64>,
+}
+
+impl Tracker {
+    fn new(rings: usize) -> Self {
+        Self {
+            held: vec![false; rings],
+            start: vec![None; rings],
+            first_within: vec![None; rings],
+            last_bad: vec![0.0; rings],
+            last_bad_running: vec![0.0; rings],
+        }
+    }
+
+    /// Ring `r` at time `t`: `held` by the section now, `running` the wave, `within` 5%.
+    fn update(&mut self, r: usize, t: f64, held: bool, running: bool, within: bool) {
+        if held {
+            (self.start[r], self.first_within[r]) = (None, None);
+        } else if self.held[r] && running {
+            // Released by the section (rings still held at the release are not counted).
+            self.start[r] = Some(t);
+        }
+        self.held[r] = held;
+        if self.start[r].is_some() {
+            if within {
+                self.first_within[r].get_or_insert(t);
+            } else {
+                self.last_bad[r] = t;
+                if running {
+                    self.last_bad_running[r] = t;
+                }
+            }
+        }
+    }
+
+    fn times(&self, travel: f64, end: f64) -> RecoveryTimes {
+        let worst = |f: &dyn Fn(usize, f64) -> f64, latest: f64| {
+            (0..self.held.len()).filter_map(|r| self.start[r].filter(|&t0| t0 <= latest).map(|t0| f(r, t0))).fold(0.0, f64::max)
+        };
+        RecoveryTimes {
+            reopened: worst(&|r, t0| self.first_within[r].unwrap_or(end) - t0, end - REOPEN_TIME),
+            settled_running: worst(&|r, t0| self.last_bad_running[r].max(t0) - t0, travel - REOPEN_TIME),
+            settled: worst(&|r, t0| self.last_bad[r].max(t0) - t0, end - REOPEN_TIME),
+        }
+    }
+}
+
+/// The recovery behind a moving contraction, coupled: the tube of `scene` (liquid
+/// `liquid`) sealed with `options`, its section moving at `speed` (m/s, positive) for
+/// `travel_rings` ring pitches and then released, run `window` s more (≥ 1 s). See
+/// [`Recovery`] for the two references and [`RecoveryTimes`] for the three times.
 pub fn recovery_behind_wave(
     scene: &SceneParameters,
     liquid: Liquid,
     speed: f64,
     travel_rings: usize,
     window: f64,
+    options: &SealOptions,
 ) -> Result<Recovery, SealedValidationError> {
     let mut p = scene.clone();
     p.actuator.wave_speed = speed;
-    let (mut world, _) = seal(tube(&p, liquid)?, &SealOptions::default())?;
+    let (mut world, _) = seal(tube(&p, liquid)?, options)?;
     let rings = world.membrane.layout.rings;
     let (pitch, radius, dt) = (world.membrane.layout.axial_pitch, world.membrane.reference_radius, world.params.time_step);
     let section = world.actuator.section_rings;
     let travel = travel_rings as f64 * pitch / speed;
     let steps = ((travel + window) / dt).round() as usize;
-    let mut in_section = vec![false; rings];
-    let mut left_at = vec![None::<f64>; rings];
-    let mut first_within = vec![None::<f64>; rings];
-    let (mut last_bad, mut last_bad_running) = (vec![0.0f64; rings], vec![0.0f64; rings]);
+    let (mut left, mut passed) = (Tracker::new(rings), Tracker::new(rings));
     for step in 0..steps {
         let t = step as f64 * dt;
         world.actuator.enabled = t < travel;
         world.step()?;
         let first = world.actuator.propulsive_ring(&world.membrane);
+        let running = world.actuator.enabled;
         for r in 0..rings {
-            let now = world.actuator.enabled && (r + rings - first) % rings < section;
-            if now {
-                (left_at[r], first_within[r]) = (None, None);
-            } else if in_section[r] && world.actuator.enabled {
-                // Passed by the section (rings still in it at the release are not counted).
-                left_at[r] = Some(t);
-            }
-            in_section[r] = now;
-            if left_at[r].is_some() {
-                if (world.membrane.ring_radius(r) / radius - 1.0).abs() > REOPEN_TOLERANCE {
-                    last_bad[r] = t;
-                    if world.actuator.enabled {
-                        last_bad_running[r] = t;
-                    }
-                } else {
-                    first_within[r].get_or_insert(t);
-                }
-            }
+            let in_section = running && (r + rings - first) % rings < section;
+            // Pitches the section's rear is past ring r (1 = the ring just behind it).
+            let behind = (first + rings - r) % rings;
+            let near = running && (1..=PASSED_PITCHES).contains(&behind);
+            let within = (world.membrane.ring_radius(r) / radius - 1.0).abs() <= REOPEN_TOLERANCE;
+            left.update(r, t, in_section, running, within);
+            passed.update(r, t, in_section || near, running, within);
         }
     }
     let end = steps as f64 * dt;
-    let worst = |f: &dyn Fn(usize, f64) -> Option<f64>, latest: f64| {
-        (0..rings).filter_map(|r| left_at[r].filter(|&t0| t0 <= latest).and_then(|t0| f(r, t0))).fold(0.0, f64::max)
-    };
-    Ok(Recovery {
-        reopened: worst(&|r, t0| Some(first_within[r].unwrap_or(end) - t0), end - REOPEN_TIME),
-        settled_running: worst(&|r, t0| Some(last_bad_running[r].max(t0) - t0), travel - REOPEN_TIME),
-        settled: worst(&|r, t0| Some(last_bad[r].max(t0) - t0), end - REOPEN_TIME),
-    })
+    Ok(Recovery { left: left.times(travel, end), passed: passed.times(travel, end), steps })
 }
 
 /// The `ring-reopens` case: behind a wave at 1, 5 and 10 cm/s on the sealed tube (paper bath
@@ -291,7 +345,7 @@ pub fn ring_reopens(quick: bool) -> Result<ValidationReport, SealedValidationErr
         (&[0.01, 0.05, 0.1], &PAPER_SOUND_SPEEDS, Liquid::Bath, 30, 3.0)
     };
     let (mut worst, mut details, mut checks) = (0.0f64, Vec::new(), Vec::new());
-    let mut particles = 0;
+    let (mut particles, mut steps) = (0, 0);
     for &c0 in sounds {
         let mut p = scene(quick, c0);
         if quick {
@@ -299,12 +353,19 @@ pub fn ring_reopens(quick: bool) -> Result<ValidationReport, SealedValidationErr
             p.rings = Some(48);
         }
         for &v in speeds {
-            let t = recovery_behind_wave(&p, liquid, v, travel, window)?;
-            worst = worst.max(t.settled_running);
-            details.push((format!("reopened_v{v}_c{c0}"), t.reopened));
-            details.push((format!("settled_running_v{v}_c{c0}"), t.settled_running));
-            details.push((format!("settled_with_release_v{v}_c{c0}"), t.settled));
-            checks.push(Check { name: format!("settled_running_v{v}_c{c0}"), error: t.settled_running, tolerance: REOPEN_TIME });
+            let t = recovery_behind_wave(&p, liquid, v, travel, window, &SealOptions::default())?;
+            steps += t.steps;
+            worst = worst.max(t.passed.settled_running);
+            details.push((format!("reopened_v{v}_c{c0}"), t.passed.reopened));
+            details.push((format!("settled_running_v{v}_c{c0}"), t.passed.settled_running));
+            details.push((format!("settled_with_release_v{v}_c{c0}"), t.passed.settled));
+            details.push((format!("left_reopened_v{v}_c{c0}"), t.left.reopened));
+            details.push((format!("left_settled_running_v{v}_c{c0}"), t.left.settled_running));
+            checks.push(Check {
+                name: format!("settled_running_v{v}_c{c0}"),
+                error: t.passed.settled_running,
+                tolerance: REOPEN_TIME,
+            });
         }
         particles = tube(&p, liquid)?.particle_count();
     }
@@ -313,7 +374,7 @@ pub fn ring_reopens(quick: bool) -> Result<ValidationReport, SealedValidationErr
         error: worst,
         tolerance: REOPEN_TIME,
         particles,
-        steps: 0,
+        steps,
         wall_seconds: clock.elapsed().as_secs_f64(),
         details,
         checks,

@@ -194,7 +194,7 @@ fn the_guard_stops_on_a_forced_crossing() {
 /// time finite), the 1 s criterion is [`rings_reopen_within_one_second_coupled`] (ignored,
 /// an open finding).
 fn coupled_recovery(speed: f64) -> Recovery {
-    let r = recovery_behind_wave(&coarse(48), Liquid::LumenOnly, speed, 20, 2.0).unwrap();
+    let r = recovery_behind_wave(&coarse(48), Liquid::LumenOnly, speed, 20, 2.0, &SealOptions::default()).unwrap();
     println!("coupled coarse sealed tube, wave {speed} m/s: {r:?}");
     r
 }
@@ -202,13 +202,13 @@ fn coupled_recovery(speed: f64) -> Recovery {
 #[test]
 fn rings_reopen_behind_a_5_cm_per_s_wave_coupled() {
     let r = coupled_recovery(0.05);
-    assert!(r.reopened <= 1.5 && r.settled_running.is_finite() && r.settled.is_finite(), "{r:?}");
+    assert!(r.left.reopened <= 1.5 && r.left.settled_running.is_finite() && r.left.settled.is_finite(), "{r:?}");
 }
 
 #[test]
 fn rings_reopen_behind_a_10_cm_per_s_wave_coupled() {
     let r = coupled_recovery(0.1);
-    assert!(r.reopened <= 1.0 && r.settled_running <= 1.0, "{r:?}");
+    assert!(r.left.reopened <= 1.0 && r.left.settled_running <= 1.0, "{r:?}");
 }
 
 /// The criterion at 5 and 10 cm/s: every ring within 5% of R for good within 1 s of
@@ -218,7 +218,7 @@ fn rings_reopen_behind_a_10_cm_per_s_wave_coupled() {
 fn rings_reopen_within_one_second_coupled() {
     for speed in [0.05, 0.1] {
         let r = coupled_recovery(speed);
-        assert!(r.settled_running <= 1.0, "wave {speed}: {r:?}");
+        assert!(r.passed.settled_running <= 1.0, "wave {speed}: {r:?}");
     }
 }
 
@@ -261,4 +261,112 @@ fn sealed_tube_quick_case_passes() {
     assert!(r.passed(), "{r:?}");
     // The coarse runs have no liquid outside the surface either (by the inside test).
     assert!(r.details.iter().filter(|(k, _)| k.starts_with("outside_c")).all(|(_, v)| *v == 0.0), "{r:?}");
+}
+
+/// Diagnostic (session 3): the open rings' radii against the volume-conservation estimate.
+#[test]
+#[ignore = "diagnostic"]
+fn volume_budget_diagnostic() {
+    let speed: f64 = std::env::var("DIAG_SPEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0.05);
+    let dur: f64 = std::env::var("DIAG_T").ok().and_then(|s| s.parse().ok()).unwrap_or(3.0);
+    let mut p = coarse(48);
+    p.actuator.wave_speed = speed;
+    let (mut w, _) = sealed(&p, Liquid::LumenOnly);
+    let rings = w.membrane.layout.rings;
+    let big_r = w.membrane.reference_radius;
+    let sec = w.actuator.section_rings;
+    let dt = w.params.time_step;
+    let steps = (dur / dt).round() as usize;
+    let rho0 = w.fluid.densities.iter().sum::<f64>() / w.fluid.len() as f64;
+    println!("R {big_r} rings {rings} section {sec} liquid {} rho0 {rho0}", w.fluid.len());
+    for step in 0..steps {
+        w.step().unwrap();
+        if (step + 1) % 250 == 0 {
+            let first = w.actuator.propulsive_ring(&w.membrane);
+            let rr: Vec<f64> = (0..rings).map(|r| w.membrane.ring_radius(r) / big_r).collect();
+            let in_sec = |r: usize| (r + rings - first) % rings < sec;
+            let open: Vec<f64> = (0..rings).filter(|&r| !in_sec(r)).map(|r| rr[r]).collect();
+            let mean_open = open.iter().sum::<f64>() / open.len() as f64;
+            let deficit: f64 = (0..rings).filter(|&r| in_sec(r)).map(|r| 1.0 - rr[r] * rr[r]).sum();
+            let pred = (rings as f64 / (rings as f64 - deficit)).sqrt();
+            let area_all: f64 = rr.iter().map(|x| x * x).sum::<f64>() / rings as f64;
+            let rho = w.fluid.densities.iter().sum::<f64>() / w.fluid.len() as f64;
+            // Profile from the section's rear going backwards (behind) ... to its front (ahead).
+            let prof: Vec<String> = (0..rings).map(|k| format!("{:.2}", rr[(first + sec + k) % rings])).collect();
+            println!(
+                "t {:.2} open mean {mean_open:.3} min {:.3} max {:.3} pred {pred:.3} area/πR² {area_all:.3} rho/rho0 {:.4}",
+                (step + 1) as f64 * dt,
+                open.iter().cloned().fold(f64::INFINITY, f64::min),
+                open.iter().cloned().fold(0.0, f64::max),
+                rho / rho0
+            );
+            println!("   ahead→…→behind: {}", prof.join(" "));
+        }
+    }
+}
+
+/// Diagnostic (session 3): which ring fails the recovery criterion, and when.
+#[test]
+#[ignore = "diagnostic"]
+fn recovery_worst_ring_diagnostic() {
+    let speed: f64 = std::env::var("DIAG_SPEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0.05);
+    let mut p = coarse(48);
+    p.actuator.wave_speed = speed;
+    p.actuator.occlusion_fraction = std::env::var("DIAG_OCC").ok().and_then(|s| s.parse().ok());
+    let (mut w, _) = sealed(&p, Liquid::LumenOnly);
+    let rings = w.membrane.layout.rings;
+    let (pitch, big_r, dt) = (w.membrane.layout.axial_pitch, w.membrane.reference_radius, w.params.time_step);
+    let sec = w.actuator.section_rings;
+    let travel = 20.0 * pitch / speed;
+    let steps = ((travel + 2.0) / dt).round() as usize;
+    let mut in_s = vec![false; rings];
+    let mut left = vec![None::<f64>; rings];
+    let mut bad: Vec<Vec<(f64, f64, usize)>> = vec![Vec::new(); rings];
+    for step in 0..steps {
+        let t = step as f64 * dt;
+        w.actuator.enabled = t < travel;
+        w.step().unwrap();
+        let first = w.actuator.propulsive_ring(&w.membrane);
+        for r in 0..rings {
+            let now = w.actuator.enabled && (r + rings - first) % rings < sec;
+            if now {
+                left[r] = None;
+                bad[r].clear();
+            } else if in_s[r] && w.actuator.enabled {
+                left[r] = Some(t);
+            }
+            in_s[r] = now;
+            let x = w.membrane.ring_radius(r) / big_r;
+            if left[r].is_some() && w.actuator.enabled && (x - 1.0).abs() > 0.05 {
+                bad[r].push((t - left[r].unwrap(), x, (first + rings - r) % rings));
+            }
+        }
+    }
+    println!("travel {travel:.2} s");
+    for r in 0..rings {
+        if let (Some(t0), Some(last)) = (left[r], bad[r].last()) {
+            if t0 <= travel - 1.0 && last.0 > 0.8 {
+                // print the bad samples after 0.8 s, thinned
+                let late: Vec<String> = bad[r].iter().filter(|b| b.0 > 0.8).step_by(50).map(|b| format!("{:.2}:{:.3}@{}", b.0, b.1, b.2)).collect();
+                println!("ring {r} left {t0:.2}: {}", late.join(" "));
+            }
+        }
+    }
+}
+
+/// Diagnostic (session 3): the recovery times for DIAG_OCC × DIAG_SPEEDS.
+#[test]
+#[ignore = "diagnostic"]
+fn recovery_table_diagnostic() {
+    let list = |k: &str, d: &str| -> Vec<f64> { std::env::var(k).unwrap_or(d.into()).split(',').map(|s| s.parse().unwrap()).collect() };
+    for c0 in list("DIAG_C0", "0.5") {
+    for occ in list("DIAG_OCC", "0") {
+        for v in list("DIAG_SPEEDS", "0.05") {
+            let o = SealOptions { bounded_occlusion: occ > 0.0, occlusion_fraction: (occ > 0.0 && occ < 1.0).then_some(occ), ..SealOptions::default() };
+            let p = SceneParameters { sound_speed: c0, ..coarse(48) };
+            let r = recovery_behind_wave(&p, Liquid::LumenOnly, v, 20, 2.0, &o).unwrap();
+            println!("c0 {c0} occ {occ} v {v}: {r:?}");
+        }
+    }
+    }
 }
