@@ -6,6 +6,14 @@
 //! channel). The receiving segment is the next `section_rings` rings ahead of the wave.
 //! Rings are identified by their index (the lattice is Lagrangian), and ring r owns the
 //! axial interval [x₀ + r·pitch, x₀ + (r + 1)·pitch) of the undeformed tube.
+//!
+//! **Bounded occlusion** (sealed mode only, issue #16; off in the paper's model): with
+//! `occlusion_fraction = Some(φ)` a particle at distance r from the axis is pushed only while
+//! r > r_occ = φ·R, so the contraction closes the lumen to r_occ and no further: the
+//! partially occlusive contraction of Shapiro, Jaffrin & Weinberg (1969, *J. Fluid Mech.*
+//! 37:799), whose minimum gap lets liquid flow back through the contracted section. The
+//! rule for φ is [`crate::sealed::occlusion_fraction`]; why: docs/decisions.md "Rings that
+//! reopen (issue #16, session 3)".
 
 use crate::CouplingError;
 use peristalsis_core::{paper, ForceTerm, Vector};
@@ -38,7 +46,14 @@ pub struct PeristalticActuator {
 
 impl Default for PeristalticActuator {
     fn default() -> Self {
-        Self { section_rings: paper::SECTION_RINGS, force: paper::CONTRACTION_FORCE, wave_speed: 0.0, position: 0.0, enabled: true, occlusion_fraction: None }
+        Self {
+            section_rings: paper::SECTION_RINGS,
+            force: paper::CONTRACTION_FORCE,
+            wave_speed: 0.0,
+            position: 0.0,
+            enabled: true,
+            occlusion_fraction: None,
+        }
     }
 }
 

@@ -48,7 +48,7 @@ pub struct SealOptions {
     /// Default true (docs/decisions.md "Rings that reopen (issue #16, session 3)").
     pub bounded_occlusion: bool,
     /// r_occ/R when `bounded_occlusion`; `None` (default) = the rule [`occlusion_fraction`]
-    /// `max(r_min, r0 + dL/2)/R`. Valid: (0, 1).
+    /// `(r_min + r0)/R` (r_min of `lumen`, 0 without it; r0 the surface range). Valid: (0, 1).
     pub occlusion_fraction: Option<f64>,
 }
 
@@ -89,15 +89,15 @@ impl SealOptions {
     }
 }
 
-/// The rule for the bounded occlusion, r_occ/R = max(r_min, r0 + dL/2)/R: the section closes
-/// no further than the lumen support's minimum lumen `r_min = minimum_lumen_fraction·R`, nor
-/// than the narrowest lumen that still lets a liquid particle (spacing dL) pass on the axis
-/// outside the wall force's range r0, so the occlusion never seals the lumen by the
-/// numerics alone (docs/decisions.md "Rings that reopen (issue #16, session 3)"). Paper
-/// tube (R = 0.025 m, dL = 6.283e-3 m, r0 = dL/2, r_min = R/4): 0.2513; the coarse tube of
-/// 12 per ring (dL = 1.309e-2 m): 0.5236.
-pub fn occlusion_fraction(minimum_lumen_fraction: f64, range: f64, pitch: f64, radius: f64) -> f64 {
-    minimum_lumen_fraction.max((range + 0.5 * pitch) / radius)
+/// The rule for the bounded occlusion, `r_occ/R = (r_min + r0)/R`: the liquid's lumen at
+/// the occlusion is the lumen support's minimum lumen `r_min = minimum_lumen_fraction·R`
+/// (R/4, docs/sealed-wall.md §2), and the liquid is held a wall force's range r0 off the
+/// wall (the force rises without bound inside it), so the wall stops at r_min + r0 rather
+/// than sealing the lumen by the numerics alone (docs/decisions.md "Rings that reopen
+/// (issue #16, session 3)"). Paper tube (R = 0.025 m, r0 = dL/2 = 3.1416e-3 m): 0.3757;
+/// the coarse tube of 12 per ring (r0 = 6.545e-3 m): 0.5118.
+pub fn occlusion_fraction(minimum_lumen_fraction: f64, range: f64, radius: f64) -> f64 {
+    minimum_lumen_fraction + range / radius
 }
 
 /// The liquid particles ([`ParticleKind::Fluid`]) within `range` (m) of the surface, in
@@ -170,7 +170,7 @@ pub fn seal<const D: usize, K: Kernel, V: Viscosity>(
         if channel { None } else { options.lumen.clone().map(|l| LumenParameters { design_force: l.design_force * load_scale, ..l }) };
     if !channel && options.bounded_occlusion {
         let r_min = options.lumen.as_ref().map_or(0.0, |l| l.minimum_lumen_fraction);
-        let rule = occlusion_fraction(r_min, surface.range, membrane.layout.axial_pitch, membrane.reference_radius);
+        let rule = occlusion_fraction(r_min, surface.range, membrane.reference_radius);
         let fraction = options.occlusion_fraction.unwrap_or(rule);
         if fraction >= 1.0 {
             return Err(CouplingError::Invalid {

@@ -1,6 +1,6 @@
 //! Validation cases of the sealed wall (issue #16, docs/sealed-wall.md §4 "Validation"):
 //! [`sealed_tube`], [`ring_reopens`] and [`channel_stretch`], each a
-//! [`ValidationReport`]. Not registered in the CLI yet (see docs/sealed-wall.md §4).
+//! [`ValidationReport`], registered in `peristalsis validate` (crates/studies/src/validate.rs).
 
 use crate::scenes::{channel, tube, Liquid, SceneParameters};
 use crate::sealed::{seal, SealOptions};
@@ -333,10 +333,13 @@ pub fn recovery_behind_wave(
 
 /// The `ring-reopens` case: behind a wave at 1, 5 and 10 cm/s on the sealed tube (paper bath
 /// at the three sound speeds, the section travelling 30 pitches; `quick`: the coarse
-/// lumen-only tube of 48 rings at c₀ = 0.5 m/s, 5 and 10 cm/s, 20 pitches), every ring's
-/// mean radius is back within 5% of R for good (while the wave runs) within 1 s of the
-/// section leaving it; `error` = the worst such time over the runs, tolerance 1 s. The
-/// details add the first-reopening time and the time with the release transient.
+/// lumen-only tube of 48 rings at c₀ = 0.5 m/s, 5 and 10 cm/s, 20 pitches), with the sealed
+/// defaults (bounded occlusion on), every ring's mean radius is back within 5% of R for good
+/// (while the wave runs) within 1 s of the section having passed it (its rear
+/// [`PASSED_PITCHES`] pitch past the ring, [`Recovery::passed`]); `error` = the worst such
+/// time over the runs, tolerance 1 s. The details add the first-reopening time, the time
+/// with the release transient, and the times from the ring leaving the section
+/// ([`Recovery::left`]). `steps` = the steps of all runs.
 pub fn ring_reopens(quick: bool) -> Result<ValidationReport, SealedValidationError> {
     let clock = Instant::now();
     let (speeds, sounds, liquid, travel, window): (&[f64], &[f64], Liquid, usize, f64) = if quick {
@@ -361,11 +364,7 @@ pub fn ring_reopens(quick: bool) -> Result<ValidationReport, SealedValidationErr
             details.push((format!("settled_with_release_v{v}_c{c0}"), t.passed.settled));
             details.push((format!("left_reopened_v{v}_c{c0}"), t.left.reopened));
             details.push((format!("left_settled_running_v{v}_c{c0}"), t.left.settled_running));
-            checks.push(Check {
-                name: format!("settled_running_v{v}_c{c0}"),
-                error: t.passed.settled_running,
-                tolerance: REOPEN_TIME,
-            });
+            checks.push(Check { name: format!("settled_running_v{v}_c{c0}"), error: t.passed.settled_running, tolerance: REOPEN_TIME });
         }
         particles = tube(&p, liquid)?.particle_count();
     }

@@ -6,7 +6,7 @@ use peristalsis_coupling::scenes::{channel, tube, Liquid, SceneParameters};
 use peristalsis_coupling::sealed::{seal, SealOptions};
 use peristalsis_coupling::surface::{SurfaceState, WallForceLaw};
 use peristalsis_coupling::validation_sealed::{
-    channel_stretch, luminal_outside_surface, luminal_outside_wall, recovery_behind_wave, sealed_tube, Recovery,
+    channel_stretch, luminal_outside_surface, luminal_outside_wall, recovery_behind_wave, ring_reopens, sealed_tube, Recovery,
 };
 use peristalsis_coupling::{StepError, World, WorldParameters};
 use peristalsis_sph::kernel::AnyKernel;
@@ -185,14 +185,50 @@ fn the_guard_stops_on_a_forced_crossing() {
     }
 }
 
-/// Rings behind a moving contraction in the coupled sealed tube: the coarse lumen-only tube
-/// of 48 rings, the 10-ring section moving 20 pitches and then released, 2 s more. Measured
-/// (docs/sealed-wall.md §4): worst ring first back within 5% of R 1.04 s (5 cm/s) and
-/// 0.61 s (10 cm/s) after the section left it; within 5% for good while the wave runs
-/// 1.83 s and 0.94 s; with the release transient 6.65 s and 2.10 s. The issue's 1 s holds at
-/// 10 cm/s only; this test guards the measured values (first reopening within 1.5 s, every
-/// time finite), the 1 s criterion is [`rings_reopen_within_one_second_coupled`] (ignored,
-/// an open finding).
+/// The bounded occlusion (docs/decisions.md "Rings that reopen (issue #16, session 3)"):
+/// off in the paper's actuator (and not serialised), set by `seal` to the rule
+/// `(r_min + r0)/R` (0.5118 on the coarse tube of 12 per ring), and the push on a
+/// particle stops at r_occ while a particle outside it still feels the whole force.
+#[test]
+fn the_bounded_occlusion_stops_the_push_at_the_occlusion_radius() {
+    use peristalsis_core::ForceTerm;
+    use peristalsis_coupling::sealed::occlusion_fraction;
+    let plain = tube(&coarse(24), Liquid::LumenOnly).unwrap();
+    assert_eq!(plain.actuator.occlusion_fraction, None);
+    assert!(!serde_json::to_string(&plain.actuator).unwrap().contains("occlusion"));
+    let (mut w, _) = sealed(&coarse(24), Liquid::LumenOnly);
+    let m = &w.membrane;
+    let expected = occlusion_fraction(0.25, 0.5 * m.layout.axial_pitch, m.reference_radius);
+    assert!((expected - (0.25 + std::f64::consts::PI / 12.0)).abs() < 1e-12, "{expected}");
+    assert_eq!(w.actuator.occlusion_fraction, Some(expected));
+    // The paper tube's rule: R/4 + dL/(2R).
+    let paper = occlusion_fraction(0.25, 0.5 * 6.2832e-3, 0.025);
+    assert!((paper - 0.3757).abs() < 1e-4, "{paper}");
+    // Particle 0 (ring 0, in the section at position 0) moved just inside r_occ, particle 1
+    // just outside it.
+    let r_occ = expected * w.membrane.reference_radius;
+    for (p, scale) in [(0, 0.99), (1, 1.01)] {
+        let x = w.membrane.positions[p];
+        let radial = w.membrane.axis.radial_vector(&x);
+        w.membrane.positions[p] = x - radial + radial * (scale * r_occ / radial.norm());
+    }
+    w.actuator.enabled = true;
+    let mut acc = vec![Vector::<3>::zeros(); w.membrane.len()];
+    w.actuator.add_accelerations(&w.membrane, &mut acc);
+    assert_eq!(acc[0].norm(), 0.0);
+    let f1 = acc[1].norm() * w.membrane.masses[1];
+    assert!((f1 - w.actuator.force).abs() < 1e-12 * w.actuator.force, "{f1}");
+    // Out of range is an error naming the field.
+    let bad = SealOptions { occlusion_fraction: Some(1.0), ..SealOptions::default() };
+    assert!(seal(tube(&coarse(24), Liquid::LumenOnly).unwrap(), &bad).is_err());
+}
+
+/// Rings behind a moving contraction in the coupled sealed tube (bounded occlusion on): the
+/// coarse lumen-only tube of 48 rings, the 10-ring section moving 20 pitches and then
+/// released, 2 s more. Measured (docs/sealed-wall.md §4): worst ring within 5% of R for good
+/// while the wave runs 0.41 s (5 cm/s) and 0.23 s (10 cm/s) after the section passed it
+/// (its rear one pitch past the ring), 0.67 s and 0.36 s after the ring left the section.
+/// Without the bounded occlusion: 1.57 s and 0.81 s (passed), 1.83 s and 0.94 s (left).
 fn coupled_recovery(speed: f64) -> Recovery {
     let r = recovery_behind_wave(&coarse(48), Liquid::LumenOnly, speed, 20, 2.0, &SealOptions::default()).unwrap();
     println!("coupled coarse sealed tube, wave {speed} m/s: {r:?}");
@@ -202,32 +238,33 @@ fn coupled_recovery(speed: f64) -> Recovery {
 #[test]
 fn rings_reopen_behind_a_5_cm_per_s_wave_coupled() {
     let r = coupled_recovery(0.05);
-    assert!(r.left.reopened <= 1.5 && r.left.settled_running.is_finite() && r.left.settled.is_finite(), "{r:?}");
+    assert!(r.passed.settled_running <= 1.0 && r.left.settled_running <= 1.0, "{r:?}");
+    assert!(r.steps > 0 && r.passed.settled.is_finite(), "{r:?}");
 }
 
 #[test]
 fn rings_reopen_behind_a_10_cm_per_s_wave_coupled() {
     let r = coupled_recovery(0.1);
-    assert!(r.left.reopened <= 1.0 && r.left.settled_running <= 1.0, "{r:?}");
+    assert!(r.passed.settled_running <= 1.0 && r.left.settled_running <= 1.0, "{r:?}");
 }
 
-/// The issue's criterion at 5 and 10 cm/s: every ring within 5% of R for good within 1 s of
-/// the section leaving it (while the wave runs). Fails at 5 cm/s (1.83 s): an open finding.
+/// The `ring-reopens` case, quick variant (the CI's): passes, and reports its steps.
 #[test]
-#[ignore = "open finding: 1.83 s at 5 cm/s in the coupled coarse tube (criterion 1 s)"]
-fn rings_reopen_within_one_second_coupled() {
-    for speed in [0.05, 0.1] {
-        let r = coupled_recovery(speed);
-        assert!(r.passed.settled_running <= 1.0, "wave {speed}: {r:?}");
-    }
+fn ring_reopens_quick_case_passes() {
+    let r = ring_reopens(true).unwrap();
+    println!("{r:?}");
+    assert!(r.passed(), "{r:?}");
+    assert!(r.steps > 0);
 }
 
-/// The same at 1 cm/s, a measurement (the membrane alone took 13.98 s; docs/sealed-wall.md
-/// §2). Run with `--ignored`.
+/// The same at 1 cm/s, a measurement (28 s of simulated time): 0.34 s after the section
+/// passed, 1.65 s after the ring left the section (a 1 cm/s section is still one pitch,
+/// 1.31 s, from it). Run with `--ignored`.
 #[test]
-#[ignore = "a measurement (~28 s of simulated time); the slow wave's recovery is an open finding"]
+#[ignore = "a measurement (~28 s of simulated time, ~1 min)"]
 fn slow_wave_recovery_is_measured_coupled() {
-    coupled_recovery(0.01);
+    let r = coupled_recovery(0.01);
+    assert!(r.passed.settled_running <= 1.0, "{r:?}");
 }
 
 /// The sealed channel (2D segments, transverse anchor) steps under a wave without crossings.
@@ -271,7 +308,10 @@ fn volume_budget_diagnostic() {
     let dur: f64 = std::env::var("DIAG_T").ok().and_then(|s| s.parse().ok()).unwrap_or(3.0);
     let mut p = coarse(48);
     p.actuator.wave_speed = speed;
-    let (mut w, _) = sealed(&p, Liquid::LumenOnly);
+    p.sound_speed = std::env::var("DIAG_C0").ok().and_then(|s| s.parse().ok()).unwrap_or(0.5);
+    let occ: f64 = std::env::var("DIAG_OCC").ok().and_then(|s| s.parse().ok()).unwrap_or(1.0);
+    let o = SealOptions { bounded_occlusion: occ > 0.0, ..SealOptions::default() };
+    let (mut w, _) = seal(tube(&p, Liquid::LumenOnly).unwrap(), &o).unwrap();
     let rings = w.membrane.layout.rings;
     let big_r = w.membrane.reference_radius;
     let sec = w.actuator.section_rings;
@@ -310,14 +350,18 @@ fn volume_budget_diagnostic() {
 #[ignore = "diagnostic"]
 fn recovery_worst_ring_diagnostic() {
     let speed: f64 = std::env::var("DIAG_SPEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0.05);
-    let mut p = coarse(48);
+    let paper = std::env::var("DIAG_PAPER").is_ok();
+    let mut p = if paper { SceneParameters::default() } else { coarse(48) };
     p.actuator.wave_speed = speed;
-    p.actuator.occlusion_fraction = std::env::var("DIAG_OCC").ok().and_then(|s| s.parse().ok());
-    let (mut w, _) = sealed(&p, Liquid::LumenOnly);
+    p.sound_speed = std::env::var("DIAG_C0").ok().and_then(|s| s.parse().ok()).unwrap_or(0.5);
+    let occ: f64 = std::env::var("DIAG_OCC").ok().and_then(|s| s.parse().ok()).unwrap_or(1.0);
+    let o =
+        SealOptions { bounded_occlusion: occ > 0.0, occlusion_fraction: (occ > 0.0 && occ < 1.0).then_some(occ), ..SealOptions::default() };
+    let (mut w, _) = seal(tube(&p, if paper { Liquid::Bath } else { Liquid::LumenOnly }).unwrap(), &o).unwrap();
     let rings = w.membrane.layout.rings;
     let (pitch, big_r, dt) = (w.membrane.layout.axial_pitch, w.membrane.reference_radius, w.params.time_step);
     let sec = w.actuator.section_rings;
-    let travel = 20.0 * pitch / speed;
+    let travel = if paper { 30.0 } else { 20.0 } * pitch / speed;
     let steps = ((travel + 2.0) / dt).round() as usize;
     let mut in_s = vec![false; rings];
     let mut left = vec![None::<f64>; rings];
@@ -347,7 +391,8 @@ fn recovery_worst_ring_diagnostic() {
         if let (Some(t0), Some(last)) = (left[r], bad[r].last()) {
             if t0 <= travel - 1.0 && last.0 > 0.8 {
                 // print the bad samples after 0.8 s, thinned
-                let late: Vec<String> = bad[r].iter().filter(|b| b.0 > 0.8).step_by(50).map(|b| format!("{:.2}:{:.3}@{}", b.0, b.1, b.2)).collect();
+                let late: Vec<String> =
+                    bad[r].iter().filter(|b| b.0 > 0.8).step_by(100).map(|b| format!("{:.2}:{:.3}@{}", b.0, b.1, b.2)).collect();
                 println!("ring {r} left {t0:.2}: {}", late.join(" "));
             }
         }
@@ -360,13 +405,32 @@ fn recovery_worst_ring_diagnostic() {
 fn recovery_table_diagnostic() {
     let list = |k: &str, d: &str| -> Vec<f64> { std::env::var(k).unwrap_or(d.into()).split(',').map(|s| s.parse().unwrap()).collect() };
     for c0 in list("DIAG_C0", "0.5") {
-    for occ in list("DIAG_OCC", "0") {
-        for v in list("DIAG_SPEEDS", "0.05") {
-            let o = SealOptions { bounded_occlusion: occ > 0.0, occlusion_fraction: (occ > 0.0 && occ < 1.0).then_some(occ), ..SealOptions::default() };
-            let p = SceneParameters { sound_speed: c0, ..coarse(48) };
-            let r = recovery_behind_wave(&p, Liquid::LumenOnly, v, 20, 2.0, &o).unwrap();
-            println!("c0 {c0} occ {occ} v {v}: {r:?}");
+        for occ in list("DIAG_OCC", "0") {
+            for v in list("DIAG_SPEEDS", "0.05") {
+                let o = SealOptions {
+                    bounded_occlusion: occ > 0.0,
+                    occlusion_fraction: (occ > 0.0 && occ < 1.0).then_some(occ),
+                    ..SealOptions::default()
+                };
+                let p = SceneParameters { sound_speed: c0, ..coarse(48) };
+                let r = recovery_behind_wave(&p, Liquid::LumenOnly, v, 20, 2.0, &o).unwrap();
+                println!("c0 {c0} occ {occ} v {v}: {r:?}");
+            }
         }
     }
-    }
+}
+
+/// Diagnostic (session 3): the paper scene's recovery (bath, 30 pitches, 3 s more).
+#[test]
+#[ignore = "diagnostic, minutes"]
+fn paper_recovery_diagnostic() {
+    let c0: f64 = std::env::var("DIAG_C0").ok().and_then(|s| s.parse().ok()).unwrap_or(0.5);
+    let v: f64 = std::env::var("DIAG_SPEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0.05);
+    let occ: f64 = std::env::var("DIAG_OCC").ok().and_then(|s| s.parse().ok()).unwrap_or(1.0);
+    let o =
+        SealOptions { bounded_occlusion: occ > 0.0, occlusion_fraction: (occ > 0.0 && occ < 1.0).then_some(occ), ..SealOptions::default() };
+    let p = SceneParameters { sound_speed: c0, ..SceneParameters::default() };
+    let clock = std::time::Instant::now();
+    let r = recovery_behind_wave(&p, Liquid::Bath, v, 30, 3.0, &o).unwrap();
+    println!("paper c0 {c0} v {v} occ {occ}: {r:?} ({:.0} s wall)", clock.elapsed().as_secs_f64());
 }

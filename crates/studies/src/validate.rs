@@ -102,9 +102,9 @@ pub fn cases() -> Vec<Case> {
         },
         Case {
             name: "ring-reopens",
-            about: "sealed tube: every ring back within 5% of R within 1 s after the section passed (open finding: fails at 5 cm/s, docs/sealed-wall.md)",
+            about: "sealed tube (bounded occlusion): every ring back within 5% of R for good within 1 s after the section passed it (quick: coarse tube, c0 = 0.5 m/s, 5 and 10 cm/s; --full: the paper scene, 3 viscosities x 1/5/10 cm/s)",
             run: |o| Ok(peristalsis_coupling::validation_sealed::ring_reopens(!o.full)?),
-            in_all: false,
+            in_all: true,
         },
         Case {
             name: "lammps-paper-scene",
