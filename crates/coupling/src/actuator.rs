@@ -38,8 +38,9 @@ pub struct PeristalticActuator {
     /// Bounded occlusion: the push on a particle stops once its distance from the axis is at
     /// most this fraction of the reference radius R, r_occ = fraction·R. Default `None` (the
     /// paper's actuator pushes all the way to the axis; not serialised when `None`, so the
-    /// paper model's files are unchanged). Valid: (0, 1). The sealed mode sets it to the lumen
-    /// support's minimum lumen fraction (crate::sealed, docs/decisions.md "Rings that reopen").
+    /// paper model's files are unchanged). Valid: (0, 1). The sealed mode sets it by the rule
+    /// r_occ = r_min + r0 ([`crate::sealed::occlusion_fraction`]; docs/decisions.md "Rings
+    /// that reopen (issue #16, session 3)").
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub occlusion_fraction: Option<f64>,
 }

@@ -7,6 +7,8 @@
 //!   sealed [`CrossingGuard`] in place of the leak guard (`guard.stop_on_leak = false`), the lumen support (tubes) or the transverse anchor
 //!   (channels), the membrane repulsion off and the time step (default 1e-3 s: the wall-force
 //!   limit at v_ref = 0.4 m/s is 2.08e-3 s, docs/sealed-wall.md §1 "Time step");
+//! * bounds the occlusion of a tube: the actuator's push stops at r_occ = r_min + r0
+//!   ([`occlusion_fraction`]; docs/sealed-wall.md §2 "Bounded occlusion");
 //! * removes every liquid particle that starts within the wall force's range of the surface
 //!   ([`liquid_within_range`]; the paper's bath has ~2,400 such sites, where U would be up to
 //!   10⁵ times the barrier) and rebuilds the world, which recomputes the luminal set.
