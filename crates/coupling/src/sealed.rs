@@ -7,6 +7,8 @@
 //!   sealed [`CrossingGuard`] in place of the leak guard (`guard.stop_on_leak = false`), the lumen support (tubes) or the transverse anchor
 //!   (channels), the membrane repulsion off and the time step (default 1e-3 s: the wall-force
 //!   limit at v_ref = 0.4 m/s is 2.08e-3 s, docs/sealed-wall.md §1 "Time step");
+//! * bounds the occlusion of a tube: the actuator's push stops at r_occ = r_min + r0
+//!   ([`occlusion_fraction`]; docs/sealed-wall.md §2 "Bounded occlusion");
 //! * removes every liquid particle that starts within the wall force's range of the surface
 //!   ([`liquid_within_range`]; the paper's bath has ~2,400 such sites, where U would be up to
 //!   10⁵ times the barrier) and rebuilds the world, which recomputes the luminal set.
@@ -49,8 +51,15 @@ pub struct SealOptions {
     /// support's `minimum_lumen_fraction` (its default 0.25, also for a channel or without a
     /// lumen support): 15. The densest a closing section's content can become is all of it
     /// squeezed into the minimum lumen, which the paper's wall never reached because that
-    /// content leaked out (docs/decisions.md, "Sealed wall: the density guard"). Valid (0, ∞).
+    /// content leaked out (docs/decisions.md, "Sealed wall (issue #16)"). Valid (0, ∞).
     pub max_density_error: Option<f64>,
+    /// Bound the occlusion of a tube (ignored for a channel): the actuator's push on a particle
+    /// stops at the occlusion radius r_occ ([`PeristalticActuator::occlusion_fraction`](crate::PeristalticActuator)).
+    /// Default true (docs/decisions.md "Rings that reopen (issue #16, session 3)").
+    pub bounded_occlusion: bool,
+    /// r_occ/R when `bounded_occlusion`; `None` (default) = the rule [`occlusion_fraction`]
+    /// `(r_min + r0)/R` (r_min of `lumen`, 0 without it; r0 the surface range). Valid: (0, 1).
+    pub occlusion_fraction: Option<f64>,
 }
 
 impl Default for SealOptions {
@@ -63,6 +72,8 @@ impl Default for SealOptions {
             membrane_repulsion: false,
             time_step: 1e-3,
             max_density_error: None,
+            bounded_occlusion: true,
+            occlusion_fraction: None,
         }
     }
 }
@@ -90,8 +101,24 @@ impl SealOptions {
         if !(self.time_step.is_finite() && self.time_step > 0.0) {
             return Err(CouplingError::Invalid { field: "seal.time_step", value: self.time_step, limit: "must be positive (s)" });
         }
+        if let Some(f) = self.occlusion_fraction {
+            if !(f.is_finite() && f > 0.0 && f < 1.0) {
+                return Err(CouplingError::Invalid { field: "seal.occlusion_fraction", value: f, limit: "must lie in (0, 1)" });
+            }
+        }
         Ok(())
     }
+}
+
+/// The rule for the bounded occlusion, `r_occ/R = (r_min + r0)/R`: the liquid's lumen at
+/// the occlusion is the lumen support's minimum lumen `r_min = minimum_lumen_fraction·R`
+/// (R/4, docs/sealed-wall.md §2), and the liquid is held a wall force's range r0 off the
+/// wall (the force rises without bound inside it), so the wall stops at r_min + r0 rather
+/// than sealing the lumen by the numerics alone (docs/decisions.md "Rings that reopen
+/// (issue #16, session 3)"). Paper tube (R = 0.025 m, r0 = dL/2 = 3.1416e-3 m): 0.3757;
+/// the coarse tube of 12 per ring (r0 = 6.545e-3 m): 0.5118.
+pub fn occlusion_fraction(minimum_lumen_fraction: f64, range: f64, radius: f64) -> f64 {
+    minimum_lumen_fraction + range / radius
 }
 
 /// The liquid particles ([`ParticleKind::Fluid`]) within `range` (m) of the surface, in
@@ -141,7 +168,7 @@ pub fn seal<const D: usize, K: Kernel, V: Viscosity>(
     options: &SealOptions,
 ) -> Result<(World<D, K, V>, usize), CouplingError> {
     options.validate()?;
-    let World { fluid, sph, membrane, springs, actuator, mut params, .. } = world;
+    let World { fluid, sph, membrane, springs, mut actuator, mut params, .. } = world;
     let surface = options
         .surface
         .unwrap_or(SurfaceContactParameters { range: 0.5 * membrane.layout.axial_pitch, ..SurfaceContactParameters::default() });
@@ -163,6 +190,19 @@ pub fn seal<const D: usize, K: Kernel, V: Viscosity>(
     let load_scale = (peristalsis_core::paper::LATTICE_PITCH / membrane.layout.axial_pitch).powi(2);
     params.lumen =
         if channel { None } else { options.lumen.clone().map(|l| LumenParameters { design_force: l.design_force * load_scale, ..l }) };
+    if !channel && options.bounded_occlusion {
+        let r_min = options.lumen.as_ref().map_or(0.0, |l| l.minimum_lumen_fraction);
+        let rule = occlusion_fraction(r_min, surface.range, membrane.reference_radius);
+        let fraction = options.occlusion_fraction.unwrap_or(rule);
+        if fraction >= 1.0 {
+            return Err(CouplingError::Invalid {
+                field: "seal.occlusion_fraction",
+                value: fraction,
+                limit: "the occlusion radius must lie inside the tube (r_occ < R; the lattice is too coarse)",
+            });
+        }
+        actuator.occlusion_fraction = Some(fraction);
+    }
     params.transverse_anchor = if channel { options.transverse_anchor.clone() } else { None };
     if !options.membrane_repulsion {
         params.membrane_repulsion = None;
