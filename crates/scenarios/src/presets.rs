@@ -10,7 +10,8 @@
 //! | `healthy-*-fast`, `fixed-wave-sweep-fast`, `training-fast` | channel-2d | fast variants |
 //! | `training-bolus-fast` | channel-2d | a CEM episode with a bolus of 2ΔL in the lumen (the omniscient baseline's scene) |
 //! | `fixed-wave-sweep-lumen` | lumen-3d | sweep base with liquid in the lumen only (docs/model.md §1.1) |
-//! | `*-sealed` (of `healthy-*`, `fixed-wave-sweep`, `-lumen`, `-fast`, `training`, `training-fast`) | as the base | the same with the sealed wall (`[sealed]`, docs/sealed-wall.md): no leak, rings that reopen, dt ≤ 1e-3 s |
+//! | `fixed-wave-sweep-coarse` | coarse-3d | sweep base on the coarse lumen-only tube (12 per ring) |
+//! | `*-sealed` (of `healthy-*`, `fixed-wave-sweep`, `-lumen`, `-coarse`, `-fast`, `training`, `training-fast`) | as the base | the same with the sealed wall (`[sealed]`, docs/sealed-wall.md): no leak, rings that reopen, dt ≤ 1e-3 s |
 //!
 //! Policy presets carry no policy file: the caller supplies one (the trainer during
 //! training). The fast fidelity is `channel-2d`: the speed-accuracy study
@@ -43,11 +44,13 @@ const PRESETS: &[(&str, &str)] = &[
     ("training-fast", include_str!("../presets/training-fast.toml")),
     ("training-bolus-fast", include_str!("../presets/training-bolus-fast.toml")),
     ("fixed-wave-sweep-lumen", include_str!("../presets/fixed-wave-sweep-lumen.toml")),
+    ("fixed-wave-sweep-coarse", include_str!("../presets/fixed-wave-sweep-coarse.toml")),
     ("healthy-low-sealed", include_str!("../presets/healthy-low-sealed.toml")),
     ("healthy-mid-sealed", include_str!("../presets/healthy-mid-sealed.toml")),
     ("healthy-high-sealed", include_str!("../presets/healthy-high-sealed.toml")),
     ("fixed-wave-sweep-sealed", include_str!("../presets/fixed-wave-sweep-sealed.toml")),
     ("fixed-wave-sweep-lumen-sealed", include_str!("../presets/fixed-wave-sweep-lumen-sealed.toml")),
+    ("fixed-wave-sweep-coarse-sealed", include_str!("../presets/fixed-wave-sweep-coarse-sealed.toml")),
     ("fixed-wave-sweep-fast-sealed", include_str!("../presets/fixed-wave-sweep-fast-sealed.toml")),
     ("training-sealed", include_str!("../presets/training-sealed.toml")),
     ("training-fast-sealed", include_str!("../presets/training-fast-sealed.toml")),

@@ -92,7 +92,11 @@ fn every_preset_builds() {
         let (_, limit) = s.binding_limit(&sim.stability_limits());
         assert!(limit <= sim.stability_limits().binding().1);
         match s.time_step {
-            TimeStep::Auto => assert_eq!(sim.time_step(), (0.9 * limit).min(AUTO_TIME_STEP_MAX), "{name}"),
+            // A sealed wall's auto step is at most its own (`sealed.time_step`).
+            TimeStep::Auto => {
+                let largest = s.sealed.as_ref().map_or(AUTO_TIME_STEP_MAX, |o| o.time_step.min(AUTO_TIME_STEP_MAX));
+                assert_eq!(sim.time_step(), (0.9 * limit).min(largest), "{name}");
+            }
             TimeStep::Fixed(dt) => assert!(sim.time_step() == dt && dt <= limit, "{name}"),
         }
         assert!((sim.tube_length() - s.tube_length()).abs() < 1e-12, "{name}");

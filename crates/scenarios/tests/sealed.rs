@@ -24,7 +24,7 @@ fn the_sealed_paper_preset_builds_the_sealed_world() {
 #[test]
 fn each_sealed_preset_differs_from_its_base_by_the_wall_only() {
     let sealed: Vec<_> = presets::names().filter(|n| n.ends_with("-sealed")).collect();
-    assert_eq!(sealed.len(), 8, "{sealed:?}");
+    assert_eq!(sealed.len(), 9, "{sealed:?}");
     for name in sealed {
         let s = presets::get(name).unwrap();
         let base = presets::get(name.trim_end_matches("-sealed")).unwrap();
