@@ -50,7 +50,7 @@ fn a_short_run_writes_every_output() {
     }
     assert_eq!(
         header(&out.join("timeseries.csv")),
-        "t,v_wave,x_wave,v_com,v_com_wall,v_com_rel,com,strain,strain_settled,tension_mean,tension_max,density_error_max,density_error_mean,leaks,leaked_fraction,closed_rings,kinetic_energy"
+        "t,v_wave,x_wave,v_com,v_com_wall,v_com_rel,com,strain,strain_settled,tension_mean,tension_max,density_error_max,density_error_mean,leaks,leaked_fraction,closed_rings,kinetic_energy,crossings"
     );
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert!(summary["plateau"]["v_com"].is_number());
