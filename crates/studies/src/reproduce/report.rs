@@ -2,7 +2,7 @@
 //! our value and whether they agree, the likely reasons for each disagreement, the in-vivo
 //! comparisons, the training, the runs and the cost — every number from the run.
 
-use super::{Fidelity, Optimum, Plan, Results, RunOut, SweepOut, VISCOSITIES};
+use super::{Fidelity, Optimum, Plan, Results, RunOut, SweepOut, SweepPointOut, VISCOSITIES};
 use peristalsis_core::table::Table;
 use std::fmt::Write as _;
 
@@ -46,9 +46,22 @@ fn find<'a>(r: &'a Results, controller: &str, mu: f64) -> Option<&'a RunOut> {
     r.healthy.iter().find(|x| x.controller == controller && x.viscosity == mu)
 }
 
-/// The adaptive policy's mean wave speed at each viscosity (NaN where it did not run).
+/// The adaptive policy's mean wave speed at each viscosity (NaN where it did not run or the
+/// guard stopped it: a stopped run is never averaged in).
 fn adaptive_means(r: &Results) -> Vec<f64> {
-    VISCOSITIES.iter().map(|&mu| find(r, "adaptive", mu).map_or(f64::NAN, |a| a.mean_wave_speed)).collect()
+    VISCOSITIES.iter().map(|&mu| find(r, "adaptive", mu).filter(|a| a.error.is_none()).map_or(f64::NAN, |a| a.mean_wave_speed)).collect()
+}
+
+/// The verdict of a target that needs `runs`: decided only from finished runs. Where the
+/// guard stopped one, the row shows which and why instead of a value, and no verdict.
+fn push_decided(t: &mut Table, target: String, paper: &str, runs: &[&RunOut], decide: impl FnOnce() -> (String, &'static str)) {
+    let stopped: Vec<String> = runs.iter().filter_map(|x| x.error.as_ref().map(|e| format!("`{}` stopped ({e})", x.label))).collect();
+    if stopped.is_empty() {
+        let (ours, verdict) = decide();
+        t.push([target, paper.into(), ours, verdict.into()]);
+    } else {
+        t.push([target, paper.into(), stopped.join("; "), "not decided: a run stopped".into()]);
+    }
 }
 
 fn intro(s: &mut String, plan: &Plan, wall: f64) {
@@ -77,16 +90,28 @@ fn targets(r: &Results) -> Table {
     healthy_targets(&mut t, r);
     for &mu in &[VISCOSITIES[0], VISCOSITIES[2]] {
         let healthy = r.inflamed.iter().find(|x| x.viscosity == mu && x.degree == 0.0).map_or(f64::NAN, |x| x.mean_wave_after_onset);
+        let reference = r.inflamed.iter().find(|x| x.viscosity == mu && x.degree == 0.0);
         for x in r.inflamed.iter().filter(|x| x.viscosity == mu && x.degree > 0.0) {
-            t.push([
-                format!("inflammation φ = {:.0}% slows the wave (μ = {:.1e})", x.degree, mu),
-                "slower".into(),
-                format!("mean v_WAVE after onset {} vs healthy {}", cm(x.mean_wave_after_onset), cm(healthy)),
-                yes(x.mean_wave_after_onset < healthy).into(),
-            ]);
+            let runs: Vec<&RunOut> = reference.into_iter().chain([x]).collect();
+            push_decided(&mut t, format!("inflammation φ = {:.0}% slows the wave (μ = {:.1e})", x.degree, mu), "slower", &runs, || {
+                (
+                    format!("mean v_WAVE after onset {} vs healthy {}", cm(x.mean_wave_after_onset), cm(healthy)),
+                    yes(x.mean_wave_after_onset < healthy),
+                )
+            });
         }
     }
     t
+}
+
+/// ", stopped at 7, 9 cm/s" for the points of `at` the guard stopped (empty if none).
+fn stopped_speeds(at: &[&SweepPointOut]) -> String {
+    let stopped: Vec<String> = at.iter().filter(|p| !p.completed).map(|p| format!("{:.0}", 100.0 * p.wave_speed)).collect();
+    if stopped.is_empty() {
+        String::new()
+    } else {
+        format!(" (stopped, not used: {} cm/s)", stopped.join(", "))
+    }
 }
 
 /// The targets of the fixed-wave sweep (Fig. 2).
@@ -108,86 +133,81 @@ fn sweep_targets(t: &mut Table, sw: &SweepOut) {
     for (i, name) in ["low", "intermediate", "high"].iter().enumerate() {
         let mu = VISCOSITIES[i];
         let opt = sw.optimum.get(i).copied().unwrap_or(none(mu));
-        let fastest = sw
-            .points
-            .iter()
-            .filter(|p| p.viscosity == mu)
-            .max_by(|a, b| a.wave_speed.total_cmp(&b.wave_speed))
-            .map_or(f64::NAN, |p| p.v_com);
+        // Only points that ran to their end (v* is over those already): a point the guard
+        // stopped is named, never used.
+        let at: Vec<&SweepPointOut> = sw.points.iter().filter(|p| p.viscosity == mu).collect();
+        let fastest = at.iter().filter(|p| p.completed).max_by(|a, b| a.wave_speed.total_cmp(&b.wave_speed));
+        let stopped = stopped_speeds(&at);
+        let decided = fastest.is_some_and(|f| f.wave_speed > opt.wave_speed);
         t.push([
             format!("backflow past v* ({name} viscosity)"),
             "v_COM falls past v*".into(),
-            format!("v* = {}, v_COM(v*) = {}, v_COM at the fastest wave = {}", cm(opt.wave_speed), cm(opt.v_com), cm(fastest)),
-            yes(fastest < opt.v_com).into(),
+            format!(
+                "v* = {}, v_COM(v*) = {}, v_COM at the fastest finished wave ({}) = {}{stopped}",
+                cm(opt.wave_speed),
+                cm(opt.v_com),
+                cm(fastest.map_or(f64::NAN, |p| p.wave_speed)),
+                cm(fastest.map_or(f64::NAN, |p| p.v_com))
+            ),
+            if decided {
+                yes(fastest.is_some_and(|f| f.v_com < opt.v_com)).into()
+            } else {
+                "not decided: no finished point past v*".into()
+            },
         ]);
     }
-    let high_min = sw.points.iter().filter(|p| p.viscosity == VISCOSITIES[2]).map(|p| p.v_com).fold(f64::INFINITY, f64::min);
+    let high: Vec<&SweepPointOut> = sw.points.iter().filter(|p| p.viscosity == VISCOSITIES[2]).collect();
+    let high_min = high.iter().filter(|p| p.completed).map(|p| p.v_com).fold(f64::INFINITY, f64::min);
     t.push([
         "high viscosity, fast wave".into(),
         "v_COM can go negative".into(),
-        format!("min v_COM = {}", cm(high_min)),
-        yes(high_min < 0.0).into(),
+        format!("min v_COM over the finished points = {}{}", cm(high_min), stopped_speeds(&high)),
+        if high_min.is_finite() { yes(high_min < 0.0).into() } else { "not decided: no finished point".into() },
     ]);
 }
 
-/// The targets of the healthy runs (Fig. 3 and 4).
+/// The targets of the healthy runs (Fig. 3 and 4), each decided from finished runs only
+/// ([`push_decided`]).
 fn healthy_targets(t: &mut Table, r: &Results) {
     if let (Some(a), Some(f)) = (find(r, "adaptive", VISCOSITIES[0]), find(r, "fixed-vstar", VISCOSITIES[0])) {
-        t.push([
-            "adaptive vs v*, low viscosity".into(),
-            "adaptive transports more".into(),
-            format!("adaptive {} vs fixed {}", cm(a.v_com), cm(f.v_com)),
-            yes(a.v_com > f.v_com).to_string(),
-        ]);
-        t.push([
-            "speed cut at stretch (low viscosity)".into(),
-            "≈ 6%".into(),
-            format!("{:.1}% (switch point)", 100.0 * a.threshold),
-            yes((a.threshold - 0.06).abs() <= 0.02).to_string(),
-        ]);
+        push_decided(t, "adaptive vs v*, low viscosity".into(), "adaptive transports more", &[a, f], || {
+            (format!("adaptive {} vs fixed {}", cm(a.v_com), cm(f.v_com)), yes(a.v_com > f.v_com))
+        });
+        push_decided(t, "speed cut at stretch (low viscosity)".into(), "≈ 6%", &[a], || {
+            (format!("{:.1}% (switch point)", 100.0 * a.threshold), yes((a.threshold - 0.06).abs() <= 0.02))
+        });
     }
     if let (Some(a), Some(f)) = (find(r, "adaptive", VISCOSITIES[2]), find(r, "fixed-vstar", VISCOSITIES[2])) {
-        t.push([
-            "adaptive vs v*, high viscosity".into(),
-            "adaptive transports less".into(),
-            format!("adaptive {} vs fixed {}", cm(a.v_com), cm(f.v_com)),
-            yes(a.v_com < f.v_com).to_string(),
-        ]);
-        t.push([
-            "ε < 6% most of the time, high viscosity".into(),
-            "yes".into(),
-            format!("{:.0}% of the time", 100.0 * a.fraction_strain_below_6pct),
-            yes(a.fraction_strain_below_6pct > 0.5).to_string(),
-        ]);
+        push_decided(t, "adaptive vs v*, high viscosity".into(), "adaptive transports less", &[a, f], || {
+            (format!("adaptive {} vs fixed {}", cm(a.v_com), cm(f.v_com)), yes(a.v_com < f.v_com))
+        });
+        push_decided(t, "ε < 6% most of the time, high viscosity".into(), "yes", &[a], || {
+            (format!("{:.0}% of the time", 100.0 * a.fraction_strain_below_6pct), yes(a.fraction_strain_below_6pct > 0.5))
+        });
     }
+    let adaptive = |from: usize| -> Vec<&RunOut> { VISCOSITIES[from..].iter().filter_map(|&mu| find(r, "adaptive", mu)).collect() };
     let means = adaptive_means(r);
-    t.push([
-        "mean v_WAVE, intermediate and high viscosity".into(),
-        "≈ 2 cm/s".into(),
-        format!("{} and {}", cm(means[1]), cm(means[2])),
-        yes((means[1] - 0.02).abs() <= 0.01 && (means[2] - 0.02).abs() <= 0.01).to_string(),
-    ]);
-    t.push([
-        "wave speed falls as viscosity rises".into(),
-        "yes".into(),
-        format!("{} → {} → {}", cm(means[0]), cm(means[1]), cm(means[2])),
-        yes(means[0] >= means[1] && means[1] >= means[2]).to_string(),
-    ]);
+    push_decided(t, "mean v_WAVE, intermediate and high viscosity".into(), "≈ 2 cm/s", &adaptive(1), || {
+        (format!("{} and {}", cm(means[1]), cm(means[2])), yes((means[1] - 0.02).abs() <= 0.01 && (means[2] - 0.02).abs() <= 0.01))
+    });
+    push_decided(t, "wave speed falls as viscosity rises".into(), "yes", &adaptive(0), || {
+        (format!("{} → {} → {}", cm(means[0]), cm(means[1]), cm(means[2])), yes(means[0] >= means[1] && means[1] >= means[2]))
+    });
     for (i, name) in ["low", "intermediate", "high"].iter().enumerate() {
         if let (Some(o), Some(a)) = (find(r, "omniscient", VISCOSITIES[i]), find(r, "adaptive", VISCOSITIES[i])) {
             let v_star = r.sweep.as_ref().and_then(|sw| sw.optimum.get(i)).map_or(f64::NAN, |o| o.wave_speed);
-            t.push([
-                format!("omniscient policy, {name} viscosity"),
-                "converges to v*, ε not kept low".into(),
-                format!(
-                    "mean v_WAVE {} (v* {}), ε < 6% {:.0}% of the time (ENS {:.0}%)",
-                    cm(o.mean_wave_speed),
-                    cm(v_star),
-                    100.0 * o.fraction_strain_below_6pct,
-                    100.0 * a.fraction_strain_below_6pct
-                ),
-                yes((o.mean_wave_speed - v_star).abs() <= 0.01 && o.fraction_strain_below_6pct < a.fraction_strain_below_6pct).to_string(),
-            ]);
+            push_decided(t, format!("omniscient policy, {name} viscosity"), "converges to v*, ε not kept low", &[o, a], || {
+                (
+                    format!(
+                        "mean v_WAVE {} (v* {}), ε < 6% {:.0}% of the time (ENS {:.0}%)",
+                        cm(o.mean_wave_speed),
+                        cm(v_star),
+                        100.0 * o.fraction_strain_below_6pct,
+                        100.0 * a.fraction_strain_below_6pct
+                    ),
+                    yes((o.mean_wave_speed - v_star).abs() <= 0.01 && o.fraction_strain_below_6pct < a.fraction_strain_below_6pct),
+                )
+            });
         }
     }
 }
@@ -364,5 +384,37 @@ mod tests {
         assert!(text.contains("| adaptive-mu7.85e-3 | 1.00 cm/s | 1.10 cm/s | 5.00% | 3.00 cm/s | no |\n"));
         assert!(text.ends_with("## Cost\n\n| stage | wall seconds |\n|---|---|\n| sweep | 1.5 |\n"));
         assert!(text.contains("the fast fidelity is a 2D channel"));
+    }
+
+    /// Verdicts come from finished runs only: a healthy run the guard stopped is named with
+    /// its cause and leaves its targets undecided; a sweep point the guard stopped past v* is
+    /// named and not used for the backflow verdict (here it is the only point past v*).
+    #[test]
+    fn stopped_runs_decide_nothing() {
+        let mu = VISCOSITIES[0];
+        let mut fixed = run("fixed-vstar", mu, 0.05);
+        fixed.error = Some("step 153: fluid particle 462 has a density error 5.104 above the guard limit 5".into());
+        let point = |v: f64, v_com: f64, completed: bool| SweepPointOut { viscosity: mu, wave_speed: v, v_com, strain: 0.05, completed };
+        let r = Results {
+            sweep: Some(SweepOut {
+                points: vec![point(0.03, 0.004, true), point(0.05, 0.012, true), point(0.07, -0.5, false)],
+                optimum: vec![Optimum { viscosity: mu, wave_speed: 0.05, v_com: 0.012 }],
+                leaked_fraction_max: vec![0.01],
+            }),
+            healthy: vec![run("adaptive", mu, 0.03), fixed],
+            ..Results::default()
+        };
+        let text = report(&r, &Plan::new(Fidelity::Fast, true), 10.0);
+        let line =
+            |target: &str| text.lines().find(|l| l.starts_with(&format!("| {target} |"))).unwrap_or_else(|| panic!("{target}\n{text}"));
+        let adaptive = line("adaptive vs v*, low viscosity");
+        assert!(adaptive.contains("`fixed-vstar-mu7.85e-3` stopped (step 153: fluid particle 462"), "{adaptive}");
+        assert!(adaptive.ends_with("| not decided: a run stopped |"), "{adaptive}");
+        assert!(line("speed cut at stretch (low viscosity)").ends_with("| agrees |"), "the adaptive run alone finished");
+        let backflow = line("backflow past v* (low viscosity)");
+        assert!(
+            backflow.contains("(stopped, not used: 7 cm/s)") && backflow.ends_with("| not decided: no finished point past v* |"),
+            "{backflow}"
+        );
     }
 }
