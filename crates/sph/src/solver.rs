@@ -95,6 +95,62 @@ impl<const D: usize> std::ops::AddAssign for PairSum<D> {
     }
 }
 
+/// What the pair loop reads of one particle, gathered in the neighbour list's rank order.
+#[derive(Debug, Clone, Copy)]
+struct PairInput<const D: usize> {
+    position: Vector<D>,
+    /// Extrapolated velocity ṽ (continuity and the pressure-free terms).
+    velocity: Vector<D>,
+    /// Velocity the viscous terms see (ṽ, or the mirrored wall velocity).
+    viscous_velocity: Vector<D>,
+    density: f64,
+    /// P/ρ², m⁵/(kg·s²).
+    pressure_term: f64,
+    sound_speed: f64,
+    mass: f64,
+}
+
+impl<const D: usize> Default for PairInput<D> {
+    fn default() -> Self {
+        let zero = Vector::<D>::zeros();
+        Self { position: zero, velocity: zero, viscous_velocity: zero, density: 0.0, pressure_term: 0.0, sound_speed: 0.0, mass: 0.0 }
+    }
+}
+
+/// The minimum image of separations between wrapped positions, per axis: the box length L
+/// and L/2 along periodic axes, L/2 = ∞ along open ones (so no per-axis flag is tested).
+/// The same values as [`Domain::minimum_image`] (x − L for x > L/2, x + L for x < −L/2),
+/// written as selects the compiler turns into compares and blends, without the integer
+/// conversions of the generic version (measured: ~70 instructions per pair before).
+#[derive(Debug, Clone, Copy)]
+struct PeriodicImages<const D: usize> {
+    length: [f64; D],
+    half: [f64; D],
+}
+
+impl<const D: usize> PeriodicImages<D> {
+    fn new(domain: &Domain<D>) -> Self {
+        let length: [f64; D] = std::array::from_fn(|a| if domain.periodic[a] { domain.upper[a] - domain.lower[a] } else { 0.0 });
+        let half = std::array::from_fn(|a| if domain.periodic[a] { 0.5 * length[a] } else { f64::INFINITY });
+        Self { length, half }
+    }
+
+    #[inline(always)]
+    fn minimum_image(&self, mut d: Vector<D>) -> Vector<D> {
+        for a in 0..D {
+            let x = d[a];
+            d[a] = if x > self.half[a] {
+                x - self.length[a]
+            } else if x < -self.half[a] {
+                x + self.length[a]
+            } else {
+                x
+            };
+        }
+        d
+    }
+}
+
 /// What one step did.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct StepStats {
@@ -146,6 +202,7 @@ pub struct Solver<const D: usize, K: Kernel, V: Viscosity> {
     pair_terms: Vec<PairSum<D>>,
     pair_sums: Vec<PairSum<D>>,
     pair_weights: Vec<f64>,
+    pair_inputs: Vec<PairInput<D>>,
     forces_current: bool,
     rebuilt: bool,
     rebuilds: u64,
@@ -186,6 +243,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
             pair_terms: Vec::new(),
             pair_sums: Vec::new(),
             pair_weights: Vec::new(),
+            pair_inputs: Vec::new(),
             forces_current: false,
             rebuilt: false,
             rebuilds: 0,
@@ -305,7 +363,11 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
             rebuild = !self.list_still_exact(particles)?;
         }
         if rebuild {
-            self.neighbours = NeighbourList::build(&self.domain, &particles.positions, self.cutoff())?;
+            let cutoff = self.cutoff();
+            if let Err(e) = self.neighbours.rebuild(&self.domain, &particles.positions, cutoff) {
+                self.neighbours = NeighbourList::default();
+                return Err(e);
+            }
             self.reference_positions.clone_from(&particles.positions);
             self.suspects_checked = 0;
             self.rebuilds += 1;
@@ -424,19 +486,22 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
         let kinds = &particles.kinds;
         let positions = &particles.positions;
         let masses = &particles.masses;
+        // Pairs and sums by rank (the list's cell order); `order` maps a rank to its particle.
+        let order = neighbours.order();
+        let ranks = neighbours.ranks();
         let mut sums = vec![0.0; n];
         let mut buffer = std::mem::take(&mut self.pair_weights);
         neighbours.symmetric_sum(
             &mut sums,
             &mut buffer,
-            |i, j| kernel.value(domain.minimum_image(positions[i] - positions[j]).norm()),
-            |w, j| masses[j] * w,
-            |w, i| masses[i] * w,
+            |k, l| kernel.value(domain.minimum_image(positions[order[k] as usize] - positions[order[l] as usize]).norm()),
+            |w, l| masses[order[l] as usize] * w,
+            |w, k| masses[order[k] as usize] * w,
         );
         self.pair_weights = buffer;
         for (i, rho) in particles.densities.iter_mut().enumerate() {
             if !fluid_only || kinds[i] == ParticleKind::Fluid {
-                *rho = sums[i] + masses[i] * kernel.value(0.0);
+                *rho = sums[ranks[i] as usize] + masses[i] * kernel.value(0.0);
             }
         }
     }
@@ -494,23 +559,45 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
 
     /// The pair forces and density rates (one evaluation per pair), plus the body force:
     /// overwrites the accelerations and density rates.
+    ///
+    /// What the pairs read is first gathered into one record per particle in the neighbour
+    /// list's rank (cell) order, so the pair loop loads a partner with one bounds check from
+    /// memory near its own, instead of from seven arrays in construction order; the sums
+    /// come back by rank and are scattered to the particles once.
     fn add_pair_terms(&mut self, particles: &Particles<D>, mirror: bool) {
         let n = particles.len();
         let h = self.kernel.support_radius();
         let kernel = &self.kernel;
         let neighbours = &self.neighbours;
-        let domain = self.domain;
-        let positions = &particles.positions;
-        let velocities = &self.velocity_estimates;
-        let viscous_velocities = if mirror { &self.viscous_velocities } else { &self.velocity_estimates };
-        let densities = &particles.densities;
-        let masses = &particles.masses;
+        let order = neighbours.order();
         let kinds = &particles.kinds;
-        let scratch = &self.scratch;
         let viscosity = &self.viscosity;
         let body = self.body_acceleration;
         let boundary_continuity = self.density_method == DensityMethod::FluidSummation;
         let continuity = self.density_method == DensityMethod::Continuity;
+        {
+            let positions = &particles.positions;
+            let velocities = &self.velocity_estimates;
+            let viscous_velocities = if mirror { &self.viscous_velocities } else { &self.velocity_estimates };
+            let densities = &particles.densities;
+            let masses = &particles.masses;
+            let scratch = &self.scratch;
+            self.pair_inputs.resize(n, PairInput::default());
+            self.pair_inputs.par_iter_mut().zip(order.par_iter()).for_each(|(input, &i)| {
+                let i = i as usize;
+                *input = PairInput {
+                    position: positions[i],
+                    velocity: velocities[i],
+                    viscous_velocity: viscous_velocities[i],
+                    density: densities[i],
+                    pressure_term: scratch[i].0,
+                    sound_speed: scratch[i].1,
+                    mass: masses[i],
+                };
+            });
+        }
+        let inputs = &self.pair_inputs;
+        let images = PeriodicImages::new(&self.domain);
 
         // One evaluation per pair: G = −(Pᵢ/ρᵢ² + Pⱼ/ρⱼ² + Π) F rᵢⱼ + K vᵢⱼ and s = (vᵢⱼ·rᵢⱼ) F,
         // then aᵢ += mⱼG, aⱼ −= mᵢG, ρ̇ᵢ += mⱼs, ρ̇ⱼ += mᵢs.
@@ -520,38 +607,44 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
         neighbours.symmetric_sum(
             &mut sums,
             &mut buffer,
-            |i, j| {
-                let rij = domain.minimum_image(positions[i] - positions[j]);
+            |k, l| {
+                let (a, b) = (&inputs[k], &inputs[l]);
+                let rij = images.minimum_image(a.position - b.position);
                 let r2 = rij.norm_squared();
                 // No `r2 < h2` test: F = 0 beyond the support (every kernel), which zeroes
                 // each term, and the test would be a data-dependent branch in the skin.
                 let f = kernel.derivative_over_r(r2.sqrt());
-                let vij = velocities[i] - velocities[j];
-                let (pi, ci) = scratch[i];
-                let (pj, cj) = scratch[j];
+                let vij = a.velocity - b.velocity;
                 // Identical to vij unless boundary particles mirror the fluid velocity.
-                let vij_visc = viscous_velocities[i] - viscous_velocities[j];
+                let vij_visc = a.viscous_velocity - b.viscous_velocity;
                 let visc = viscosity.pair(&PairContext {
                     separation: rij,
                     relative_velocity: vij_visc,
                     distance_squared: r2,
                     velocity_dot_separation: vij_visc.dot(&rij),
                     kernel_factor: f,
-                    densities: (densities[i], densities[j]),
-                    sound_speeds: (ci, cj),
+                    densities: (a.density, b.density),
+                    sound_speeds: (a.sound_speed, b.sound_speed),
                     support_radius: h,
                 });
                 PairSum {
-                    acceleration: rij * (-(pi + pj + visc.radial) * f) + vij_visc * visc.along_velocity,
+                    acceleration: rij * (-(a.pressure_term + b.pressure_term + visc.radial) * f) + vij_visc * visc.along_velocity,
                     density_rate: vij.dot(&rij) * f,
                 }
             },
-            |t, j| PairSum { acceleration: t.acceleration * masses[j], density_rate: t.density_rate * masses[j] },
-            |t, i| PairSum { acceleration: t.acceleration * (-masses[i]), density_rate: t.density_rate * masses[i] },
+            |t, l| {
+                let m = inputs[l].mass;
+                PairSum { acceleration: t.acceleration * m, density_rate: t.density_rate * m }
+            },
+            |t, k| {
+                let m = inputs[k].mass;
+                PairSum { acceleration: t.acceleration * (-m), density_rate: t.density_rate * m }
+            },
         );
         self.pair_terms = buffer;
+        let ranks = neighbours.ranks();
         self.accelerations.par_iter_mut().zip(self.density_rates.par_iter_mut()).enumerate().for_each(|(i, (acc, drho))| {
-            let s = sums[i];
+            let s = sums[ranks[i] as usize];
             *acc = if kinds[i] == ParticleKind::Fluid { s.acceleration + body } else { Vector::<D>::zeros() };
             *drho = if continuity || (boundary_continuity && kinds[i] == ParticleKind::Boundary) { s.density_rate } else { 0.0 };
         });

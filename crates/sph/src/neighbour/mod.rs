@@ -256,98 +256,112 @@ impl<const D: usize> CellList<D> {
 }
 
 impl<const D: usize> CellList<D> {
-    /// Every pair closer than √`cutoff2` once, as (smaller, larger) index, by the half
-    /// stencil: each cell against itself (later members only) and its (3^D − 1)/2 forward
-    /// neighbours (offset o with its first non-zero component +1), so each candidate pair is
-    /// looked at once instead of twice. `sorted_positions` are the positions in
-    /// [`CellList::sorted_indices`] order. Needs every position inside the box along periodic
-    /// axes and at least 3 cells along each periodic axis (then no two stencil cells
-    /// coincide and the periodic shift gives the minimum image exactly). Chunks of cells in
-    /// cell order: the pairs' order is a function of the positions only.
-    fn half_stencil_pairs(&self, sorted_positions: &[Vector<D>], cutoff2: f64) -> Vec<Vec<(u32, u32)>> {
-        // The coordinates axis by axis (structure of arrays), so the distance loop of `scan`
-        // vectorises.
-        let axes: [Vec<f64>; D] = std::array::from_fn(|a| sorted_positions.iter().map(|x| x[a]).collect());
-        let total: usize = self.counts.iter().product();
+    /// The candidate ranges of cell `coords`'s forward half stencil: for each run of
+    /// [`forward_runs`] the pieces (split where the run crosses a periodic boundary) as
+    /// `(start, end, shift)` in [`CellList::sorted_indices`] order, `xⱼ + shift` being the
+    /// image of a member j nearest to the cell. Needs at least 3 cells along each periodic
+    /// axis (then no two stencil cells coincide and the shift gives the minimum image).
+    fn forward_pieces(&self, coords: &[usize; D], runs: &[([i64; D], i64, i64)], pieces: &mut Vec<(usize, usize, Vector<D>)>) {
+        pieces.clear();
         let last = D - 1;
-        let runs = forward_runs::<D>();
-        let lengths: [f64; D] = std::array::from_fn(|a| self.upper[a] - self.origin[a]);
         let n_last = self.counts[last] as i64;
-        const CELLS: usize = 64;
-        (0..total.div_ceil(CELLS))
-            .into_par_iter()
-            .map(|chunk| {
-                let mut pairs: Vec<(u32, u32)> = Vec::new();
-                let mut coords = [0usize; D];
-                for c in chunk * CELLS..((chunk + 1) * CELLS).min(total) {
-                    let (lo, hi) = (self.cell_start[c], self.cell_start[c + 1]);
-                    if lo == hi {
-                        continue;
+        'runs: for &(o, k_lo, k_hi) in runs {
+            // The row of cells: every axis but the last, with its periodic shift.
+            let mut row = 0usize;
+            let mut shift = Vector::<D>::zeros();
+            for a in 0..last {
+                let n = self.counts[a] as i64;
+                let mut k = coords[a] as i64 + o[a];
+                if self.periodic[a] {
+                    if k < 0 {
+                        k += n;
+                        shift[a] = -(self.upper[a] - self.origin[a]);
+                    } else if k >= n {
+                        k -= n;
+                        shift[a] = self.upper[a] - self.origin[a];
                     }
-                    let mut rest = c;
-                    for a in (0..D).rev() {
-                        coords[a] = rest % self.counts[a];
-                        rest /= self.counts[a];
-                    }
-                    let members = &self.sorted[lo..hi];
-                    let xs = &sorted_positions[lo..hi];
-                    for (k, (&i, xi)) in members.iter().zip(xs).enumerate() {
-                        let from = lo + k + 1;
-                        scan(&mut pairs, i, xi, &members[k + 1..], std::array::from_fn(|a| &axes[a][from..hi]), cutoff2);
-                    }
-                    'runs: for &(o, k_lo, k_hi) in &runs {
-                        // The row of cells: every axis but the last, with its periodic shift.
-                        let mut row = 0usize;
-                        let mut shift = Vector::<D>::zeros();
-                        for a in 0..last {
-                            let n = self.counts[a] as i64;
-                            let mut k = coords[a] as i64 + o[a];
-                            if self.periodic[a] {
-                                if k < 0 {
-                                    k += n;
-                                    shift[a] = -lengths[a];
-                                } else if k >= n {
-                                    k -= n;
-                                    shift[a] = lengths[a];
-                                }
-                            } else if k < 0 || k >= n {
-                                continue 'runs;
-                            }
-                            row = row * self.counts[a] + k as usize;
-                        }
-                        // Along the last axis: the pieces of the run with one periodic image
-                        // each (segment −1, 0 or +1 of the box), or the part inside an open axis.
-                        let (mut k, k_end) = (coords[last] as i64 + k_lo, coords[last] as i64 + k_hi);
-                        if !self.periodic[last] {
-                            k = k.max(0);
-                        }
-                        while k <= k_end {
-                            let segment = k.div_euclid(n_last);
-                            if !self.periodic[last] && segment != 0 {
-                                break;
-                            }
-                            let piece_end = k_end.min((segment + 1) * n_last - 1);
-                            shift[last] = segment as f64 * lengths[last];
-                            let first = row * self.counts[last] + (k - segment * n_last) as usize;
-                            let end = row * self.counts[last] + (piece_end - segment * n_last) as usize;
-                            let (lo2, hi2) = (self.cell_start[first], self.cell_start[end + 1]);
-                            k = piece_end + 1;
-                            if lo2 == hi2 {
-                                continue;
-                            }
-                            let others = &self.sorted[lo2..hi2];
-                            let xs2: [&[f64]; D] = std::array::from_fn(|a| &axes[a][lo2..hi2]);
-                            for (&i, xi) in members.iter().zip(xs) {
-                                // The image of a member of the run nearest to xᵢ is xⱼ + shift.
-                                scan(&mut pairs, i, &(xi - shift), others, xs2, cutoff2);
-                            }
-                        }
-                    }
+                } else if k < 0 || k >= n {
+                    continue 'runs;
                 }
-                pairs
-            })
-            .collect()
+                row = row * self.counts[a] + k as usize;
+            }
+            // Along the last axis: the pieces of the run with one periodic image each
+            // (segment −1, 0 or +1 of the box), or the part inside an open axis.
+            let (mut k, k_end) = (coords[last] as i64 + k_lo, coords[last] as i64 + k_hi);
+            if !self.periodic[last] {
+                k = k.max(0);
+            }
+            while k <= k_end {
+                let segment = k.div_euclid(n_last);
+                if !self.periodic[last] && segment != 0 {
+                    break;
+                }
+                let piece_end = k_end.min((segment + 1) * n_last - 1);
+                shift[last] = segment as f64 * (self.upper[last] - self.origin[last]);
+                let first = row * self.counts[last] + (k - segment * n_last) as usize;
+                let end = row * self.counts[last] + (piece_end - segment * n_last) as usize;
+                let (lo, hi) = (self.cell_start[first], self.cell_start[end + 1]);
+                k = piece_end + 1;
+                if lo < hi {
+                    pieces.push((lo, hi, shift));
+                }
+            }
+        }
     }
+
+    /// The half-stencil rows in cell order: for each particle, by its rank r in
+    /// [`CellList::sorted_indices`], the ranks of the partners closer than √`cutoff2` among
+    /// the later members of its cell and the members of the (3^D − 1)/2 forward cells (offset
+    /// o with its first non-zero component +1), so each candidate pair is looked at once. Rows
+    /// come out grouped by rank, in chunks of cells, so no sort is needed to number the pairs.
+    /// `axes[a * n + r]` is coordinate a of rank r. The rows are a function of the positions
+    /// only (the same on any number of threads).
+    fn half_stencil_rows(&self, axes: &[f64], cutoff2: f64, chunks: &mut Vec<RowChunk>) {
+        let n = self.sorted.len();
+        let axis = |a: usize| &axes[a * n..(a + 1) * n];
+        let total: usize = self.counts.iter().product();
+        let runs = forward_runs::<D>();
+        chunks.resize_with(total.div_ceil(CELLS_PER_CHUNK), RowChunk::default);
+        chunks.par_iter_mut().enumerate().for_each(|(chunk, out)| {
+            out.lens.clear();
+            out.rows.clear();
+            let mut pieces = Vec::new();
+            let mut coords = [0usize; D];
+            for c in chunk * CELLS_PER_CHUNK..((chunk + 1) * CELLS_PER_CHUNK).min(total) {
+                let (lo, hi) = (self.cell_start[c], self.cell_start[c + 1]);
+                if lo == hi {
+                    continue;
+                }
+                let mut rest = c;
+                for a in (0..D).rev() {
+                    coords[a] = rest % self.counts[a];
+                    rest /= self.counts[a];
+                }
+                self.forward_pieces(&coords, &runs, &mut pieces);
+                for r in lo..hi {
+                    let before = out.rows.len();
+                    let xi = Vector::<D>::from_fn(|a, _| axis(a)[r]);
+                    scan(&mut out.rows, r + 1, &xi, std::array::from_fn(|a| &axis(a)[r + 1..hi]), cutoff2);
+                    for &(lo2, hi2, shift) in &pieces {
+                        // The image of a member of the piece nearest to xᵢ is xⱼ + shift.
+                        scan(&mut out.rows, lo2, &(xi - shift), std::array::from_fn(|a| &axis(a)[lo2..hi2]), cutoff2);
+                    }
+                    out.lens.push((out.rows.len() - before) as u32);
+                }
+            }
+        });
+    }
+}
+
+/// Cells per parallel task of the half-stencil search.
+const CELLS_PER_CHUNK: usize = 64;
+
+/// One parallel task's rows: the row length of each of its particles (in rank order) and
+/// the partners' ranks, row after row. Kept between builds (no allocation once grown).
+#[derive(Debug, Clone, Default)]
+struct RowChunk {
+    lens: Vec<u32>,
+    rows: Vec<u32>,
 }
 
 /// The forward half of the cell stencil as runs along the last axis: for each offset of the
@@ -375,17 +389,18 @@ fn forward_runs<const D: usize>() -> Vec<([i64; D], i64, i64)> {
     runs
 }
 
-/// Appends (min, max) of (i, j) for every candidate j (coordinates `xs[axis][k]`) closer to
+/// Appends the rank `base + k` of every candidate k (coordinates `xs[axis][k]`) closer to
 /// `xi` than √`cutoff2`: the squared distances of a block of candidates first (a loop the
 /// compiler vectorises), then the few partners among them (hits are ~15% of candidates, so
 /// the branch is well predicted).
 #[inline(always)]
-fn scan<const D: usize>(pairs: &mut Vec<(u32, u32)>, i: u32, xi: &Vector<D>, js: &[u32], xs: [&[f64]; D], cutoff2: f64) {
+fn scan<const D: usize>(rows: &mut Vec<u32>, base: usize, xi: &Vector<D>, xs: [&[f64]; D], cutoff2: f64) {
     const BLOCK: usize = 32;
     let mut d2 = [0.0f64; BLOCK];
+    let count = xs[0].len();
     let mut start = 0;
-    while start < js.len() {
-        let len = BLOCK.min(js.len() - start);
+    while start < count {
+        let len = BLOCK.min(count - start);
         d2[..len].fill(0.0);
         for (a, coords) in xs.iter().enumerate() {
             let c = xi[a];
@@ -396,176 +411,223 @@ fn scan<const D: usize>(pairs: &mut Vec<(u32, u32)>, i: u32, xi: &Vector<D>, js:
         }
         for (k, &d) in d2[..len].iter().enumerate() {
             if d < cutoff2 {
-                let j = js[start + k];
-                pairs.push((i.min(j), i.max(j)));
+                rows.push((base + start + k) as u32);
             }
         }
         start += len;
     }
 }
 
-/// A half neighbour list: every pair i < j with |rᵢⱼ| < cutoff (minimum image) once.
+/// A half neighbour list in cell order: every pair with |rᵢⱼ| < cutoff (minimum image) once.
 ///
-/// Pair `p` has `first[p] = i < second[p] = j`. Pairs are numbered by their first particle
-/// (`offsets[i]..offsets[i + 1]` are the pairs of i with larger partners, in cell-list
-/// order), and a transposed index lists, for each j, the pairs in which it is the second
-/// member (ascending pair number). The forces are evaluated once per pair and gathered per
-/// particle through these two indices in a fixed order, so the result does not depend on
-/// the number of threads.
+/// **Ranks.** At each build the particles are numbered in the cell order of the build's cell
+/// list (`order()[r]` is the particle of rank r, `ranks()[i]` the rank of particle i); the
+/// rows, pair members and [`NeighbourList::symmetric_sum`] work on ranks, so a caller that
+/// lays its per-particle data out in rank order reads it almost in sequence (a particle's
+/// partners are in its own and the adjacent cells). The particles themselves keep their
+/// order: the mapping is the caller's (see `Solver`, docs/decisions.md "Particle order").
+///
+/// Pair `p` has members `first[p]` (the rank whose row holds it: the particle whose cell
+/// scanned the other's) and `second[p]`. Pairs are numbered by their first member
+/// (`offsets[r]..offsets[r + 1]` is r's row), and a transposed index lists, for each rank,
+/// the pairs in which it is the second member (ascending pair number). The forces are
+/// evaluated once per pair and gathered per particle through these two indices in a fixed
+/// order, so the result does not depend on the number of threads. The list's arrays are
+/// reused by [`NeighbourList::rebuild`] (no allocation once grown).
 #[derive(Debug, Clone, Default)]
 pub struct NeighbourList {
+    order: Vec<u32>,
+    rank: Vec<u32>,
     offsets: Vec<usize>,
     first: Vec<u32>,
     second: Vec<u32>,
     in_offsets: Vec<usize>,
     in_pairs: Vec<u32>,
     cutoff: f64,
+    /// Build scratch: coordinates by rank, axis by axis (`axes[a * n + r]`).
+    axes: Vec<f64>,
+    /// Build scratch: each parallel task's rows.
+    chunks: Vec<RowChunk>,
 }
 
 impl NeighbourList {
-    /// Builds the list with a cell list (in parallel over particles; deterministic order).
+    /// Builds the list with a cell list (in parallel over cells; deterministic order).
     pub fn build<const D: usize>(domain: &Domain<D>, positions: &[Vector<D>], cutoff: f64) -> Result<Self, SphError> {
+        let mut list = Self::default();
+        list.rebuild(domain, positions, cutoff)?;
+        Ok(list)
+    }
+
+    /// Rebuilds the list in place for `positions`, reusing its arrays.
+    pub fn rebuild<const D: usize>(&mut self, domain: &Domain<D>, positions: &[Vector<D>], cutoff: f64) -> Result<(), SphError> {
         let n = positions.len();
-        if n > u32::MAX as usize {
-            return Err(SphError::InvalidParameter { field: "particles", value: n as f64, reason: "at most 2^32 − 1 particles".into() });
+        if n >= u32::MAX as usize {
+            return Err(SphError::InvalidParameter {
+                field: "particles", value: n as f64, reason: "fewer than 2^32 − 1 particles".into()
+            });
         }
         let cells = CellList::build(domain, positions, cutoff)?;
-        let cutoff2 = cutoff * cutoff;
-        // Positions copied in cell order: each candidate cell is then one contiguous run of
-        // memory instead of scattered loads.
-        let sorted = cells.sorted_indices();
+        self.cutoff = cutoff;
+        self.order.clear();
+        self.order.extend_from_slice(cells.sorted_indices());
+        self.rank.clear();
+        self.rank.resize(n, 0);
+        for (r, &i) in self.order.iter().enumerate() {
+            self.rank[i as usize] = r as u32;
+        }
+        // Coordinates in rank order, axis by axis: each candidate cell is one contiguous run
+        // of memory, and the distance loop of `scan` vectorises.
+        self.axes.clear();
+        for a in 0..D {
+            self.axes.extend(self.order.iter().map(|&i| positions[i as usize][a]));
+        }
         // The shifted search needs every position inside the box along periodic axes (the
         // integrators keep them wrapped; a user's raw input may not be).
         let inside = positions.iter().all(|x| (0..D).all(|a| !domain.periodic[a] || (x[a] >= domain.lower[a] && x[a] < domain.upper[a])));
-        let sorted_positions: Vec<Vector<D>> = sorted.iter().map(|&j| positions[j as usize]).collect();
+        let mut chunks = std::mem::take(&mut self.chunks);
         if inside && (0..D).all(|a| !domain.periodic[a] || cells.counts[a] >= 3) {
-            return Ok(Self::from_pairs(n, cells.half_stencil_pairs(&sorted_positions, cutoff2), cutoff));
+            cells.half_stencil_rows(&self.axes, cutoff * cutoff, &mut chunks);
+        } else {
+            self.full_stencil_rows(&cells, domain, positions, inside, &mut chunks);
         }
+        self.assemble(&chunks);
+        self.chunks = chunks;
+        Ok(())
+    }
+
+    /// The rows by the full stencil with a rank filter (later ranks only) and, where
+    /// neighbour cells may coincide or positions lie outside the box, the minimum image.
+    fn full_stencil_rows<const D: usize>(
+        &self,
+        cells: &CellList<D>,
+        domain: &Domain<D>,
+        positions: &[Vector<D>],
+        inside: bool,
+        chunks: &mut Vec<RowChunk>,
+    ) {
         const CHUNK: usize = 512;
-        let chunks: Vec<(Vec<usize>, Vec<u32>)> = positions
-            .par_chunks(CHUNK)
-            .enumerate()
-            .map(|(chunk, xs)| {
-                let mut lens = Vec::with_capacity(xs.len());
-                let mut rows = Vec::with_capacity(xs.len() * 16);
-                for (k, xi) in xs.iter().enumerate() {
-                    let i = (chunk * CHUNK + k) as u32;
-                    let before = rows.len();
-                    if inside {
-                        // Wrapped positions: the cell's periodic shift replaces the per-pair
-                        // minimum image (the costliest part of this loop, measured).
-                        cells.for_each_adjacent_shifted(xi, |range, shift, exact| {
-                            let xs = xi - shift;
-                            for (&j, xj) in sorted[range.clone()].iter().zip(&sorted_positions[range]) {
-                                if j > i {
-                                    let d = if exact { xs - xj } else { domain.minimum_image(xi - xj) };
-                                    if d.norm_squared() < cutoff2 {
-                                        rows.push(j);
-                                    }
-                                }
+        let n = positions.len();
+        let cutoff2 = self.cutoff * self.cutoff;
+        let order = &self.order;
+        let sorted_position = |l: usize| positions[order[l] as usize];
+        chunks.resize_with(n.div_ceil(CHUNK), RowChunk::default);
+        chunks.par_iter_mut().enumerate().for_each(|(chunk, out)| {
+            out.lens.clear();
+            out.rows.clear();
+            for r in chunk * CHUNK..((chunk + 1) * CHUNK).min(n) {
+                let before = out.rows.len();
+                let xi = sorted_position(r);
+                if inside {
+                    // Wrapped positions: the cell's periodic shift replaces the per-pair
+                    // minimum image (the costliest part of this loop, measured).
+                    cells.for_each_adjacent_shifted(&xi, |range, shift, exact| {
+                        let xs = xi - shift;
+                        for l in range.filter(|&l| l > r) {
+                            let xj = sorted_position(l);
+                            let d = if exact { xs - xj } else { domain.minimum_image(xi - xj) };
+                            if d.norm_squared() < cutoff2 {
+                                out.rows.push(l as u32);
                             }
-                        });
-                    } else {
-                        cells.for_each_adjacent_range(xi, |range| {
-                            for (&j, xj) in sorted[range.clone()].iter().zip(&sorted_positions[range]) {
-                                if j > i && domain.minimum_image(xi - xj).norm_squared() < cutoff2 {
-                                    rows.push(j);
-                                }
+                        }
+                    });
+                } else {
+                    cells.for_each_adjacent_range(&xi, |range| {
+                        for l in range.filter(|&l| l > r) {
+                            if domain.minimum_image(xi - sorted_position(l)).norm_squared() < cutoff2 {
+                                out.rows.push(l as u32);
                             }
-                        });
-                    }
-                    lens.push(rows.len() - before);
+                        }
+                    });
                 }
-                (lens, rows)
-            })
-            .collect();
-        let total: usize = chunks.iter().map(|c| c.1.len()).sum();
-        let mut offsets = Vec::with_capacity(n + 1);
-        offsets.push(0);
-        let mut second = Vec::with_capacity(total);
-        let mut first = Vec::with_capacity(total);
-        for (lens, rows) in chunks {
-            for l in lens {
-                let i = offsets.len() - 1;
-                offsets.push(offsets[i] + l);
-                first.extend(std::iter::repeat_n(i as u32, l));
+                out.lens.push((out.rows.len() - before) as u32);
             }
-            second.extend_from_slice(&rows);
-        }
-        Ok(Self::with_transpose(n, offsets, first, second, cutoff))
+        });
     }
 
-    /// The list from pairs (i < j) found in a fixed order: rows by first member, each in the
-    /// order found (a stable counting sort).
-    fn from_pairs(n: usize, chunks: Vec<Vec<(u32, u32)>>, cutoff: f64) -> Self {
-        let total: usize = chunks.iter().map(Vec::len).sum();
-        let mut offsets = vec![0usize; n + 1];
-        for &(i, _) in chunks.iter().flatten() {
-            offsets[i as usize + 1] += 1;
+    /// Numbers the pairs row after row (the chunks are in rank order) and builds the
+    /// transposed index by a counting sort over the second members (stable: ascending pair).
+    fn assemble(&mut self, chunks: &[RowChunk]) {
+        let n = self.order.len();
+        self.offsets.clear();
+        self.offsets.push(0);
+        self.first.clear();
+        self.second.clear();
+        let mut r = 0u32;
+        for chunk in chunks {
+            for &len in &chunk.lens {
+                self.offsets.push(self.offsets[r as usize] + len as usize);
+                self.first.extend(std::iter::repeat_n(r, len as usize));
+                r += 1;
+            }
+            self.second.extend_from_slice(&chunk.rows);
         }
-        for i in 0..n {
-            offsets[i + 1] += offsets[i];
-        }
-        let mut fill = offsets.clone();
-        let mut first = vec![0u32; total];
-        let mut second = vec![0u32; total];
-        for &(i, j) in chunks.iter().flatten() {
-            let at = &mut fill[i as usize];
-            first[*at] = i;
-            second[*at] = j;
-            *at += 1;
-        }
-        Self::with_transpose(n, offsets, first, second, cutoff)
-    }
-
-    /// Adds the transposed index to rows `offsets`, `first`, `second`.
-    fn with_transpose(n: usize, offsets: Vec<usize>, first: Vec<u32>, second: Vec<u32>, cutoff: f64) -> Self {
-        let total = second.len();
-        // Transpose by a counting sort over the second members (stable: ascending pair).
-        let mut in_offsets = vec![0usize; n + 1];
-        for &j in &second {
-            in_offsets[j as usize + 1] += 1;
+        debug_assert_eq!(r as usize, n);
+        self.in_offsets.clear();
+        self.in_offsets.resize(n + 1, 0);
+        for &j in &self.second {
+            self.in_offsets[j as usize + 1] += 1;
         }
         for j in 0..n {
-            in_offsets[j + 1] += in_offsets[j];
+            self.in_offsets[j + 1] += self.in_offsets[j];
         }
-        let mut fill = in_offsets.clone();
-        let mut in_pairs = vec![0u32; total];
-        for (p, &j) in second.iter().enumerate() {
-            in_pairs[fill[j as usize]] = p as u32;
-            fill[j as usize] += 1;
+        self.in_pairs.clear();
+        self.in_pairs.resize(self.second.len(), 0);
+        // The fill pointers: `in_offsets` shifted by one slot, restored by the fill itself.
+        for (p, &j) in self.second.iter().enumerate() {
+            let at = &mut self.in_offsets[j as usize];
+            self.in_pairs[*at] = p as u32;
+            *at += 1;
         }
-        Self { offsets, first, second, in_offsets, in_pairs, cutoff }
+        for j in (0..n).rev() {
+            self.in_offsets[j + 1] = self.in_offsets[j];
+        }
+        if n > 0 {
+            self.in_offsets[0] = 0;
+        }
     }
 
-    /// Pair numbers and partners of particle `i`'s pairs with larger partners.
+    /// Particles in rank order: `order()[r]` is the particle of rank r (the build's cell order).
     #[inline]
-    pub fn upper(&self, i: usize) -> (std::ops::Range<usize>, &[u32]) {
-        let r = self.offsets[i]..self.offsets[i + 1];
-        let s = &self.second[r.clone()];
-        (r, s)
+    pub fn order(&self) -> &[u32] {
+        &self.order
     }
 
-    /// Pair numbers in which particle `j` is the second (larger) member.
+    /// Rank of each particle: `ranks()[i]` is particle i's position in [`NeighbourList::order`].
     #[inline]
-    pub fn lower_pairs(&self, j: usize) -> &[u32] {
-        &self.in_pairs[self.in_offsets[j]..self.in_offsets[j + 1]]
+    pub fn ranks(&self) -> &[u32] {
+        &self.rank
     }
 
-    /// First (smaller) member of pair `p`.
+    /// Pair numbers and partner ranks of the row of rank `r`.
+    #[inline]
+    pub fn upper(&self, r: usize) -> (std::ops::Range<usize>, &[u32]) {
+        let range = self.offsets[r]..self.offsets[r + 1];
+        let s = &self.second[range.clone()];
+        (range, s)
+    }
+
+    /// Pair numbers in which rank `r` is the second member.
+    #[inline]
+    pub fn lower_pairs(&self, r: usize) -> &[u32] {
+        &self.in_pairs[self.in_offsets[r]..self.in_offsets[r + 1]]
+    }
+
+    /// Rank of the first member (the row holding it) of pair `p`.
     #[inline]
     pub fn first(&self, p: usize) -> usize {
         self.first[p] as usize
     }
 
-    /// Calls `f(j)` for every neighbour of `i` (larger partners first, then smaller).
+    /// Calls `f(j)` for every neighbour j of particle `i` (particle indices, not ranks; its
+    /// row first, then the pairs in which it is the second member).
     #[inline]
     pub fn for_each_neighbour(&self, i: usize, mut f: impl FnMut(usize)) {
-        for &j in self.upper(i).1 {
-            f(j as usize);
+        let r = self.rank[i] as usize;
+        for &l in self.upper(r).1 {
+            f(self.order[l as usize] as usize);
         }
-        for &p in self.lower_pairs(i) {
-            f(self.first[p as usize] as usize);
+        for &p in self.lower_pairs(r) {
+            f(self.order[self.first[p as usize] as usize] as usize);
         }
     }
 
@@ -591,15 +653,24 @@ impl NeighbourList {
 
     /// The unique pairs `(i, j)`, `i < j`, sorted.
     pub fn pairs(&self) -> Vec<(usize, usize)> {
-        let mut p: Vec<(usize, usize)> = self.first.iter().zip(&self.second).map(|(&i, &j)| (i as usize, j as usize)).collect();
+        let mut p: Vec<(usize, usize)> = self
+            .first
+            .iter()
+            .zip(&self.second)
+            .map(|(&k, &l)| {
+                let (i, j) = (self.order[k as usize] as usize, self.order[l as usize] as usize);
+                (i.min(j), i.max(j))
+            })
+            .collect();
         p.sort_unstable();
         p
     }
 
-    /// Evaluates `eval(i, j)` once per pair (in parallel) and sums the per-particle
-    /// contributions deterministically: `out[i] += to_first(value, j)` over i's upper pairs
-    /// in order, then `out[j] += to_second(value, i)` over j's lower pairs in order.
-    /// `buffer` is scratch reused between calls.
+    /// Evaluates `eval(k, l)` once per pair (ranks: k the row, l the partner; in parallel)
+    /// and sums the contributions per rank deterministically: `out[k] += to_first(value, l)`
+    /// over k's row in order, then `out[l] += to_second(value, k)` over the pairs in which l
+    /// is the second member, in ascending pair order. `out` is indexed by rank; `buffer` is
+    /// scratch reused between calls. Nothing is allocated once `buffer` has grown.
     pub fn symmetric_sum<T, A>(
         &self,
         out: &mut [A],
@@ -611,7 +682,6 @@ impl NeighbourList {
         T: Copy + Default + Send + Sync,
         A: Copy + Default + std::ops::AddAssign + Send,
     {
-        const BLOCK: usize = 256;
         let n = self.len();
         // Every slot is overwritten below (each pair belongs to exactly one particle's upper
         // range), so only a size change needs filling: a serial memset of the whole buffer
@@ -620,41 +690,57 @@ impl NeighbourList {
             buffer.clear();
             buffer.resize(self.pair_count(), T::default());
         }
-        // Split the pair buffer at particle-block boundaries: block b owns the pairs of its
-        // particles, so blocks write disjoint slices.
-        let mut slices = Vec::with_capacity(n.div_ceil(BLOCK));
-        let mut rest: &mut [T] = buffer.as_mut_slice();
-        for b in 0..n.div_ceil(BLOCK) {
-            let lo = self.offsets[b * BLOCK];
-            let hi = self.offsets[((b + 1) * BLOCK).min(n)];
-            let (head, tail) = rest.split_at_mut(hi - lo);
-            slices.push(head);
-            rest = tail;
-        }
-        out.par_chunks_mut(BLOCK).zip(slices.into_par_iter()).enumerate().for_each(|(b, (outs, pairs))| {
-            let base_pair = self.offsets[b * BLOCK];
+        let evaluate_block = |b: usize, outs: &mut [A], pairs: &mut [T]| {
+            let base_pair = self.offsets[b * SUM_BLOCK];
             for (k, acc) in outs.iter_mut().enumerate() {
-                let i = b * BLOCK + k;
+                let r = b * SUM_BLOCK + k;
                 let mut sum = A::default();
-                let (range, partners) = self.upper(i);
-                for (p, &j) in range.zip(partners) {
-                    let v = eval(i, j as usize);
+                let (range, partners) = self.upper(r);
+                for (p, &l) in range.zip(partners) {
+                    let v = eval(r, l as usize);
                     pairs[p - base_pair] = v;
-                    sum += to_first(&v, j as usize);
+                    sum += to_first(&v, l as usize);
                 }
                 *acc = sum;
             }
-        });
+        };
+        self.for_blocks(0, n.div_ceil(SUM_BLOCK), &mut out[..n], buffer.as_mut_slice(), &evaluate_block);
         let buffer = &*buffer;
-        out.par_iter_mut().enumerate().for_each(|(j, acc)| {
+        out[..n].par_iter_mut().enumerate().for_each(|(l, acc)| {
             let mut sum = *acc;
-            for &p in self.lower_pairs(j) {
+            for &p in self.lower_pairs(l) {
                 sum += to_second(&buffer[p as usize], self.first[p as usize] as usize);
             }
             *acc = sum;
         });
     }
+
+    /// Runs `f(block, outs, pairs)` for blocks `b0..b1` of [`SUM_BLOCK`] ranks, `outs` and
+    /// `pairs` the slices of `out` and the pair buffer those ranks own (their rows), split in
+    /// halves by `rayon::join`: disjoint writes without a vector of slices per call.
+    fn for_blocks<T: Send, A: Send>(
+        &self,
+        b0: usize,
+        b1: usize,
+        outs: &mut [A],
+        pairs: &mut [T],
+        f: &(impl Fn(usize, &mut [A], &mut [T]) + Sync),
+    ) {
+        match b1 - b0 {
+            0 => {}
+            1 => f(b0, outs, pairs),
+            _ => {
+                let mid = b0 + (b1 - b0) / 2;
+                let (oa, ob) = outs.split_at_mut((mid - b0) * SUM_BLOCK);
+                let (pa, pb) = pairs.split_at_mut(self.offsets[mid * SUM_BLOCK] - self.offsets[b0 * SUM_BLOCK]);
+                rayon::join(|| self.for_blocks(b0, mid, oa, pa, f), || self.for_blocks(mid, b1, ob, pb, f));
+            }
+        }
+    }
 }
+
+/// Ranks per task of [`NeighbourList::symmetric_sum`]'s evaluation.
+const SUM_BLOCK: usize = 256;
 
 /// All pairs `(i, j)`, `i < j`, closer than `cutoff` (minimum image), by the O(N²) search:
 /// the reference the cell list is tested against.
