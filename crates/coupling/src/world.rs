@@ -24,7 +24,7 @@ use crate::contact::CosineContact;
 use crate::surface::{swept_crossings, Crossing, CrossingGuard, SurfaceContact, SurfaceContactParameters, WallForceLaw, WallSurface};
 use crate::terms::{AxialAnchor, ContactScratch, CoupledState, FluidMembraneContact, MembraneRepulsion, SealedWallContact};
 use crate::{CouplingError, StepError};
-use peristalsis_core::{paper, ForceTerm, Vector};
+use peristalsis_core::{paper, Domain, ForceTerm, Vector};
 use peristalsis_lsm::{LumenParameters, LumenSupport, Membrane, SpringNetwork, TransverseAnchor, TransverseAnchorParameters};
 use peristalsis_sph::kernel::Kernel;
 use peristalsis_sph::neighbour::CellList;
@@ -423,13 +423,15 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
     fn bin_for_contact(&mut self) {
         let domain = &self.sph.domain;
         let cells = &mut self.scratch.contact;
-        cells.fluid_cells = CellList::build(domain, &self.fluid.positions, self.params.contact.cutoff).ok();
-        cells.membrane_cells = None;
-        if let (Some(rep), true) = (self.params.membrane_repulsion, cells.fluid_cells.is_some()) {
-            cells.membrane_cells = CellList::build(domain, &self.membrane.positions, rep.cutoff).ok();
-            if cells.membrane_cells.is_none() {
-                cells.fluid_cells = None;
+        rebin(&mut cells.fluid_cells, domain, &self.fluid.positions, self.params.contact.cutoff);
+        match self.params.membrane_repulsion {
+            Some(rep) if cells.fluid_cells.is_some() => {
+                rebin(&mut cells.membrane_cells, domain, &self.membrane.positions, rep.cutoff);
+                if cells.membrane_cells.is_none() {
+                    cells.fluid_cells = None;
+                }
             }
+            _ => cells.membrane_cells = None,
         }
     }
 
@@ -553,4 +555,12 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
     pub fn total_momentum(&self) -> Vector<D> {
         self.fluid.fluid_momentum() * self.fluid_mass_factor() + self.membrane.momentum()
     }
+}
+
+/// Bins `positions` into the cell list in `slot`, rebuilt in place (its arrays reused, so a
+/// step allocates nothing); `None` where binning fails (a periodic axis shorter than two
+/// cutoffs).
+fn rebin<const D: usize>(slot: &mut Option<CellList<D>>, domain: &Domain<D>, positions: &[Vector<D>], cutoff: f64) {
+    let mut cells = slot.take().unwrap_or_else(|| CellList::empty(domain));
+    *slot = cells.rebuild(domain, positions, cutoff).is_ok().then_some(cells);
 }

@@ -191,6 +191,10 @@ pub struct Solver<const D: usize, K: Kernel, V: Viscosity> {
     external: Vec<Box<dyn ForceTerm<D, Particles<D>>>>,
     skin: f64,
     neighbours: NeighbourList,
+    /// Storage of the cell lists of the builds and of `list_still_exact` (reused).
+    cells: CellList<D>,
+    /// Storage of `list_still_exact`'s suspects (reused).
+    suspects: Vec<usize>,
     reference_positions: Vec<Vector<D>>,
     /// Suspects checked by `list_still_exact` since the last build.
     suspects_checked: usize,
@@ -233,6 +237,8 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
             external: Vec::new(),
             skin: 0.1,
             neighbours: NeighbourList::default(),
+            cells: CellList::empty(&domain),
+            suspects: Vec::new(),
             reference_positions: Vec::new(),
             suspects_checked: 0,
             accelerations: Vec::new(),
@@ -364,7 +370,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
         }
         if rebuild {
             let cutoff = self.cutoff();
-            if let Err(e) = self.neighbours.rebuild(&self.domain, &particles.positions, cutoff) {
+            if let Err(e) = self.neighbours.rebuild_with(&mut self.cells, &self.domain, &particles.positions, cutoff) {
                 self.neighbours = NeighbourList::default();
                 return Err(e);
             }
@@ -400,15 +406,23 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
             return Ok(true);
         }
         let threshold = skin - d_max;
-        let suspects: Vec<usize> = (0..positions.len()).into_par_iter().filter(|&i| displacement(i) >= threshold).collect();
+        // Serial into a kept buffer: ~N norms, negligible next to a step, and no allocation.
+        let mut suspects = std::mem::take(&mut self.suspects);
+        suspects.clear();
+        suspects.extend((0..positions.len()).filter(|&i| displacement(i) >= threshold));
         // Checking a suspect costs a few times what binning a particle does in a build, so the
         // checks since the last build may cover at most a quarter of the particles in all.
         self.suspects_checked += suspects.len();
         if self.suspects_checked > positions.len() / 4 {
+            self.suspects = suspects;
             return Ok(false);
         }
         let support = self.kernel.support_radius();
-        let cells = CellList::build(&domain, positions, support)?;
+        if let Err(e) = self.cells.rebuild(&domain, positions, support) {
+            self.suspects = suspects;
+            return Err(e);
+        }
+        let cells = &self.cells;
         let list = &self.neighbours;
         // One row buffer per rayon task, not one allocation per suspect.
         let missing = suspects.par_iter().map_init(Vec::<u32>::new, |row, &i| {
@@ -427,6 +441,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
             found
         });
         let missing = missing.any(|found| found);
+        self.suspects = suspects;
         Ok(!missing)
     }
 

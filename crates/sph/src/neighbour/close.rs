@@ -19,14 +19,15 @@ pub struct CloseSearch<'a, const D: usize> {
     cells: &'a CellList<D>,
     domain: &'a Domain<D>,
     positions: &'a [Vector<D>],
-    sorted_positions: Option<Vec<Vector<D>>>,
+    sorted_positions: Option<&'a [Vector<D>]>,
 }
 
 impl<'a, const D: usize> CloseSearch<'a, D> {
     /// A query over `positions`, binned in `cells` (built from the same positions).
     pub fn new(cells: &'a CellList<D>, domain: &'a Domain<D>, positions: &'a [Vector<D>]) -> Self {
         let inside = positions.iter().all(|x| inside_periodic(domain, x));
-        let sorted_positions = inside.then(|| cells.sorted_indices().iter().map(|&j| positions[j as usize]).collect());
+        // The cell list's own copy in cell order (made at its build): nothing allocated here.
+        let sorted_positions = inside.then(|| cells.sorted_positions());
         Self { cells, domain, positions, sorted_positions }
     }
 

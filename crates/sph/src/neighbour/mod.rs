@@ -41,6 +41,10 @@ pub struct CellList<const D: usize> {
     sorted: Vec<u32>,
     /// Cell of each particle.
     cell_of: Vec<usize>,
+    /// Scratch of the counting sort (kept to reuse its allocation).
+    fill: Vec<usize>,
+    /// The positions in `sorted` order, copied at each (re)build.
+    sorted_positions: Vec<Vector<D>>,
 }
 
 impl<const D: usize> CellList<D> {
@@ -49,6 +53,30 @@ impl<const D: usize> CellList<D> {
     /// Errors if the cutoff is not positive, or a periodic axis is shorter than 2·cutoff
     /// (the minimum image would then miss interactions).
     pub fn build(domain: &Domain<D>, positions: &[Vector<D>], cutoff: f64) -> Result<Self, SphError> {
+        let mut list = Self::empty(domain);
+        list.rebuild(domain, positions, cutoff)?;
+        Ok(list)
+    }
+
+    /// A list with no cells, to be filled by [`CellList::rebuild`].
+    pub fn empty(domain: &Domain<D>) -> Self {
+        Self {
+            origin: [0.0; D],
+            upper: [0.0; D],
+            inv_width: [0.0; D],
+            counts: [1; D],
+            periodic: domain.periodic,
+            cell_start: Vec::new(),
+            sorted: Vec::new(),
+            cell_of: Vec::new(),
+            fill: Vec::new(),
+            sorted_positions: Vec::new(),
+        }
+    }
+
+    /// Bins `positions` again, reusing the list's arrays (no allocation once grown); the
+    /// same errors as [`CellList::build`], after which the list is unusable until rebuilt.
+    pub fn rebuild(&mut self, domain: &Domain<D>, positions: &[Vector<D>], cutoff: f64) -> Result<(), SphError> {
         if !(cutoff.is_finite() && cutoff > 0.0) {
             return Err(SphError::InvalidParameter { field: "cutoff", value: cutoff, reason: "must be positive and finite (m)".into() });
         }
@@ -94,16 +122,18 @@ impl<const D: usize> CellList<D> {
             inv_width[a] *= 0.5;
             total = counts.iter().product();
         }
-        let mut list = Self {
-            origin,
-            upper,
-            inv_width,
-            counts,
-            periodic: domain.periodic,
-            cell_start: vec![0; total + 1],
-            sorted: vec![0; positions.len()],
-            cell_of: vec![0; positions.len()],
-        };
+        let list = self;
+        list.origin = origin;
+        list.upper = upper;
+        list.inv_width = inv_width;
+        list.counts = counts;
+        list.periodic = domain.periodic;
+        list.cell_start.clear();
+        list.cell_start.resize(total + 1, 0);
+        list.sorted.clear();
+        list.sorted.resize(positions.len(), 0);
+        list.cell_of.clear();
+        list.cell_of.resize(positions.len(), 0);
         for (i, x) in positions.iter().enumerate() {
             let c = list.flat(&list.coords(x));
             list.cell_of[i] = c;
@@ -112,12 +142,14 @@ impl<const D: usize> CellList<D> {
         for c in 0..total {
             list.cell_start[c + 1] += list.cell_start[c];
         }
-        let mut fill = list.cell_start.clone();
+        list.fill.clone_from(&list.cell_start);
         for (i, &c) in list.cell_of.iter().enumerate() {
-            list.sorted[fill[c]] = i as u32;
-            fill[c] += 1;
+            list.sorted[list.fill[c]] = i as u32;
+            list.fill[c] += 1;
         }
-        Ok(list)
+        list.sorted_positions.clear();
+        list.sorted_positions.extend(list.sorted.iter().map(|&i| positions[i as usize]));
+        Ok(())
     }
 
     #[inline]
@@ -164,6 +196,11 @@ impl<const D: usize> CellList<D> {
     /// Particle indices sorted by cell: a cache-friendly traversal order.
     pub fn sorted_indices(&self) -> &[u32] {
         &self.sorted
+    }
+
+    /// The positions the list was built from, in [`CellList::sorted_indices`] order.
+    pub fn sorted_positions(&self) -> &[Vector<D>] {
+        &self.sorted_positions
     }
 
     /// Calls `f(cell)` for the particle slice of every distinct cell adjacent to (and
@@ -390,30 +427,35 @@ fn forward_runs<const D: usize>() -> Vec<([i64; D], i64, i64)> {
 }
 
 /// Appends the rank `base + k` of every candidate k (coordinates `xs[axis][k]`) closer to
-/// `xi` than √`cutoff2`: the squared distances of a block of candidates first (a loop the
-/// compiler vectorises), then the few partners among them (hits are ~15% of candidates, so
-/// the branch is well predicted).
+/// `xi` than √`cutoff2`: the squared distances of a block of candidates first, all axes in
+/// one loop (which the compiler vectorises), then the partners among them compacted without
+/// a branch (the hits, ~15% of candidates, are where the skin puts them: a branch on them
+/// mispredicts), appended as one slice. The distances are summed axis by axis from 0 as
+/// before, so the pairs found are the same.
 #[inline(always)]
 fn scan<const D: usize>(rows: &mut Vec<u32>, base: usize, xi: &Vector<D>, xs: [&[f64]; D], cutoff2: f64) {
     const BLOCK: usize = 32;
     let mut d2 = [0.0f64; BLOCK];
+    let mut hits = [0u32; BLOCK];
     let count = xs[0].len();
     let mut start = 0;
     while start < count {
         let len = BLOCK.min(count - start);
-        d2[..len].fill(0.0);
-        for (a, coords) in xs.iter().enumerate() {
-            let c = xi[a];
-            for (d, &x) in d2[..len].iter_mut().zip(&coords[start..start + len]) {
-                let t = c - x;
-                *d += t * t;
+        let block: [&[f64]; D] = std::array::from_fn(|a| &xs[a][start..start + len]);
+        for (k, d) in d2[..len].iter_mut().enumerate() {
+            let mut sum = 0.0;
+            for a in 0..D {
+                let t = xi[a] - block[a][k];
+                sum += t * t;
             }
+            *d = sum;
         }
+        let mut found = 0;
         for (k, &d) in d2[..len].iter().enumerate() {
-            if d < cutoff2 {
-                rows.push((base + start + k) as u32);
-            }
+            hits[found] = (base + start + k) as u32;
+            found += usize::from(d < cutoff2);
         }
+        rows.extend_from_slice(&hits[..found]);
         start += len;
     }
 }
@@ -460,13 +502,26 @@ impl NeighbourList {
 
     /// Rebuilds the list in place for `positions`, reusing its arrays.
     pub fn rebuild<const D: usize>(&mut self, domain: &Domain<D>, positions: &[Vector<D>], cutoff: f64) -> Result<(), SphError> {
+        self.rebuild_with(&mut CellList::empty(domain), domain, positions, cutoff)
+    }
+
+    /// [`NeighbourList::rebuild`] with `cells` as the cell list's storage (rebuilt here), so
+    /// that a caller rebuilding often allocates nothing.
+    pub fn rebuild_with<const D: usize>(
+        &mut self,
+        cells: &mut CellList<D>,
+        domain: &Domain<D>,
+        positions: &[Vector<D>],
+        cutoff: f64,
+    ) -> Result<(), SphError> {
         let n = positions.len();
         if n >= u32::MAX as usize {
             return Err(SphError::InvalidParameter {
                 field: "particles", value: n as f64, reason: "fewer than 2^32 − 1 particles".into()
             });
         }
-        let cells = CellList::build(domain, positions, cutoff)?;
+        cells.rebuild(domain, positions, cutoff)?;
+        let cells = &*cells;
         self.cutoff = cutoff;
         self.order.clear();
         self.order.extend_from_slice(cells.sorted_indices());
@@ -488,7 +543,7 @@ impl NeighbourList {
         if inside && (0..D).all(|a| !domain.periodic[a] || cells.counts[a] >= 3) {
             cells.half_stencil_rows(&self.axes, cutoff * cutoff, &mut chunks);
         } else {
-            self.full_stencil_rows(&cells, domain, positions, inside, &mut chunks);
+            self.full_stencil_rows(cells, domain, positions, inside, &mut chunks);
         }
         self.assemble(&chunks);
         self.chunks = chunks;
