@@ -8,11 +8,13 @@
 //! * momentum: dvᵢ/dt = −Σⱼ mⱼ (Pᵢ/ρᵢ² + Pⱼ/ρⱼ² + Πᵢⱼ) F rᵢⱼ + Σⱼ mⱼ Kᵢⱼ vᵢⱼ + g + external
 //!   terms, where Π and K come from the [`Viscosity`] model.
 //!
-//! Each pair is evaluated **once** (a half neighbour list, i < j) into a pair buffer, then
-//! every particle sums its pairs in a fixed order: first those where it is the smaller index
-//! (in list order), then those where it is the larger (ascending pair number). No two
-//! threads write the same particle and the summation order does not depend on the number of
-//! threads, so **results are bit-identical for any thread count** (tested). The pair term
+//! Each pair is evaluated **once** (a half neighbour list in cell order: the particles are
+//! ranked by cell at each build and the pair loop reads one record per particle in rank
+//! order, see [`NeighbourList`]) into a pair buffer, then every particle sums its pairs in a
+//! fixed order: first its own row (in list order), then the pairs in which it is the partner
+//! (ascending pair number). No two threads write the same particle and the summation order
+//! is a function of the positions alone, so **results are bit-identical for any thread
+//! count** (tested). The pair term
 //! G is shared, aᵢ += mⱼG and aⱼ −= mᵢG, so the forces mᵢmⱼG are equal and opposite and total
 //! momentum is conserved up to the rounding of the per-particle sums.
 //!
