@@ -153,6 +153,42 @@ impl<const D: usize> PeriodicImages<D> {
     }
 }
 
+/// One pair's terms for rows k (`a`) and l (`b`) of [`Solver`]'s pair loop:
+/// G = −(P_a/ρ_a² + P_b/ρ_b² + Π) F r_ab + K v_ab and s = (v_ab·r_ab) F. `MIRROR` is whether
+/// the viscous terms see a velocity of their own (mirrored wall velocities); without it they
+/// see ṽ, so the viscous relative velocity is v_ab itself (the same values).
+#[inline(always)]
+fn pair_term<const D: usize, const MIRROR: bool, K: Kernel, V: Viscosity>(
+    a: &PairInput<D>,
+    b: &PairInput<D>,
+    images: &PeriodicImages<D>,
+    kernel: &K,
+    viscosity: &V,
+    h: f64,
+) -> PairSum<D> {
+    let rij = images.minimum_image(a.position - b.position);
+    let r2 = rij.norm_squared();
+    // No `r2 < h2` test: F = 0 beyond the support (every kernel), which zeroes each term, and
+    // the test would be a data-dependent branch in the skin.
+    let f = kernel.derivative_over_r(r2.sqrt());
+    let vij = a.velocity - b.velocity;
+    let vij_visc = if MIRROR { a.viscous_velocity - b.viscous_velocity } else { vij };
+    let visc = viscosity.pair(&PairContext {
+        separation: rij,
+        relative_velocity: vij_visc,
+        distance_squared: r2,
+        velocity_dot_separation: vij_visc.dot(&rij),
+        kernel_factor: f,
+        densities: (a.density, b.density),
+        sound_speeds: (a.sound_speed, b.sound_speed),
+        support_radius: h,
+    });
+    PairSum {
+        acceleration: rij * (-(a.pressure_term + b.pressure_term + visc.radial) * f) + vij_visc * visc.along_velocity,
+        density_rate: vij.dot(&rij) * f,
+    }
+}
+
 /// What one step did.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct StepStats {
@@ -621,43 +657,23 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
         let mut sums = std::mem::take(&mut self.pair_sums);
         sums.resize(n, PairSum::default());
         let mut buffer = std::mem::take(&mut self.pair_terms);
-        neighbours.symmetric_sum(
-            &mut sums,
-            &mut buffer,
-            |k, l| {
-                let (a, b) = (&inputs[k], &inputs[l]);
-                let rij = images.minimum_image(a.position - b.position);
-                let r2 = rij.norm_squared();
-                // No `r2 < h2` test: F = 0 beyond the support (every kernel), which zeroes
-                // each term, and the test would be a data-dependent branch in the skin.
-                let f = kernel.derivative_over_r(r2.sqrt());
-                let vij = a.velocity - b.velocity;
-                // Identical to vij unless boundary particles mirror the fluid velocity.
-                let vij_visc = a.viscous_velocity - b.viscous_velocity;
-                let visc = viscosity.pair(&PairContext {
-                    separation: rij,
-                    relative_velocity: vij_visc,
-                    distance_squared: r2,
-                    velocity_dot_separation: vij_visc.dot(&rij),
-                    kernel_factor: f,
-                    densities: (a.density, b.density),
-                    sound_speeds: (a.sound_speed, b.sound_speed),
-                    support_radius: h,
-                });
-                PairSum {
-                    acceleration: rij * (-(a.pressure_term + b.pressure_term + visc.radial) * f) + vij_visc * visc.along_velocity,
-                    density_rate: vij.dot(&rij) * f,
-                }
-            },
-            |t, l| {
-                let m = inputs[l].mass;
-                PairSum { acceleration: t.acceleration * m, density_rate: t.density_rate * m }
-            },
-            |t, k| {
-                let m = inputs[k].mass;
-                PairSum { acceleration: t.acceleration * (-m), density_rate: t.density_rate * m }
-            },
-        );
+        let to_first = |t: &PairSum<D>, l: usize| {
+            let m = inputs[l].mass;
+            PairSum { acceleration: t.acceleration * m, density_rate: t.density_rate * m }
+        };
+        let to_second = |t: &PairSum<D>, k: usize| {
+            let m = inputs[k].mass;
+            PairSum { acceleration: t.acceleration * (-m), density_rate: t.density_rate * m }
+        };
+        // Two instances of the loop: without mirrored wall velocities the viscous relative
+        // velocity is vᵢⱼ itself, and is not formed a second time.
+        if mirror {
+            let eval = |k: usize, l: usize| pair_term::<D, true, K, V>(&inputs[k], &inputs[l], &images, kernel, viscosity, h);
+            neighbours.symmetric_sum(&mut sums, &mut buffer, eval, to_first, to_second);
+        } else {
+            let eval = |k: usize, l: usize| pair_term::<D, false, K, V>(&inputs[k], &inputs[l], &images, kernel, viscosity, h);
+            neighbours.symmetric_sum(&mut sums, &mut buffer, eval, to_first, to_second);
+        }
         self.pair_terms = buffer;
         let ranks = neighbours.ranks();
         self.accelerations.par_iter_mut().zip(self.density_rates.par_iter_mut()).enumerate().for_each(|(i, (acc, drho))| {
