@@ -241,6 +241,15 @@ fn progress_bar(show: bool, total: u64) -> indicatif::ProgressBar {
     bar
 }
 
+/// The `crossings` column's value: the running total where the check runs, else `nan`.
+fn crossings_column(counted: bool, total: u64) -> f64 {
+    if counted {
+        total as f64
+    } else {
+        f64::NAN
+    }
+}
+
 /// What the stepping loop leaves for the summary.
 struct Stepped {
     steps: u64,
@@ -255,7 +264,6 @@ fn step_loop(spec: &mut RunSpec, recorder: &mut Recorder, bar: &indicatif::Progr
     let sim = spec.simulation.as_mut();
     let every = spec.every.max(1);
     let (mut steps, mut wave_sum, mut crossings) = (0u64, 0.0, 0u64);
-    let counted = |total: u64| if spec.count_crossings { total as f64 } else { f64::NAN };
     while steps < total {
         match spec.control.before_step(sim, steps) {
             Ok(Some(action)) => recorder.decision(sim, &spec.control, action)?,
@@ -274,7 +282,7 @@ fn step_loop(spec: &mut RunSpec, recorder: &mut Recorder, bar: &indicatif::Progr
         steps += 1;
         crossings += last.crossings as u64;
         if steps % every == 0 || steps == total {
-            recorder.push(last, counted(crossings))?;
+            recorder.push(last, crossings_column(spec.count_crossings, crossings))?;
         }
         if spec.snapshots > 0 && steps % spec.snapshots == 0 {
             recorder.snapshot(sim, steps)?;
@@ -306,7 +314,7 @@ pub fn run(mut spec: RunSpec, out: &Path) -> Result<RunSummary, RunError> {
     let stepped = match settled {
         Err(e) => Stepped { steps: 0, wave_sum: 0.0, crossings: 0, error: Some(format!("during settling: {e}")) },
         Ok(()) => {
-            recorder.push(spec.simulation.observe(), if spec.count_crossings { 0.0 } else { f64::NAN })?;
+            recorder.push(spec.simulation.observe(), crossings_column(spec.count_crossings, 0))?;
             step_loop(&mut spec, &mut recorder, &bar, total)?
         }
     };
