@@ -2,7 +2,7 @@
 
 use anyhow::Result;
 use clap::builder::{PossibleValuesParser, TypedValueParser};
-use peristalsis_studies::reproduce::{run, Fidelity, ReproduceOptions};
+use peristalsis_studies::reproduce::{run, Fidelity, ModelSelection, ReproduceOptions};
 use std::path::PathBuf;
 
 /// `--fidelity`: `fast` or `paper`.
@@ -10,13 +10,23 @@ fn fidelity_parser() -> impl TypedValueParser<Value = Fidelity> {
     PossibleValuesParser::new(Fidelity::ALL.map(Fidelity::name)).map(|name| name.parse::<Fidelity>().expect("a possible value"))
 }
 
+/// `--model`: `paper`, `sealed` or `both`.
+fn model_parser() -> impl TypedValueParser<Value = ModelSelection> {
+    PossibleValuesParser::new(ModelSelection::NAMES).map(|name| name.parse::<ModelSelection>().expect("a possible value"))
+}
+
 /// Arguments of `peristalsis reproduce`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// `fast` (the 2D channel; the speed-accuracy study finds it within tolerance of the paper
-    /// scene at the low viscosity only) or `paper` (the paper's 3D scene; hours).
+    /// `fast` (sweep, training and inflamed runs on the 2D channel, the final evaluation on
+    /// the paper's scene; ≤ 15 min on 2 cores) or `paper` (every stage on the paper's 3D scene
+    /// at the paper's budget; days, resumable stage by stage).
     #[arg(long, default_value = "fast", value_parser = fidelity_parser())]
     fidelity: Fidelity,
+    /// `paper` (the paper's wall, `lammps-compatible`), `sealed` (the sealed wall) or `both`,
+    /// side by side.
+    #[arg(long, default_value = "both", value_parser = model_parser())]
+    model: ModelSelection,
     /// A ≤ 2-minute smoke run of every stage (short runs, tiny training).
     #[arg(long)]
     quick: bool,
@@ -30,7 +40,7 @@ pub struct Args {
 
 /// Runs every stage and writes the report.
 pub fn reproduce_cmd(args: &Args) -> Result<bool> {
-    let options = ReproduceOptions { fidelity: args.fidelity, quick: args.quick, out: args.out.clone(), resume: args.resume };
+    let options = ReproduceOptions { fidelity: args.fidelity, models: args.model, quick: args.quick, out: args.out.clone(), resume: args.resume };
     let outcome = run(&options)?;
     println!("report: {} ({:.0} s)", outcome.report.display(), outcome.wall_seconds);
     Ok(true)

@@ -105,6 +105,26 @@ impl Network {
         Ok(self)
     }
 
+    /// The same mean-pooled network for a scene with `sensors` stretch sensors: with mean
+    /// pooling the first dense layer sees only the mean of the inputs, so the function the
+    /// network computes does not depend on how many sensors feed the mean, and this copy
+    /// gives exactly the same action probabilities for any input vector with the same mean.
+    /// Used to evaluate a policy trained on a cheap scene (20 sensors on the 2D channel) on
+    /// the paper's (250). Errors for an unpooled network (its inputs are positional) and
+    /// for `sensors = 0`.
+    pub fn with_sensor_count(&self, sensors: usize) -> Result<Self, NnError> {
+        if self.config.pooling != Pooling::Mean {
+            return Err(NnError::InvalidConfig {
+                field: "inputs".into(),
+                reason: format!("only a mean-pooled network can change its sensor count ({} positional inputs)", self.config.inputs),
+            });
+        }
+        let mut config = self.config.clone();
+        config.inputs = sensors;
+        config.validate()?;
+        Ok(Self { config, layers: self.layers.clone(), normalisation: self.normalisation.clone() })
+    }
+
     /// The input normalisation (the identity for networks without one).
     pub fn normalisation(&self) -> &InputNormalisation {
         &self.normalisation

@@ -45,3 +45,29 @@ fn omniscient_input_is_minimum_image() {
     assert!(omniscient_input(0.0, 0.0, 0.0, dl).is_err());
     assert!(omniscient_input(f64::NAN, 0.0, l, dl).is_err());
 }
+
+/// A mean-pooled network moved to another sensor count computes the same probabilities for
+/// inputs of the same mean (20 channel sensors → 250 paper-scene sensors), to round-off: the
+/// mean of 250 values differs from that of 20 by the summation's rounding only (tolerance
+/// 1e-12, some 10⁴ ulps of a probability near 1). An unpooled network cannot be moved.
+#[test]
+fn mean_pooled_network_changes_sensor_count() {
+    use peristalsis_enteric_nn::{InputNormalisation, Network, NetworkConfig};
+    let net = Network::new(NetworkConfig::ens(20), 7).unwrap().with_normalisation(InputNormalisation::scaled(vec![0.05])).unwrap();
+    let moved = net.with_sensor_count(250).unwrap();
+    assert_eq!(moved.config().inputs, 250);
+    for mean in [-0.3, -0.02, 0.0, 0.04, 0.2] {
+        // The 20 values spread around the mean, the 250 all equal to it.
+        let few: Vec<f64> = (0..20).map(|k| mean + 0.01 * (k as f64 - 9.5)).collect();
+        let a = net.probabilities(&few).unwrap();
+        let b = moved.probabilities(&vec![mean; 250]).unwrap();
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).abs() < 1e-12, "mean {mean}: {a:?} vs {b:?}");
+        }
+        assert!(moved.probabilities(&few).is_err(), "the moved network wants 250 inputs");
+    }
+    let unpooled = Network::new(NetworkConfig::omniscient(2), 7).unwrap();
+    let err = unpooled.with_sensor_count(250).unwrap_err().to_string();
+    assert!(err.contains("only a mean-pooled network"), "{err}");
+    assert!(net.with_sensor_count(0).is_err(), "zero sensors are rejected");
+}

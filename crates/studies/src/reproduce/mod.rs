@@ -1,34 +1,44 @@
-//! The paper end to end, with an honest report (`peristalsis reproduce`).
+//! The paper end to end, for two wall models side by side, with an honest report
+//! (`peristalsis reproduce`).
 //!
-//! Stages (each in its own folder under the output directory, resumable):
+//! The models ([`WallModel`]): **the paper's** (`lammps-compatible`, its contact and springs as
+//! the paper has them, leaks measured and reported) and **the sealed wall** (issue 16's
+//! physical option, the `*-sealed` presets). Each runs the same stages, in its own folder
+//! `<out>/<model>/` (each stage resumable):
 //! 1. `sweep/`: the fixed-wave sweep (Fig. 2) and v* per viscosity;
-//! 2. `train/`: the ENS-shaped policy (stretch input) for several seeds, and the omniscient
+//! 2. `train/`: the ENS-shaped policy (stretch input) for each seed, and the omniscient
 //!    baseline; the policy kept is chosen by an explicit rule (highest best-iteration mean
 //!    reward);
-//! 3. `healthy/`: adaptive against the optimal fixed wave v* at the three viscosities, and
-//!    the omniscient policy beside them (Fig. 4);
+//! 3. `healthy/`: the final evaluation, always on the paper's scene: adaptive against the
+//!    optimal fixed wave v* at the three viscosities, and the omniscient policy beside them
+//!    (Fig. 4);
 //! 4. `inflamed/`: healthy, then an inflamed section from the onset, φ = 25, 50, 75 % at the
 //!    low and the high viscosity (Fig. 5);
-//! 5. `report.md` and its figures: every reproduction target of docs/model.md §7 with the
-//!    paper's statement, our value and whether they agree — every number from the run
-//!    ([`report()`]).
+//!
+//! then `report.md` with its figures: every claim of the paper with each model's value and
+//! verdict, every number from the run ([`report()`]). Which scene the cheap stages run on and
+//! why is the [`Fidelity`]'s decision (docs/decisions.md, "reproduce v2").
 
+mod figures;
 mod report;
 mod results;
 mod runs;
 
 pub use report::report;
-pub use results::{Optimum, Results, RunOut, SoundSpeed, StageTime, SweepOut, SweepPointOut, TrainingOut, TrainingRun};
+pub use results::{
+    ModelResults, Optimum, Results, RunOut, SceneCost, SoundSpeed, StageTime, SweepOut, SweepPointOut, TrainingOut, TrainingRun,
+};
 
 use crate::train::{train, TrainConfig};
 use anyhow::{Context, Result};
 use peristalsis_scenarios::control::Perception;
 use peristalsis_scenarios::environment::InitialSpeed;
-use peristalsis_scenarios::execute::{sweep, SweepResult};
+use peristalsis_scenarios::execute::{execute, sweep, ExecuteOptions, SweepResult};
 use peristalsis_scenarios::output::write_atomic;
 use peristalsis_scenarios::presets;
 use peristalsis_scenarios::scenario::{InflammationSpec, WaveSpec};
-use runs::{episode_scenario, figure4, figure5, run_one, RunSpec};
+use rayon::prelude::*;
+use runs::{episode_scenario, figure4, figure5, run_one, stage_bar, transfer_policy, RunSpec};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -38,14 +48,99 @@ use std::time::Instant;
 /// The three viscosities of the paper, Pa·s.
 pub const VISCOSITIES: [f64; 3] = peristalsis_core::paper::VISCOSITIES;
 
-/// Which scene the reproduction runs (`--fidelity`).
+/// Which wall a reproduction runs (`--model`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum WallModel {
+    /// The paper's model: `lammps-compatible`, its soft contact and springs as the paper has
+    /// them; its leaks are measured and reported, never a stop.
+    Paper,
+    /// The sealed wall of issue 16 (`[sealed]`: surface contact, the crossing guard, rings
+    /// that reopen; docs/sealed-wall.md).
+    Sealed,
+}
+
+impl WallModel {
+    /// Both, in the order they run.
+    pub const ALL: [WallModel; 2] = [WallModel::Paper, WallModel::Sealed];
+
+    /// The name on the command line and of its folder.
+    pub fn name(self) -> &'static str {
+        match self {
+            WallModel::Paper => "paper",
+            WallModel::Sealed => "sealed",
+        }
+    }
+
+    /// Its name in tables and figure titles.
+    pub fn title(self) -> &'static str {
+        match self {
+            WallModel::Paper => "paper's model",
+            WallModel::Sealed => "sealed wall",
+        }
+    }
+
+    /// The suffix of its presets (`training-fast-sealed`; the paper's have none).
+    pub fn preset_suffix(self) -> &'static str {
+        match self {
+            WallModel::Paper => "",
+            WallModel::Sealed => "-sealed",
+        }
+    }
+}
+
+impl fmt::Display for WallModel {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// `--model`: one wall model or both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ModelSelection {
+    /// One model.
+    One(WallModel),
+    /// Both, side by side (the default).
+    Both,
+}
+
+impl ModelSelection {
+    /// The spellings on the command line.
+    pub const NAMES: [&'static str; 3] = ["paper", "sealed", "both"];
+
+    /// The models it runs, in order.
+    pub fn models(self) -> Vec<WallModel> {
+        match self {
+            ModelSelection::One(m) => vec![m],
+            ModelSelection::Both => WallModel::ALL.to_vec(),
+        }
+    }
+}
+
+impl FromStr for ModelSelection {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "paper" => Ok(ModelSelection::One(WallModel::Paper)),
+            "sealed" => Ok(ModelSelection::One(WallModel::Sealed)),
+            "both" => Ok(ModelSelection::Both),
+            _ => Err(format!("unknown model `{s}`; valid: paper, sealed, both")),
+        }
+    }
+}
+
+/// Which scenes the stages run on (`--fidelity`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Fidelity {
-    /// `fast`: the 2D channel (the speed-accuracy study finds it within tolerance of the
-    /// paper scene at the low viscosity only).
+    /// `fast` (the default): the sweep, the training and the inflamed runs on the 2D channel
+    /// (`*-fast` presets), the final evaluation (stage 3) on the paper's scene. The
+    /// speed-accuracy study qualifies no cheap scene of the paper's wall at all three
+    /// viscosities, and the one it qualifies for the sealed wall (`lumen-3d-sealed`) costs
+    /// 0.7x the paper scene per simulated second, which buys nothing inside the budget
+    /// (docs/decisions.md, "reproduce v2").
     Fast,
-    /// `paper`: the paper's 3D scene (hours).
+    /// `paper`: every stage on the paper's 3D scene at the paper's budget (days).
     Paper,
 }
 
@@ -61,8 +156,8 @@ impl Fidelity {
         }
     }
 
-    /// The suffix of this fidelity's presets (`training-fast`, `fixed-wave-sweep-fast`; the
-    /// paper's have none).
+    /// The suffix of the presets of the stages that may run on a cheap scene (sweep,
+    /// training, inflamed): `-fast` for the channel, none for the paper's scene.
     pub fn preset_suffix(self) -> &'static str {
         match self {
             Fidelity::Fast => "-fast",
@@ -84,13 +179,25 @@ impl FromStr for Fidelity {
     }
 }
 
+/// Which scene a stage runs on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Scene {
+    /// The fidelity's scene for the sweep, the training and the inflamed runs.
+    Stages,
+    /// The paper's scene: the final evaluation.
+    Evaluation,
+}
+
 /// Sizes of every stage (`plan.json`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Plan {
-    /// The scene.
+    /// The scenes.
     pub fidelity: Fidelity,
     /// A smoke run of every stage (numbers not meaningful).
     pub quick: bool,
+    /// The wall models, in the order they run.
+    #[serde(default = "both_models")]
+    pub models: Vec<WallModel>,
     /// Fixed wave speeds of the sweep, m/s.
     pub sweep_speeds: Vec<f64>,
     /// Simulated seconds of each sweep point.
@@ -103,58 +210,122 @@ pub struct Plan {
     pub train_episodes: usize,
     /// Simulated seconds of a training episode.
     pub episode_duration: f64,
-    /// Simulated seconds of a healthy run.
+    /// Wave speed at the start of a training episode, m/s (a number, or drawn uniformly).
+    #[serde(default)]
+    pub train_initial_speed: InitialSpeed,
+    /// Simulated seconds of a healthy (evaluation) run.
     pub run_duration: f64,
+    /// Wave speed at the start of an adaptive or omniscient evaluation run, m/s (`None`: from
+    /// rest, the paper's protocol).
+    #[serde(default)]
+    pub run_initial_speed: Option<f64>,
+    /// Settling time of the evaluation runs, s (`None`: the preset's).
+    #[serde(default)]
+    pub evaluation_settle: Option<f64>,
     /// Onset of the inflammation, s.
     pub inflamed_onset: f64,
     /// Simulated seconds of an inflamed run.
     pub inflamed_duration: f64,
 }
 
+fn both_models() -> Vec<WallModel> {
+    WallModel::ALL.to_vec()
+}
+
 impl Plan {
-    /// The plan of a fidelity, full or `quick` (≤ 2 minutes).
+    /// The plan of a fidelity, full or `quick` (≤ 2 minutes), for both models.
+    ///
+    /// `fast` is sized from measured costs to fit 15 minutes on a 2-core machine
+    /// (docs/performance.md, "reproduce"): one simulated second costs ≈ 0.7 s (paper's wall) and
+    /// ≈ 1.5 s (sealed) of one core on the channel, ≈ 10 s and ≈ 18 s on the paper scene.
     pub fn new(fidelity: Fidelity, quick: bool) -> Self {
         if quick {
-            Plan {
+            return Plan {
                 fidelity,
                 quick,
-                sweep_speeds: vec![0.02, 0.05, 0.08],
+                models: both_models(),
+                sweep_speeds: vec![0.03, 0.05, 0.08],
                 sweep_duration: 1.0,
                 train_seeds: vec![1],
                 train_iterations: 2,
                 train_episodes: 4,
-                episode_duration: 1.0,
-                run_duration: 1.0,
-                inflamed_onset: 0.5,
-                inflamed_duration: 1.5,
-            }
-        } else {
-            Plan {
+                episode_duration: 0.5,
+                train_initial_speed: InitialSpeed::Uniform { min: 0.0, max: 0.1 },
+                run_duration: 0.3,
+                run_initial_speed: Some(0.05),
+                evaluation_settle: Some(0.1),
+                inflamed_onset: 0.3,
+                inflamed_duration: 0.8,
+            };
+        }
+        match fidelity {
+            Fidelity::Fast => Plan {
                 fidelity,
                 quick,
+                models: both_models(),
                 sweep_speeds: (1..=10).map(|k| k as f64 * 0.01).collect(),
-                sweep_duration: 5.0,
+                sweep_duration: 3.0,
+                train_seeds: vec![1],
+                train_iterations: 6,
+                train_episodes: 8,
+                episode_duration: 2.0,
+                // Random starts: from rest an episode cannot pass Δv·duration/interval
+                // (2 cm/s here), below the channel's v* (docs/learning.md).
+                train_initial_speed: InitialSpeed::Uniform { min: 0.0, max: 0.1 },
+                run_duration: 2.0,
+                // The midpoint of the speed range [0, 10] cm/s the policy was trained over.
+                run_initial_speed: Some(0.05),
+                evaluation_settle: None,
+                inflamed_onset: 2.0,
+                inflamed_duration: 6.0,
+            },
+            Fidelity::Paper => Plan {
+                fidelity,
+                quick,
+                models: both_models(),
+                sweep_speeds: (1..=10).map(|k| k as f64 * 0.01).collect(),
+                sweep_duration: 10.0,
                 train_seeds: vec![1, 2],
-                train_iterations: if fidelity == Fidelity::Paper { 200 } else { 15 },
+                train_iterations: 200,
                 train_episodes: 10,
                 episode_duration: 5.0,
+                // The paper's protocol: from rest.
+                train_initial_speed: InitialSpeed::Fixed(0.0),
                 run_duration: 10.0,
+                run_initial_speed: None,
+                evaluation_settle: None,
                 inflamed_onset: 10.0,
                 inflamed_duration: 30.0,
-            }
+            },
         }
     }
 
-    fn suffix(&self) -> &'static str {
-        self.fidelity.preset_suffix()
+    /// The preset suffix of a stage's scene.
+    pub(crate) fn suffix(&self, scene: Scene) -> &'static str {
+        match scene {
+            Scene::Stages => self.fidelity.preset_suffix(),
+            Scene::Evaluation => "",
+        }
+    }
+
+    /// The sweep preset of `model`.
+    pub(crate) fn sweep_preset(&self, model: WallModel) -> String {
+        format!("fixed-wave-sweep{}{}", self.suffix(Scene::Stages), model.preset_suffix())
+    }
+
+    /// The episode preset of `model` on `scene` (training, evaluation, inflamed runs).
+    pub(crate) fn episode_preset(&self, model: WallModel, scene: Scene) -> String {
+        format!("training{}{}", self.suffix(scene), model.preset_suffix())
     }
 }
 
 /// What to reproduce and where.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReproduceOptions {
-    /// The scene.
+    /// The scenes.
     pub fidelity: Fidelity,
+    /// The wall models.
+    pub models: ModelSelection,
     /// A ≤ 2-minute smoke run of every stage.
     pub quick: bool,
     /// Output directory.
@@ -173,6 +344,9 @@ pub struct ReproduceOutcome {
     /// Everything the report was made from (`results.json`).
     pub results: Results,
 }
+
+/// The stages of one model, in order.
+const STAGES: [&str; 4] = ["sweep", "train", "healthy", "inflamed"];
 
 fn stage_done(dir: &Path) -> bool {
     dir.join("stage.json").exists()
@@ -193,75 +367,95 @@ fn save(results: &Results, out: &Path) -> Result<()> {
 
 /// One stage in progress: its directory, its clock, and whether a resumed run skips it.
 struct Stage<'a> {
-    name: &'static str,
+    name: String,
     dir: PathBuf,
     started: Instant,
     out: &'a Path,
 }
 
 impl<'a> Stage<'a> {
-    fn new(out: &'a Path, name: &'static str) -> Self {
-        Stage { name, dir: out.join(name), started: Instant::now(), out }
+    fn new(out: &'a Path, model: WallModel, stage: &str) -> Self {
+        Stage { name: format!("{model}/{stage}"), dir: out.join(model.name()).join(stage), started: Instant::now(), out }
     }
 
     /// Records the stage's time, marks it done and saves the results.
     fn finish(&self, results: &mut Results) -> Result<()> {
         let seconds = self.started.elapsed().as_secs_f64();
-        results.record(self.name, seconds);
+        results.record(&self.name, seconds);
         mark_done(&self.dir, seconds)?;
         save(results, self.out)
     }
 }
 
-/// Runs every stage and writes the report.
+/// Runs every stage of every model and writes the report.
 pub fn run(options: &ReproduceOptions) -> Result<ReproduceOutcome> {
     let started = Instant::now();
-    let plan = Plan::new(options.fidelity, options.quick);
+    let mut plan = Plan::new(options.fidelity, options.quick);
+    plan.models = options.models.models();
     let out = &options.out;
     let resume = options.resume;
     let mut results = prepare(options, &plan)?;
+    if !(resume && results.estimate_seconds.is_some()) {
+        let (costs, estimate) = estimate(&plan, out)?;
+        results.calibration = costs;
+        results.estimate_seconds = Some(estimate);
+        save(&results, out)?;
+    }
+    if let Some(e) = results.estimate_seconds {
+        eprintln!("reproduce: estimated {:.1} min on {} threads (from a calibration of each scene, `results.json`: calibration)", e / 60.0, rayon::current_num_threads());
+    }
+    let n = plan.models.len() * STAGES.len();
+    for (m, &model) in plan.models.iter().enumerate() {
+        let step = |k: usize| format!("[{}/{n}] {}", m * STAGES.len() + k + 1, model.title());
+        let stage = Stage::new(out, model, "sweep");
+        if !(resume && stage_done(&stage.dir) && results.model(model).is_some_and(|r| r.sweep.is_some())) {
+            eprintln!("{}: fixed-wave sweep ({}), {} speeds x 3 viscosities", step(0), plan.sweep_preset(model), plan.sweep_speeds.len());
+            results.model_mut(model).sweep = Some(sweep_stage(&plan, model, &stage.dir)?);
+            stage.finish(&mut results)?;
+        }
 
-    let stage = Stage::new(out, "sweep");
-    if !(resume && stage_done(&stage.dir) && results.sweep.is_some()) {
-        results.sweep = Some(sweep_stage(&plan, &stage.dir)?);
-        stage.finish(&mut results)?;
+        let stage = Stage::new(out, model, "train");
+        if !(resume && stage_done(&stage.dir) && results.model(model).is_some_and(|r| r.training.is_some())) {
+            results.model_mut(model).training = Some(train_stage(&plan, model, &stage.dir, resume, &step(1))?);
+            stage.finish(&mut results)?;
+        }
+        let training = results.model(model).and_then(|r| r.training.clone()).context("training results")?;
+        let policies = Policies {
+            ens: stage.dir.join(&training.chosen).join("policy.json"),
+            omniscient: stage.dir.join(&training.omniscient).join("policy.json"),
+        };
+
+        let stage = Stage::new(out, model, "healthy");
+        if !(resume && stage_done(&stage.dir) && results.model(model).is_some_and(|r| !r.healthy.is_empty())) {
+            eprintln!("{}: final evaluation on the paper scene ({}): adaptive, fixed v*, omniscient at 3 viscosities", step(2), plan.episode_preset(model, Scene::Evaluation));
+            let optimum = results.model(model).and_then(|r| r.sweep.as_ref()).map(|s| s.optimum.clone()).unwrap_or_default();
+            results.model_mut(model).healthy = healthy_stage(&plan, model, &stage.dir, &policies, &optimum)?;
+            stage.finish(&mut results)?;
+        }
+
+        let stage = Stage::new(out, model, "inflamed");
+        if !(resume && stage_done(&stage.dir) && results.model(model).is_some_and(|r| !r.inflamed.is_empty())) {
+            eprintln!("{}: inflamed runs ({}): φ = 0, 25, 50, 75 % at low and high viscosity", step(3), plan.episode_preset(model, Scene::Stages));
+            results.model_mut(model).inflamed = inflamed_stage(&plan, model, &stage.dir, &policies.ens)?;
+            stage.finish(&mut results)?;
+        }
     }
 
-    let stage = Stage::new(out, "train");
-    if !(resume && stage_done(&stage.dir) && results.training.is_some()) {
-        results.training = Some(train_stage(&plan, &stage.dir, resume)?);
-        stage.finish(&mut results)?;
-    }
-    let training = results.training.clone().context("training results")?;
-    let policies = Policies {
-        ens: stage.dir.join(&training.chosen).join("policy.json"),
-        omniscient: stage.dir.join(&training.omniscient).join("policy.json"),
-    };
-
-    let stage = Stage::new(out, "healthy");
-    if !(resume && stage_done(&stage.dir) && !results.healthy.is_empty()) {
-        let optimum = results.sweep.as_ref().map(|s| s.optimum.clone()).unwrap_or_default();
-        results.healthy = healthy_stage(&plan, &stage.dir, &policies, &optimum)?;
-        stage.finish(&mut results)?;
-    }
-
-    let stage = Stage::new(out, "inflamed");
-    if !(resume && stage_done(&stage.dir) && !results.inflamed.is_empty()) {
-        results.inflamed = inflamed_stage(&plan, &stage.dir, &policies.ens)?;
-        stage.finish(&mut results)?;
-    }
-
-    eprintln!("[5/5] report");
+    eprintln!("[report] figures and report.md");
     let t = Instant::now();
     let sw = peristalsis_sph::validation::shear_wave(Some(20))?;
     results.effective_viscosity_ratio_3d = sw.details.iter().find(|d| d.0 == "monaghan_label_over_effective_3d").map(|d| d.1);
     results.sound_speeds = VISCOSITIES
         .iter()
-        .map(|&mu| SoundSpeed { viscosity: mu, sound_speed: episode_scenario(&plan, mu, 1.0).map_or(f64::NAN, |s| s.sound_speed()) })
+        .map(|&mu| SoundSpeed {
+            viscosity: mu,
+            sound_speed: episode_scenario(&plan, WallModel::Paper, Scene::Evaluation, mu, 1.0).map_or(f64::NAN, |s| s.sound_speed()),
+        })
         .collect();
+    let figures = figures::write_all(&results, out)?;
     results.record("report", t.elapsed().as_secs_f64());
     save(&results, out)?;
-    let text = report(&results, &plan, started.elapsed().as_secs_f64());
+    let text = report(&results, &plan, &figures, started.elapsed().as_secs_f64());
     let path = out.join("report.md");
     write_atomic(&path, text.as_bytes())?;
     Ok(ReproduceOutcome { report: path, wall_seconds: started.elapsed().as_secs_f64(), results })
@@ -272,11 +466,10 @@ pub fn run(options: &ReproduceOptions) -> Result<ReproduceOutcome> {
 fn prepare(options: &ReproduceOptions, plan: &Plan) -> Result<Results> {
     let out = &options.out;
     if !options.resume && out.exists() {
-        for stage in ["sweep", "train", "healthy", "inflamed"] {
-            let d = out.join(stage);
-            if d.exists() {
-                std::fs::remove_dir_all(&d).with_context(|| format!("clearing {}", d.display()))?;
-            }
+        // This run's model folders, and the single-model layout of before (`<out>/sweep`, …).
+        let dirs = plan.models.iter().map(|m| out.join(m.name())).chain(STAGES.iter().map(|s| out.join(s))).chain([out.join("calibration")]);
+        for d in dirs.filter(|d| d.exists()) {
+            std::fs::remove_dir_all(&d).with_context(|| format!("clearing {}", d.display()))?;
         }
     }
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
@@ -289,14 +482,74 @@ fn prepare(options: &ReproduceOptions, plan: &Plan) -> Result<Results> {
         Results::default()
     };
     write_atomic(out.join("plan.json"), serde_json::to_string_pretty(plan)?.as_bytes())?;
-    eprintln!("reproduce: fidelity {}{} -> {}", plan.fidelity, if plan.quick { " (quick)" } else { "" }, out.display());
+    let models: Vec<&str> = plan.models.iter().map(|m| m.name()).collect();
+    eprintln!(
+        "reproduce: fidelity {}{}, models {} -> {}",
+        plan.fidelity,
+        if plan.quick { " (quick)" } else { "" },
+        models.join(" and "),
+        out.display()
+    );
     Ok(results)
 }
 
+/// Simulated seconds (settling included) of every run of each stage, per scene preset.
+fn planned_work(plan: &Plan) -> Result<Vec<(String, f64)>> {
+    let mut work: Vec<(String, f64)> = Vec::new();
+    let mut add = |preset: String, seconds: f64| match work.iter_mut().find(|w| w.0 == preset) {
+        Some(w) => w.1 += seconds,
+        None => work.push((preset, seconds)),
+    };
+    for &model in &plan.models {
+        let settle = |preset: &str| presets::get(preset).map(|s| s.settle).context("preset");
+        let sweep = plan.sweep_preset(model);
+        let points = (plan.sweep_speeds.len() * VISCOSITIES.len()) as f64;
+        add(sweep.clone(), points * (settle(&sweep)? + plan.sweep_duration));
+        let stages = plan.episode_preset(model, Scene::Stages);
+        let runs = (plan.train_seeds.len() + 1) as f64;
+        let episodes = runs * (plan.train_iterations * plan.train_episodes) as f64;
+        add(stages.clone(), episodes * (settle(&stages)? + plan.episode_duration));
+        add(stages.clone(), 8.0 * (settle(&stages)? + plan.inflamed_duration));
+        let eval = plan.episode_preset(model, Scene::Evaluation);
+        let eval_settle = match plan.evaluation_settle {
+            Some(s) => s,
+            None => settle(&eval)?,
+        };
+        add(eval, 9.0 * (eval_settle + plan.run_duration));
+    }
+    Ok(work)
+}
+
+/// The time estimate printed before the first stage: each scene preset the plan uses runs
+/// 0.05 simulated seconds on one thread (`<out>/calibration/`), and its wall seconds per simulated second
+/// times the plan's simulated seconds on that scene, over the worker threads, is the estimate
+/// (the stages run their independent runs side by side).
+fn estimate(plan: &Plan, out: &Path) -> Result<(Vec<SceneCost>, f64)> {
+    let work = planned_work(plan)?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().context("calibration thread pool")?;
+    let mut costs = Vec::new();
+    let mut total = 0.0;
+    for (preset, seconds) in &work {
+        let mut s = presets::get(preset).context("calibration preset")?;
+        // 50 steps at dt = 1e-3 s (25 at the channel's 2e-3 s).
+        let settle = 0.02;
+        s.settle = settle;
+        s.duration = 0.03;
+        s.wave = WaveSpec::Fixed { speed: 0.05 };
+        s.outputs.plots = false;
+        let dir = out.join("calibration").join(preset);
+        let summary = pool.install(|| execute(&s, &dir, &ExecuteOptions::default())).with_context(|| format!("calibrating {preset}"))?;
+        let per_second = summary.wall_seconds / (settle + s.duration);
+        costs.push(SceneCost { preset: preset.clone(), seconds_per_second: per_second });
+        total += per_second * seconds;
+    }
+    Ok((costs, total / rayon::current_num_threads() as f64))
+}
+
 /// Stage 1: the fixed-wave sweep.
-fn sweep_stage(plan: &Plan, dir: &Path) -> Result<SweepOut> {
-    eprintln!("[1/5] fixed-wave sweep: {} speeds x 3 viscosities", plan.sweep_speeds.len());
-    let mut base = presets::get(&format!("fixed-wave-sweep{}", plan.suffix())).context("sweep preset")?;
+fn sweep_stage(plan: &Plan, model: WallModel, dir: &Path) -> Result<SweepOut> {
+    let preset = plan.sweep_preset(model);
+    let mut base = presets::get(&preset).context("sweep preset")?;
     base.duration = plan.sweep_duration;
     let r: SweepResult = sweep(&base, &plan.sweep_speeds, &VISCOSITIES, dir, true)?;
     Ok(SweepOut {
@@ -312,12 +565,14 @@ fn sweep_stage(plan: &Plan, dir: &Path) -> Result<SweepOut> {
             })
             .collect(),
         leaked_fraction_max: r.points.iter().map(|p| p.leaked_fraction_max).collect(),
+        crossings: r.points.iter().map(|p| p.crossings).collect(),
         optimum: r.optimum.iter().map(|&(viscosity, wave_speed, v_com)| Optimum { viscosity, wave_speed, v_com }).collect(),
+        preset,
     })
 }
 
 /// Stage 2: the stretch-sensing runs and the omniscient baseline, and the rule's choice.
-fn train_stage(plan: &Plan, dir: &Path, resume: bool) -> Result<TrainingOut> {
+fn train_stage(plan: &Plan, model: WallModel, dir: &Path, resume: bool, step: &str) -> Result<TrainingOut> {
     let jobs: Vec<(String, u64, Perception)> = plan
         .train_seeds
         .iter()
@@ -326,30 +581,25 @@ fn train_stage(plan: &Plan, dir: &Path, resume: bool) -> Result<TrainingOut> {
         // content's motion (docs/learning.md, "The omniscient baseline").
         .chain(std::iter::once(("omniscient-seed1".to_string(), 1, Perception::OmniscientMotion)))
         .collect();
+    let preset = plan.episode_preset(model, Scene::Stages);
     let mut runs = Vec::new();
     for (k, (name, seed, perception)) in jobs.iter().enumerate() {
         eprintln!(
-            "[2/5] training {} ({}/{}): {} iterations x {} episodes",
-            name,
+            "{step}: training {name} ({}/{}) on {preset}: {} iterations x {} episodes of {} s",
             k + 1,
             jobs.len(),
             plan.train_iterations,
-            plan.train_episodes
+            plan.train_episodes,
+            plan.episode_duration
         );
         let cfg = TrainConfig {
-            scenario: format!("training{}", plan.suffix()),
+            scenario: preset.clone(),
             iterations: plan.train_iterations,
             episodes: plan.train_episodes,
             seed: *seed,
             perception: *perception,
             episode_duration: plan.episode_duration,
-            // The paper's protocol (from rest) where it can reach v* (the paper scene);
-            // a uniform initial speed on the fast fidelity, whose v* (7 cm/s) is beyond
-            // the 5 cm/s an episode from rest can reach (docs/learning.md).
-            initial_speed: match plan.fidelity {
-                Fidelity::Paper => InitialSpeed::Fixed(0.0),
-                Fidelity::Fast => InitialSpeed::Uniform { min: 0.0, max: 0.1 },
-            },
+            initial_speed: plan.train_initial_speed,
             ..TrainConfig::default()
         };
         let o = train(&cfg, &dir.join(name), resume, true)?;
@@ -374,6 +624,7 @@ fn train_stage(plan: &Plan, dir: &Path, resume: bool) -> Result<TrainingOut> {
         chosen,
         omniscient: "omniscient-seed1".into(),
         rule: "the stretch-sensing run whose best iteration had the highest mean episode v_COM".into(),
+        preset,
     })
 }
 
@@ -383,47 +634,65 @@ struct Policies {
     omniscient: PathBuf,
 }
 
-/// Stage 3: adaptive vs v* vs omniscient at the three viscosities.
-fn healthy_stage(plan: &Plan, dir: &Path, policies: &Policies, optimum: &[Optimum]) -> Result<Vec<RunOut>> {
-    eprintln!("[3/5] healthy runs: adaptive, fixed v*, omniscient at 3 viscosities");
-    let mut runs = Vec::new();
+/// Runs `specs` side by side (results in `specs` order) under one progress bar.
+fn run_all(specs: &[RunSpec<'_>], what: &str) -> Result<Vec<RunOut>> {
+    let bar = stage_bar(specs.len(), what);
+    let runs: Vec<Result<RunOut>> = specs
+        .par_iter()
+        .map(|spec| {
+            let r = run_one(spec);
+            bar.inc(1);
+            r
+        })
+        .collect();
+    bar.finish_and_clear();
+    runs.into_iter().collect()
+}
+
+/// Stage 3, the final evaluation on the paper's scene: adaptive vs v* vs omniscient at the
+/// three viscosities. The ENS policy moves to the paper scene's sensor count
+/// ([`transfer_policy`]); v* is the sweep's.
+fn healthy_stage(plan: &Plan, model: WallModel, dir: &Path, policies: &Policies, optimum: &[Optimum]) -> Result<Vec<RunOut>> {
+    let probe = episode_scenario(plan, model, Scene::Evaluation, VISCOSITIES[0], plan.run_duration)?;
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let ens = transfer_policy(&policies.ens, &probe, &dir.join("policy-ens.json"))?;
+    let mut specs = Vec::new();
     for (i, &mu) in VISCOSITIES.iter().enumerate() {
         let v_star = optimum.get(i).map_or(0.05, |o| if o.wave_speed.is_finite() { o.wave_speed } else { 0.05 });
-        for (controller, policy) in [("adaptive", Some(&policies.ens)), ("fixed-vstar", None), ("omniscient", Some(&policies.omniscient))] {
+        for (controller, policy) in [("adaptive", Some(ens.as_path())), ("fixed-vstar", None), ("omniscient", Some(policies.omniscient.as_path()))] {
             let label = format!("{controller}-mu{mu:.2e}");
-            let mut scenario = episode_scenario(plan, mu, plan.run_duration)?;
+            let mut scenario = episode_scenario(plan, model, Scene::Evaluation, mu, plan.run_duration)?;
             if policy.is_none() {
                 scenario.wave = WaveSpec::Fixed { speed: v_star };
             }
-            let spec = RunSpec {
+            specs.push(RunSpec {
                 dir: dir.join(&label),
                 scenario,
-                policy: policy.map(|p| p.as_path()),
+                policy,
                 label,
                 controller,
                 viscosity: mu,
                 degree: 0.0,
                 onset: f64::INFINITY,
-            };
-            runs.push(run_one(&spec)?);
+            });
         }
     }
-    figure4(&runs, dir)?;
+    let runs = run_all(&specs, "healthy")?;
+    figure4(&runs, dir, model)?;
     Ok(runs)
 }
 
 /// Stage 4: healthy, then inflamed from the onset, at the low and the high viscosity.
-fn inflamed_stage(plan: &Plan, dir: &Path, ens_policy: &Path) -> Result<Vec<RunOut>> {
-    eprintln!("[4/5] inflamed runs: φ = 0, 25, 50, 75 % at low and high viscosity");
-    let mut runs = Vec::new();
+fn inflamed_stage(plan: &Plan, model: WallModel, dir: &Path, ens_policy: &Path) -> Result<Vec<RunOut>> {
+    let mut specs = Vec::new();
     for &mu in &[VISCOSITIES[0], VISCOSITIES[2]] {
         for degree in [0.0, 25.0, 50.0, 75.0] {
             let label = format!("phi{degree:.0}-mu{mu:.2e}");
-            let mut scenario = episode_scenario(plan, mu, plan.inflamed_duration)?;
+            let mut scenario = episode_scenario(plan, model, Scene::Stages, mu, plan.inflamed_duration)?;
             if degree > 0.0 {
                 scenario.inflammation = Some(InflammationSpec { degree, region: None, onset: plan.inflamed_onset });
             }
-            let spec = RunSpec {
+            specs.push(RunSpec {
                 dir: dir.join(&label),
                 scenario,
                 policy: Some(ens_policy),
@@ -432,11 +701,11 @@ fn inflamed_stage(plan: &Plan, dir: &Path, ens_policy: &Path) -> Result<Vec<RunO
                 viscosity: mu,
                 degree,
                 onset: plan.inflamed_onset,
-            };
-            runs.push(run_one(&spec)?);
+            });
         }
     }
-    figure5(&runs, dir, plan.inflamed_onset)?;
+    let runs = run_all(&specs, "inflamed")?;
+    figure5(&runs, dir, plan.inflamed_onset, model)?;
     Ok(runs)
 }
 
@@ -449,9 +718,22 @@ mod tests {
     fn plan_sizes_and_spelling() {
         let fast = Plan::new(Fidelity::Fast, false);
         let paper = Plan::new(Fidelity::Paper, false);
-        assert_eq!((fast.train_iterations, paper.train_iterations), (15, 200));
+        assert_eq!((fast.train_iterations, paper.train_iterations), (6, 200));
         assert_eq!(fast.sweep_speeds.len(), 10);
-        assert_eq!((fast.suffix(), paper.suffix()), ("-fast", ""));
+        assert_eq!((fast.suffix(Scene::Stages), paper.suffix(Scene::Stages), fast.suffix(Scene::Evaluation)), ("-fast", "", ""));
+        assert_eq!(fast.sweep_preset(WallModel::Sealed), "fixed-wave-sweep-fast-sealed");
+        assert_eq!(fast.episode_preset(WallModel::Paper, Scene::Evaluation), "training");
+        assert_eq!(paper.episode_preset(WallModel::Sealed, Scene::Stages), "training-sealed");
+        // Every preset a plan names exists.
+        for plan in [&fast, &paper] {
+            for m in WallModel::ALL {
+                for name in [plan.sweep_preset(m), plan.episode_preset(m, Scene::Stages), plan.episode_preset(m, Scene::Evaluation)] {
+                    assert!(presets::get(&name).is_some(), "{name}");
+                }
+            }
+        }
+        assert_eq!("both".parse::<ModelSelection>().map(ModelSelection::models), Ok(WallModel::ALL.to_vec()));
+        assert!("leaky".parse::<ModelSelection>().is_err());
         let quick = Plan::new(Fidelity::Paper, true);
         assert_eq!((quick.train_iterations, quick.train_seeds.clone()), (2, vec![1]));
         let json = serde_json::to_value(&quick).unwrap();

@@ -4,21 +4,23 @@
 //! The records are named structs in code; on disk each keeps the array form the files have
 //! always had (`[viscosity, wave_speed, v_com]` and so on), so old results still resume.
 
+use super::WallModel;
 use serde::{Deserialize, Serialize};
 
 /// Everything the report needs.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Results {
-    /// Stage 1.
-    pub sweep: Option<SweepOut>,
-    /// Stage 2.
-    pub training: Option<TrainingOut>,
-    /// Stage 3.
-    pub healthy: Vec<RunOut>,
-    /// Stage 4.
-    pub inflamed: Vec<RunOut>,
-    /// Wall seconds of every stage, in the order they last ran.
+    /// One entry per wall model run, in the order they ran.
+    #[serde(default)]
+    pub models: Vec<ModelResults>,
+    /// Wall seconds of every stage (`paper/sweep`, …, `report`), in the order they last ran.
     pub stage_seconds: Vec<StageTime>,
+    /// The time estimate printed before the first stage, s (from the calibration).
+    #[serde(default)]
+    pub estimate_seconds: Option<f64>,
+    /// What one simulated second of each scene cost in the calibration.
+    #[serde(default)]
+    pub calibration: Vec<SceneCost>,
     /// The LAMMPS-compatible viscosity's label over its effective value in 3D (shear wave).
     pub effective_viscosity_ratio_3d: Option<f64>,
     /// The same in 2D (not measured yet).
@@ -32,6 +34,45 @@ impl Results {
     pub fn record(&mut self, stage: &str, seconds: f64) {
         self.stage_seconds.retain(|s| s.stage != stage);
         self.stage_seconds.push(StageTime { stage: stage.into(), seconds });
+    }
+
+    /// The results of `model`, created empty if it has none yet.
+    pub fn model_mut(&mut self, model: WallModel) -> &mut ModelResults {
+        if let Some(i) = self.models.iter().position(|m| m.model == model) {
+            &mut self.models[i]
+        } else {
+            self.models.push(ModelResults::new(model));
+            self.models.last_mut().expect("just pushed")
+        }
+    }
+
+    /// The results of `model`, if it ran.
+    pub fn model(&self, model: WallModel) -> Option<&ModelResults> {
+        self.models.iter().find(|m| m.model == model)
+    }
+}
+
+/// The stages of one wall model.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ModelResults {
+    /// Which model.
+    pub model: WallModel,
+    /// Stage 1.
+    pub sweep: Option<SweepOut>,
+    /// Stage 2.
+    pub training: Option<TrainingOut>,
+    /// Stage 3.
+    #[serde(default)]
+    pub healthy: Vec<RunOut>,
+    /// Stage 4.
+    #[serde(default)]
+    pub inflamed: Vec<RunOut>,
+}
+
+impl ModelResults {
+    /// No stage run yet.
+    pub fn new(model: WallModel) -> Self {
+        Self { model, sweep: None, training: None, healthy: Vec::new(), inflamed: Vec::new() }
     }
 }
 
@@ -91,6 +132,12 @@ pub struct SweepOut {
     /// Largest leaked fraction of the luminal liquid per point, in `points` order.
     #[serde(default)]
     pub leaked_fraction_max: Vec<f64>,
+    /// Liquid particles that crossed the wall per point, in `points` order (NaN: not counted).
+    #[serde(default)]
+    pub crossings: Vec<f64>,
+    /// The scene preset the sweep ran on.
+    #[serde(default)]
+    pub preset: String,
 }
 
 /// One training run (stored as `[name, seed, last, best, iterations]`).
@@ -121,6 +168,9 @@ pub struct TrainingOut {
     pub omniscient: String,
     /// The rule that chose, in words.
     pub rule: String,
+    /// The episode preset trained on.
+    #[serde(default)]
+    pub preset: String,
 }
 
 /// One run of stage 3 or 4 and what it measured.
@@ -152,6 +202,12 @@ pub struct RunOut {
     pub threshold: f64,
     /// Why the run stopped early, if it did.
     pub error: Option<String>,
+    /// Simulated seconds it ran after settling (its stop time if it stopped).
+    #[serde(default)]
+    pub simulated_seconds: f64,
+    /// The scene preset it ran on.
+    #[serde(default)]
+    pub preset: String,
 }
 
 /// The wall time of one stage (stored as `[stage, seconds]`).
@@ -164,6 +220,17 @@ pub struct StageTime {
     pub seconds: f64,
 }
 stored_as_tuple!(StageTime, (stage: String, seconds: f64));
+
+/// The cost of one scene in the calibration (stored as `[preset, seconds per simulated second]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(from = "(String, f64)", into = "(String, f64)")]
+pub struct SceneCost {
+    /// The preset calibrated.
+    pub preset: String,
+    /// Wall seconds per simulated second, one run on this machine's threads.
+    pub seconds_per_second: f64,
+}
+stored_as_tuple!(SceneCost, (preset: String, seconds_per_second: f64));
 
 /// The sound speed a viscosity label stands for (stored as `[viscosity, sound_speed]`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

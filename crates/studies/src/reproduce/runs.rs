@@ -1,7 +1,9 @@
 //! The runs of stages 3 and 4 and their figures (Fig. 4 and 5).
 
-use super::{Plan, RunOut, VISCOSITIES};
+use super::figures::series_of;
+use super::{Plan, RunOut, Scene, WallModel, VISCOSITIES};
 use anyhow::{Context, Result};
+use peristalsis_enteric_nn::{Network, Pooling};
 use peristalsis_scenarios::control::{DECREASE, INCREASE};
 use peristalsis_scenarios::execute::{execute, read_timeseries, ExecuteOptions};
 use peristalsis_scenarios::output::plot::{multi_panel, Chart, Series, SeriesStyle};
@@ -10,16 +12,51 @@ use peristalsis_scenarios::presets;
 use peristalsis_scenarios::scenario::{Scenario, WaveSpec};
 use std::path::{Path, PathBuf};
 
-/// The episode scenario of this fidelity at a viscosity: policy control, greedy.
-pub(super) fn episode_scenario(plan: &Plan, viscosity: f64, duration: f64) -> Result<Scenario> {
-    let mut s = presets::get(&format!("training{}", plan.suffix())).context("training preset")?;
+/// The episode scenario of `model` on `scene` at a viscosity: policy control, greedy; on the
+/// evaluation scene with the plan's settling; a policy starts at the plan's initial speed.
+pub(super) fn episode_scenario(plan: &Plan, model: WallModel, scene: Scene, viscosity: f64, duration: f64) -> Result<Scenario> {
+    let mut s = presets::get(&plan.episode_preset(model, scene)).context("episode preset")?;
     s.liquid.viscosity = viscosity;
     s.duration = duration;
     s.outputs.plots = true;
-    if let WaveSpec::Policy { greedy, .. } = &mut s.wave {
+    if scene == Scene::Evaluation {
+        if let Some(settle) = plan.evaluation_settle {
+            s.settle = settle;
+        }
+    }
+    if let WaveSpec::Policy { greedy, initial_speed, .. } = &mut s.wave {
         *greedy = true;
+        *initial_speed = plan.run_initial_speed;
     }
     Ok(s)
+}
+
+/// The policy at `policy` made fit for `scenario`: a mean-pooled (stretch) network trained on
+/// a scene with another number of sensors is moved to this scene's count
+/// ([`Network::with_sensor_count`]: the same function of the mean stretch) and written to
+/// `moved`; any other policy is used as it is.
+pub(super) fn transfer_policy(policy: &Path, scenario: &Scenario, moved: &Path) -> Result<PathBuf> {
+    let network = Network::load(policy).with_context(|| format!("reading {}", policy.display()))?;
+    if network.config().pooling != Pooling::Mean {
+        return Ok(policy.to_path_buf());
+    }
+    let mut strains = Vec::new();
+    scenario.build().context("building the evaluation scene")?.receiving_strains(&mut strains);
+    if strains.len() == network.config().inputs {
+        return Ok(policy.to_path_buf());
+    }
+    network.with_sensor_count(strains.len())?.save(moved)?;
+    Ok(moved.to_path_buf())
+}
+
+/// A progress bar over the `n` runs of a stage.
+pub(super) fn stage_bar(n: usize, what: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(n as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&format!("{what} [{{bar:40}}] {{pos}}/{{len}} runs  elapsed {{elapsed}}  ETA {{eta}}"))
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
 }
 
 /// One run of stage 3 or 4.
@@ -47,7 +84,7 @@ pub(super) fn run_one(spec: &RunSpec<'_>) -> Result<RunOut> {
     let (dir, label, onset) = (spec.dir.as_path(), spec.label.as_str(), spec.onset);
     let mut s = spec.scenario.clone();
     s.name = label.into();
-    let opts = ExecuteOptions { policy: spec.policy.map(Path::to_path_buf), progress: true, ..ExecuteOptions::default() };
+    let opts = ExecuteOptions { policy: spec.policy.map(Path::to_path_buf), progress: false, ..ExecuteOptions::default() };
     let summary = execute(&s, dir, &opts).with_context(|| format!("run {label}"))?;
     let (cols, rows) = read_timeseries(dir)?;
     let col = |name: &str| cols.iter().position(|c| c == name);
@@ -70,6 +107,8 @@ pub(super) fn run_one(spec: &RunSpec<'_>) -> Result<RunOut> {
         fraction_strain_below_6pct: below,
         threshold,
         error: summary.error,
+        simulated_seconds: summary.simulated_seconds,
+        preset: spec.scenario.name.clone(),
     })
 }
 
@@ -89,23 +128,17 @@ fn decision_threshold(dir: &Path, rows: &[Vec<f64>], it: usize, ie: usize) -> f6
     0.5 * (mean(INCREASE) + mean(DECREASE))
 }
 
-fn series_of(dir: &str, column: &str, scale: f64) -> Vec<(f64, f64)> {
-    let Ok((cols, rows)) = read_timeseries(Path::new(dir)) else { return Vec::new() };
-    let (Some(it), Some(ic)) = (cols.iter().position(|c| c == "t"), cols.iter().position(|c| c == column)) else { return Vec::new() };
-    rows.iter().map(|r| (r[it], scale * r[ic])).collect()
-}
-
-pub(super) fn figure4(runs: &[RunOut], dir: &Path) -> Result<()> {
+pub(super) fn figure4(runs: &[RunOut], dir: &Path, model: WallModel) -> Result<()> {
     let mut charts = Vec::new();
     for &mu in &VISCOSITIES {
         for (column, label, scale) in [("v_com", "v_COM [cm/s]", 100.0), ("strain", "ε [%]", 100.0), ("v_wave", "v_WAVE [cm/s]", 100.0)] {
             let series = runs
                 .iter()
                 .filter(|r| r.viscosity == mu)
-                .map(|r| Series { name: r.controller.clone(), points: series_of(&r.dir, column, scale), style: SeriesStyle::Line })
+                .map(|r| Series { name: r.controller.clone(), points: series_of(Path::new(&r.dir), column, scale), style: SeriesStyle::Line })
                 .collect();
             charts.push(Chart {
-                title: format!("μ = {mu:.2e} Pa·s"),
+                title: format!("{}, μ = {mu:.2e} Pa·s", model.title()),
                 x_label: "t [s]".into(),
                 y_label: label.into(),
                 series,
@@ -117,18 +150,18 @@ pub(super) fn figure4(runs: &[RunOut], dir: &Path) -> Result<()> {
     Ok(())
 }
 
-pub(super) fn figure5(runs: &[RunOut], dir: &Path, onset: f64) -> Result<()> {
+pub(super) fn figure5(runs: &[RunOut], dir: &Path, onset: f64, model: WallModel) -> Result<()> {
     let mut charts = Vec::new();
     for &mu in &[VISCOSITIES[0], VISCOSITIES[2]] {
         let series = runs
             .iter()
             .filter(|r| r.viscosity == mu)
             .map(|r| Series {
-                name: format!("φ = {:.0}%", r.degree), points: series_of(&r.dir, "v_wave", 100.0), style: SeriesStyle::Line
+                name: format!("φ = {:.0}%", r.degree), points: series_of(Path::new(&r.dir), "v_wave", 100.0), style: SeriesStyle::Line
             })
             .collect();
         charts.push(Chart {
-            title: format!("μ = {mu:.2e} Pa·s, inflamed from t = {onset} s"),
+            title: format!("{}, μ = {mu:.2e} Pa·s, inflamed from t = {onset} s", model.title()),
             x_label: "t [s]".into(),
             y_label: "v_WAVE [cm/s]".into(),
             series,
