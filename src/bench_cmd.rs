@@ -11,11 +11,12 @@ pub struct Args {
     /// forces: springs, actuator, membrane repulsion and fluid–membrane contact, as one
     /// coupled step evaluates them), `paper` (the coupled step of the paper's scene from its
     /// lattice, as `peristalsis run` steps it, observables and guard included, at each of
-    /// the three sound speeds), `network` (forward and backward pass of the ENS network on
+    /// the three sound speeds), `paper-sealed` (the same with the sealed wall, built as
+    /// `peristalsis run` builds its `healthy-*-sealed` presets, dt = 1e-3 s), `network` (forward and backward pass of the ENS network on
     /// a minibatch of 10), `cem-fast` (one CEM iteration of 10 episodes on the 2D channel),
     /// `cem-paper` (one CEM iteration of 10 shortened episodes of the paper's scene), or
     /// `all` (every case, in that order).
-    #[arg(value_parser = ["sph", "springs", "contact", "paper", "network", "cem-fast", "cem-paper", "all"])]
+    #[arg(value_parser = ["sph", "springs", "contact", "paper", "paper-sealed", "network", "cem-fast", "cem-paper", "all"])]
     target: String,
     /// Number of particles (rounded to a whole cube; `sph` only).
     #[arg(long, default_value_t = 12_000, value_parser = clap::value_parser!(u64).range(125..=20_000_000))]
@@ -25,7 +26,7 @@ pub struct Args {
     /// `springs`, 200 for `contact`, 1000 for `network`.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     steps: Option<u64>,
-    /// `paper` only: one sound speed, m/s (0.005, 0.05 or 0.5); default all three.
+    /// `paper`, `paper-sealed` only: one sound speed, m/s (0.005, 0.05 or 0.5); default all three.
     #[arg(long)]
     sound_speed: Option<f64>,
     /// `cem-paper`: simulated seconds per episode after settling (the paper's 5 s costs

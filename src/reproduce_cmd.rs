@@ -40,7 +40,8 @@ pub struct Args {
 
 /// Runs every stage and writes the report.
 pub fn reproduce_cmd(args: &Args) -> Result<bool> {
-    let options = ReproduceOptions { fidelity: args.fidelity, models: args.model, quick: args.quick, out: args.out.clone(), resume: args.resume };
+    let options =
+        ReproduceOptions { fidelity: args.fidelity, models: args.model, quick: args.quick, out: args.out.clone(), resume: args.resume };
     let outcome = run(&options)?;
     println!("report: {} ({:.0} s)", outcome.report.display(), outcome.wall_seconds);
     Ok(true)

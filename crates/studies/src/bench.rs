@@ -19,10 +19,13 @@ use serde_json::{json, Value};
 use std::time::Instant;
 
 /// The cases of `bench all`, in order.
-pub const CASES: [&str; 7] = ["sph", "springs", "contact", "paper", "network", "cem-fast", "cem-paper"];
+pub const CASES: [&str; 8] = ["sph", "springs", "contact", "paper", "paper-sealed", "network", "cem-fast", "cem-paper"];
 
 /// The three sound speeds of the paper (docs/model.md §2.2), m/s, and the presets that run them.
 const PAPER_PRESETS: [(f64, &str); 3] = [(0.005, "healthy-low"), (0.05, "healthy-mid"), (0.5, "healthy-high")];
+
+/// The same three with the sealed wall (issue 16).
+const SEALED_PRESETS: [(f64, &str); 3] = [(0.005, "healthy-low-sealed"), (0.05, "healthy-mid-sealed"), (0.5, "healthy-high-sealed")];
 
 /// What to measure and how (the options of `peristalsis bench`, whose help details each).
 #[derive(Debug, Clone, PartialEq)]
@@ -102,6 +105,15 @@ fn run_case(case: &str, args: &BenchOptions, lmp: Option<&std::path::Path>) -> R
             }
             out
         }
+        "paper-sealed" => {
+            let mut out = Vec::new();
+            for &(c0, preset) in &SEALED_PRESETS {
+                if args.sound_speed.is_none_or(|c| c == c0) {
+                    out.push(measured(|| paper_sealed(args, c0, preset))?);
+                }
+            }
+            out
+        }
         "network" => vec![measured(|| network(args))?],
         "cem-fast" => vec![measured(|| cem("training-fast", args.fast_episode_duration))?],
         "cem-paper" => vec![measured(|| cem("training", Some(args.episode_duration)))?],
@@ -150,6 +162,14 @@ pub fn describe(v: &Value) -> String {
                 .map(|l| format!("; LAMMPS {l:.3e} particle-steps/s, ours {:.2}x", v["ratio_to_lammps"].as_f64().unwrap_or(f64::NAN)))
                 .unwrap_or_default()
         }
+        "paper-sealed" => format!(
+            " (c0 = {} m/s, {} steps of {} particles at dt = {} s, {:.2} ms per step)",
+            v["sound_speed"],
+            v["steps"],
+            v["particles"],
+            v["time_step"],
+            v["step_seconds"].as_f64().unwrap_or(0.0) * 1e3
+        ),
         "cem-fast" | "cem-paper" => format!(
             " ({} episodes of {} s + {} s settling, {:.2} s per iteration)",
             v["episodes"],
@@ -219,6 +239,26 @@ fn paper(args: &BenchOptions, sound_speed: f64, preset: &str) -> Result<Value> {
               "wall_seconds": secs, "step_seconds": secs / steps as f64,
               "neighbour_builds": world.sph.neighbour_rebuilds() - builds_before,
               "neighbour_skin": world.sph.cutoff() / world.sph.kernel_support() - 1.0, "leaks_at_end": leaks}))
+}
+
+/// The coupled step of the paper's scene with the sealed wall, as `peristalsis run` builds it
+/// from the preset (sealed: surface contact, crossing check, bounded occlusion; its time step,
+/// 1e-3 s), from the lattice, wave at 5 cm/s, observables and guard included.
+fn paper_sealed(args: &BenchOptions, sound_speed: f64, preset: &str) -> Result<Value> {
+    let steps = args.steps.unwrap_or(500);
+    let scenario: Scenario = peristalsis_scenarios::presets::get(preset).with_context(|| format!("preset {preset}"))?;
+    let mut sim = scenario.build()?;
+    sim.actuator_mut().wave_speed = 0.05;
+    let start = Instant::now();
+    for _ in 0..steps {
+        sim.step()?;
+    }
+    let secs = start.elapsed().as_secs_f64();
+    let n = sim.particle_count();
+    Ok(json!({"target": "paper-sealed", "sound_speed": sound_speed, "preset": preset, "wave_speed": 0.05,
+              "particle_steps_per_second": n as f64 * steps as f64 / secs, "particles": n, "steps": steps,
+              "time_step": sim.time_step(), "wall_seconds": secs, "step_seconds": secs / steps as f64,
+              "simulated_seconds_per_wall_second": steps as f64 * sim.time_step() / secs}))
 }
 
 /// The same world as [`paper`] builds, from the same lattice, run in LAMMPS for the same

@@ -63,7 +63,12 @@ pub fn write_all(results: &Results, out: &Path) -> Result<Vec<Figure>> {
             model: None,
             caption: format!(
                 "Fig. 2b–d (both models, {}): plateau v_COM and ε against the fixed wave speed, v* marked",
-                results.models.iter().filter_map(|m| m.sweep.as_ref().map(|s| format!("{}: `{}`", m.model.title(), s.preset))).collect::<Vec<_>>().join(", ")
+                results
+                    .models
+                    .iter()
+                    .filter_map(|m| m.sweep.as_ref().map(|s| format!("{}: `{}`", m.model.title(), s.preset)))
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ),
             png: rel(&stem.with_extension("png")),
         });
@@ -72,8 +77,14 @@ pub fn write_all(results: &Results, out: &Path) -> Result<Vec<Figure>> {
         let model = m.model;
         let dir = out.join(model.name());
         for (path, caption) in [
-            (dir.join("healthy").join("figure4.png"), format!("Fig. 4 ({}, paper scene): adaptive, fixed v* and omniscient: v_COM, ε and v_WAVE against time", model.title())),
-            (dir.join("inflamed").join("figure5.png"), format!("Fig. 5 ({}): v_WAVE of the ENS policy, inflamed φ = 25, 50, 75 % against healthy", model.title())),
+            (
+                dir.join("healthy").join("figure4.png"),
+                format!("Fig. 4 ({}, paper scene): adaptive, fixed v* and omniscient: v_COM, ε and v_WAVE against time", model.title()),
+            ),
+            (
+                dir.join("inflamed").join("figure5.png"),
+                format!("Fig. 5 ({}): v_WAVE of the ENS policy, inflamed φ = 25, 50, 75 % against healthy", model.title()),
+            ),
         ] {
             if path.exists() {
                 figures.push(Figure { model: Some(model), caption, png: rel(&path) });
@@ -93,7 +104,11 @@ pub fn write_all(results: &Results, out: &Path) -> Result<Vec<Figure>> {
                 if path.exists() {
                     figures.push(Figure {
                         model: Some(model),
-                        caption: format!("Policy map ({}, `{}`): action probabilities against each input over the range training saw", model.title(), run.name),
+                        caption: format!(
+                            "Policy map ({}, `{}`): action probabilities against each input over the range training saw",
+                            model.title(),
+                            run.name
+                        ),
                         png: rel(&path),
                     });
                 }
@@ -144,7 +159,13 @@ fn figure_2bcd(models: &[ModelResults], stem: &Path) -> Result<()> {
                     series.push(Series::points(format!("stopped ({})", m.model.title()), stopped));
                 }
             }
-            charts.push(Chart { title: format!("μ = {mu:.2e} Pa·s"), x_label: "v_WAVE [cm/s]".into(), y_label: label.into(), series, ..Chart::default() });
+            charts.push(Chart {
+                title: format!("μ = {mu:.2e} Pa·s"),
+                x_label: "v_WAVE [cm/s]".into(),
+                y_label: label.into(),
+                series,
+                ..Chart::default()
+            });
         }
     }
     multi_panel(stem, &charts, VISCOSITIES.len())?;
@@ -156,9 +177,22 @@ fn figure_2bcd(models: &[ModelResults], stem: &Path) -> Result<()> {
 fn learning_curves(train_dir: &Path, training: &super::TrainingOut, model: WallModel, stem: &Path) -> Result<bool> {
     let mut series = Vec::new();
     for run in &training.runs {
-        let Ok((cols, rows)) = read_csv(train_dir.join(&run.name).join("learning_curve.csv")) else { continue };
-        let (Some(ii), Some(im)) = (cols.iter().position(|c| c == "iteration"), cols.iter().position(|c| c == "reward_mean")) else { continue };
-        series.push(Series::line(run.name.clone(), rows.iter().map(|r| (r[ii], 100.0 * r[im])).collect()));
+        // The curve has a text column (the iteration's viscosity, "7.85e-3 Pa·s"), so it is read
+        // by column name, not as a numeric table.
+        let Ok(text) = std::fs::read_to_string(train_dir.join(&run.name).join("learning_curve.csv")) else { continue };
+        let mut lines = text.lines();
+        let cols: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+        let (Some(ii), Some(im)) = (cols.iter().position(|c| *c == "iteration"), cols.iter().position(|c| *c == "reward_mean")) else {
+            continue;
+        };
+        let value = |fields: &[&str], k: usize| fields.get(k).and_then(|v| v.parse::<f64>().ok());
+        let points = lines
+            .filter_map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                Some((value(&f, ii)?, 100.0 * value(&f, im)?))
+            })
+            .collect();
+        series.push(Series::line(run.name.clone(), points));
     }
     if series.is_empty() {
         return Ok(false);

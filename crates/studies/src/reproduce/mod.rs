@@ -236,8 +236,9 @@ impl Plan {
     /// The plan of a fidelity, full or `quick` (≤ 2 minutes), for both models.
     ///
     /// `fast` is sized from measured costs to fit 15 minutes on a 2-core machine
-    /// (docs/performance.md, "reproduce"): one simulated second costs ≈ 0.7 s (paper's wall) and
-    /// ≈ 1.5 s (sealed) of one core on the channel, ≈ 10 s and ≈ 18 s on the paper scene.
+    /// (docs/performance.md, "reproduce"): one simulated second of the paper scene costs
+    /// ≈ 5.5 s (paper's wall, dt = 2e-3 s) and ≈ 11 s (sealed, dt = 1e-3 s) of one core, the
+    /// channel 20–100x less; the final evaluation on the paper scene is most of the time.
     pub fn new(fidelity: Fidelity, quick: bool) -> Self {
         if quick {
             return Plan {
@@ -264,20 +265,20 @@ impl Plan {
                 quick,
                 models: both_models(),
                 sweep_speeds: (1..=10).map(|k| k as f64 * 0.01).collect(),
-                sweep_duration: 3.0,
-                train_seeds: vec![1],
-                train_iterations: 6,
-                train_episodes: 8,
-                episode_duration: 2.0,
+                sweep_duration: 5.0,
+                train_seeds: vec![1, 2],
+                train_iterations: 9,
+                train_episodes: 10,
+                episode_duration: 5.0,
                 // Random starts: from rest an episode cannot pass Δv·duration/interval
-                // (2 cm/s here), below the channel's v* (docs/learning.md).
+                // (5 cm/s), below the channel's v* (docs/learning.md).
                 train_initial_speed: InitialSpeed::Uniform { min: 0.0, max: 0.1 },
-                run_duration: 2.0,
+                run_duration: 5.0,
                 // The midpoint of the speed range [0, 10] cm/s the policy was trained over.
                 run_initial_speed: Some(0.05),
                 evaluation_settle: None,
-                inflamed_onset: 2.0,
-                inflamed_duration: 6.0,
+                inflamed_onset: 5.0,
+                inflamed_duration: 15.0,
             },
             Fidelity::Paper => Plan {
                 fidelity,
@@ -402,7 +403,11 @@ pub fn run(options: &ReproduceOptions) -> Result<ReproduceOutcome> {
         save(&results, out)?;
     }
     if let Some(e) = results.estimate_seconds {
-        eprintln!("reproduce: estimated {:.1} min on {} threads (from a calibration of each scene, `results.json`: calibration)", e / 60.0, rayon::current_num_threads());
+        eprintln!(
+            "reproduce: estimated {:.1} min on {} threads (from a calibration of each scene, `results.json`: calibration)",
+            e / 60.0,
+            rayon::current_num_threads()
+        );
     }
     let n = plan.models.len() * STAGES.len();
     for (m, &model) in plan.models.iter().enumerate() {
@@ -427,7 +432,11 @@ pub fn run(options: &ReproduceOptions) -> Result<ReproduceOutcome> {
 
         let stage = Stage::new(out, model, "healthy");
         if !(resume && stage_done(&stage.dir) && results.model(model).is_some_and(|r| !r.healthy.is_empty())) {
-            eprintln!("{}: final evaluation on the paper scene ({}): adaptive, fixed v*, omniscient at 3 viscosities", step(2), plan.episode_preset(model, Scene::Evaluation));
+            eprintln!(
+                "{}: final evaluation on the paper scene ({}): adaptive, fixed v*, omniscient at 3 viscosities",
+                step(2),
+                plan.episode_preset(model, Scene::Evaluation)
+            );
             let optimum = results.model(model).and_then(|r| r.sweep.as_ref()).map(|s| s.optimum.clone()).unwrap_or_default();
             results.model_mut(model).healthy = healthy_stage(&plan, model, &stage.dir, &policies, &optimum)?;
             stage.finish(&mut results)?;
@@ -435,7 +444,11 @@ pub fn run(options: &ReproduceOptions) -> Result<ReproduceOutcome> {
 
         let stage = Stage::new(out, model, "inflamed");
         if !(resume && stage_done(&stage.dir) && results.model(model).is_some_and(|r| !r.inflamed.is_empty())) {
-            eprintln!("{}: inflamed runs ({}): φ = 0, 25, 50, 75 % at low and high viscosity", step(3), plan.episode_preset(model, Scene::Stages));
+            eprintln!(
+                "{}: inflamed runs ({}): φ = 0, 25, 50, 75 % at low and high viscosity",
+                step(3),
+                plan.episode_preset(model, Scene::Stages)
+            );
             results.model_mut(model).inflamed = inflamed_stage(&plan, model, &stage.dir, &policies.ens)?;
             stage.finish(&mut results)?;
         }
@@ -467,7 +480,8 @@ fn prepare(options: &ReproduceOptions, plan: &Plan) -> Result<Results> {
     let out = &options.out;
     if !options.resume && out.exists() {
         // This run's model folders, and the single-model layout of before (`<out>/sweep`, …).
-        let dirs = plan.models.iter().map(|m| out.join(m.name())).chain(STAGES.iter().map(|s| out.join(s))).chain([out.join("calibration")]);
+        let dirs =
+            plan.models.iter().map(|m| out.join(m.name())).chain(STAGES.iter().map(|s| out.join(s))).chain([out.join("calibration")]);
         for d in dirs.filter(|d| d.exists()) {
             std::fs::remove_dir_all(&d).with_context(|| format!("clearing {}", d.display()))?;
         }
@@ -659,7 +673,9 @@ fn healthy_stage(plan: &Plan, model: WallModel, dir: &Path, policies: &Policies,
     let mut specs = Vec::new();
     for (i, &mu) in VISCOSITIES.iter().enumerate() {
         let v_star = optimum.get(i).map_or(0.05, |o| if o.wave_speed.is_finite() { o.wave_speed } else { 0.05 });
-        for (controller, policy) in [("adaptive", Some(ens.as_path())), ("fixed-vstar", None), ("omniscient", Some(policies.omniscient.as_path()))] {
+        for (controller, policy) in
+            [("adaptive", Some(ens.as_path())), ("fixed-vstar", None), ("omniscient", Some(policies.omniscient.as_path()))]
+        {
             let label = format!("{controller}-mu{mu:.2e}");
             let mut scenario = episode_scenario(plan, model, Scene::Evaluation, mu, plan.run_duration)?;
             if policy.is_none() {
@@ -718,7 +734,7 @@ mod tests {
     fn plan_sizes_and_spelling() {
         let fast = Plan::new(Fidelity::Fast, false);
         let paper = Plan::new(Fidelity::Paper, false);
-        assert_eq!((fast.train_iterations, paper.train_iterations), (6, 200));
+        assert_eq!((fast.train_iterations, paper.train_iterations), (9, 200));
         assert_eq!(fast.sweep_speeds.len(), 10);
         assert_eq!((fast.suffix(Scene::Stages), paper.suffix(Scene::Stages), fast.suffix(Scene::Evaluation)), ("-fast", "", ""));
         assert_eq!(fast.sweep_preset(WallModel::Sealed), "fixed-wave-sweep-fast-sealed");

@@ -184,7 +184,9 @@ fn sweep_facts(sw: &SweepOut, mu: f64, plan: &Plan) -> String {
 fn sweep_claims(c: &mut Vec<Claim>, sw: &SweepOut, plan: &Plan) {
     let none = |viscosity| Optimum { viscosity, wave_speed: f64::NAN, v_com: f64::NAN };
     let low = sw.optimum.first().copied().unwrap_or(none(VISCOSITIES[0]));
-    c.push(judged("v*, low viscosity", "5 cm/s", cm(low.wave_speed), (low.wave_speed - 0.05).abs() <= 0.0101, || sweep_facts(sw, VISCOSITIES[0], plan)));
+    c.push(judged("v*, low viscosity", "5 cm/s", cm(low.wave_speed), (low.wave_speed - 0.05).abs() <= 0.0101, || {
+        sweep_facts(sw, VISCOSITIES[0], plan)
+    }));
     c.push(judged("v_COM at v*, low viscosity", "≈ 1.2 cm/s", cm(low.v_com), (low.v_com - 0.012).abs() <= 0.3 * 0.012, || {
         sweep_facts(sw, VISCOSITIES[0], plan)
     }));
@@ -222,7 +224,12 @@ fn sweep_claims(c: &mut Vec<Claim>, sw: &SweepOut, plan: &Plan) {
     if high_min.is_finite() {
         c.push(judged(claim, "can go negative", ours, high_min < 0.0, || sweep_facts(sw, VISCOSITIES[2], plan)));
     } else {
-        c.push(Claim { claim: claim.into(), paper: "can go negative".into(), ours, verdict: Verdict::Undecided("no finished point".into()) });
+        c.push(Claim {
+            claim: claim.into(),
+            paper: "can go negative".into(),
+            ours,
+            verdict: Verdict::Undecided("no finished point".into()),
+        });
     }
 }
 
@@ -269,9 +276,13 @@ fn healthy_claims(c: &mut Vec<Claim>, m: &ModelResults, plan: &Plan) {
             })
         }));
         c.push(decided("ε < 6% most of the time, high viscosity".into(), "yes", &[a], || {
-            judged("", "yes", format!("{:.0}% of the time", 100.0 * a.fraction_strain_below_6pct), a.fraction_strain_below_6pct > 0.5, || {
-                format!("plateau ε {}; {}", pct(a.strain), policy_facts(m, a, v_star_of(m, 2), plan))
-            })
+            judged(
+                "",
+                "yes",
+                format!("{:.0}% of the time", 100.0 * a.fraction_strain_below_6pct),
+                a.fraction_strain_below_6pct > 0.5,
+                || format!("plateau ε {}; {}", pct(a.strain), policy_facts(m, a, v_star_of(m, 2), plan)),
+            )
         }));
     }
     let adaptive = |from: usize| -> Vec<&RunOut> { VISCOSITIES[from..].iter().filter_map(|&mu| find(m, "adaptive", mu)).collect() };
@@ -284,15 +295,23 @@ fn healthy_claims(c: &mut Vec<Claim>, m: &ModelResults, plan: &Plan) {
                 format!("{} and {}", cm(means[1]), cm(means[2])),
                 (means[1] - 0.02).abs() <= 0.01 && (means[2] - 0.02).abs() <= 0.01,
                 || match plan.run_initial_speed {
-                    Some(v) => format!("the runs started at {} and lasted {:.1} s; Δv = 0.1 cm/s per 0.1 s bounds the drift to ±1 cm/s per s", cm(v), plan.run_duration),
+                    Some(v) => format!(
+                        "the runs started at {} and lasted {:.1} s; Δv = 0.1 cm/s per 0.1 s bounds the drift to ±1 cm/s per s",
+                        cm(v),
+                        plan.run_duration
+                    ),
                     None => format!("the runs started from rest and lasted {:.1} s", plan.run_duration),
                 },
             )
         }));
         c.push(decided("mean v_WAVE falls as viscosity rises".into(), "yes", &adaptive(0), || {
-            judged("", "yes", format!("{} → {} → {}", cm(means[0]), cm(means[1]), cm(means[2])), means[0] >= means[1] && means[1] >= means[2], || {
-                "the policy sees only the mean stretch, whose plateau does not order with viscosity in these runs".to_string()
-            })
+            judged(
+                "",
+                "yes",
+                format!("{} → {} → {}", cm(means[0]), cm(means[1]), cm(means[2])),
+                means[0] >= means[1] && means[1] >= means[2],
+                || "the policy sees only the mean stretch, whose plateau does not order with viscosity in these runs".to_string(),
+            )
         }));
     }
     for (i, name) in NAMES.iter().enumerate() {
@@ -358,7 +377,8 @@ fn inflamed_claims(c: &mut Vec<Claim>, m: &ModelResults) {
         .filter_map(|lo| slowdown.iter().find(|hi| hi.0 == 1 && hi.1 == lo.1).map(|hi| (lo.1, lo.2, hi.2)))
         .collect();
     if !pairs.is_empty() {
-        let ours = pairs.iter().map(|(phi, lo, hi)| format!("φ = {phi:.0}%: {} low, {} high", cm(*lo), cm(*hi))).collect::<Vec<_>>().join("; ");
+        let ours =
+            pairs.iter().map(|(phi, lo, hi)| format!("φ = {phi:.0}%: {} low, {} high", cm(*lo), cm(*hi))).collect::<Vec<_>>().join("; ");
         let more = pairs.iter().all(|(_, lo, hi)| hi > lo);
         c.push(judged("inflammation slows the wave more at high viscosity", "yes", format!("slow-down {ours}"), more, || {
             "the slow-down is not larger at the high viscosity for every φ".to_string()
@@ -382,14 +402,18 @@ fn intro(s: &mut String, r: &Results, plan: &Plan, wall: f64) {
         s,
         "**The two models.** *The paper's model*: the liquid and wall as the paper has them (`lammps-compatible`, its soft contact and springs, checked against LAMMPS); its wall leaks and its fast waves collapse the tube, both measured and reported, never a stop. *The sealed wall*: the same liquid and wall with a contact the liquid cannot cross, rings that reopen and the crossing guard (`[sealed]`, docs/sealed-wall.md).\n"
     );
-    let mut scenes = Table::new(["stage", "scene (paper's model)", "scene (sealed wall)"]);
+    let mut header = vec!["stage".to_string()];
+    header.extend(r.models.iter().map(|m| format!("scene ({})", m.model.title())));
+    let mut scenes = Table::new(header);
     let preset = |m: WallModel, stage: &str| match stage {
         "sweep" => plan.sweep_preset(m),
         "healthy" => plan.episode_preset(m, Scene::Evaluation),
         _ => plan.episode_preset(m, Scene::Stages),
     };
     for stage in ["sweep", "train", "healthy", "inflamed"] {
-        scenes.push([stage.to_string(), format!("`{}`", preset(WallModel::Paper, stage)), format!("`{}`", preset(WallModel::Sealed, stage))]);
+        let mut row = vec![stage.to_string()];
+        row.extend(r.models.iter().map(|m| format!("`{}`", preset(m.model, stage))));
+        scenes.push(row);
     }
     let _ = writeln!(s, "Scenes (presets) of the stages:\n");
     s.push_str(&scenes.to_markdown());
@@ -458,7 +482,13 @@ fn model_section(s: &mut String, m: &ModelResults) {
         let _ = writeln!(s, "\nTraining on `{}`. Rule for the policy kept: {}. Kept: `{}`.\n", t.preset, t.rule, t.chosen);
         let mut table = Table::new(["run", "seed", "last mean reward", "best mean reward", "iterations"]);
         for run in &t.runs {
-            table.push([run.name.clone(), run.seed.to_string(), cm(run.last_mean_reward), cm(run.best_mean_reward), run.iterations.to_string()]);
+            table.push([
+                run.name.clone(),
+                run.seed.to_string(),
+                cm(run.last_mean_reward),
+                cm(run.best_mean_reward),
+                run.iterations.to_string(),
+            ]);
         }
         s.push_str(&table.to_markdown());
     }
@@ -551,7 +581,13 @@ mod tests {
 
     fn sweep(points: Vec<SweepPointOut>, optimum: Vec<Optimum>) -> SweepOut {
         let n = points.len();
-        SweepOut { points, optimum, leaked_fraction_max: vec![0.01; n], crossings: vec![f64::NAN; n], preset: "fixed-wave-sweep-fast".into() }
+        SweepOut {
+            points,
+            optimum,
+            leaked_fraction_max: vec![0.01; n],
+            crossings: vec![f64::NAN; n],
+            preset: "fixed-wave-sweep-fast".into(),
+        }
     }
 
     /// A tiny result with both models: every section is there, one column per model, and the
@@ -564,7 +600,13 @@ mod tests {
             model: WallModel::Paper,
             sweep: Some(sweep(vec![point], vec![Optimum { viscosity: mu, wave_speed: 0.05, v_com: 0.012 }])),
             training: Some(TrainingOut {
-                runs: vec![TrainingRun { name: "ens-seed1".into(), seed: 1, last_mean_reward: 0.01, best_mean_reward: 0.02, iterations: 2 }],
+                runs: vec![TrainingRun {
+                    name: "ens-seed1".into(),
+                    seed: 1,
+                    last_mean_reward: 0.01,
+                    best_mean_reward: 0.02,
+                    iterations: 2,
+                }],
                 chosen: "ens-seed1".into(),
                 omniscient: "omniscient-seed1".into(),
                 rule: "the best".into(),
@@ -574,14 +616,19 @@ mod tests {
             inflamed: Vec::new(),
         };
         let mut sealed = ModelResults::new(WallModel::Sealed);
-        sealed.sweep = Some(sweep(vec![SweepPointOut { wave_speed: 0.1, ..point }], vec![Optimum { viscosity: mu, wave_speed: 0.1, v_com: 0.03 }]));
+        sealed.sweep =
+            Some(sweep(vec![SweepPointOut { wave_speed: 0.1, ..point }], vec![Optimum { viscosity: mu, wave_speed: 0.1, v_com: 0.03 }]));
         let mut r = Results { models: vec![paper, sealed], ..Results::default() };
         r.record("paper/sweep", 1.5);
         let figures = vec![Figure { model: None, caption: "Fig. 2b–d".into(), png: "figure2.png".into() }];
         let text = report(&r, &Plan::new(Fidelity::Fast, true), &figures, 10.0);
         assert!(text.starts_with("# Reproduction report\n\nFidelity **fast** (quick smoke run"), "{text}");
         assert!(text.contains("models: **paper's model** and **sealed wall**"));
-        assert!(text.contains("| claim | paper | paper's model | sealed wall |\n|---|---|---|---|---|\n") || text.contains("| claim | paper | paper's model | sealed wall |\n|---|---|---|---|\n"), "{text}");
+        assert!(
+            text.contains("| claim | paper | paper's model | sealed wall |\n|---|---|---|---|---|\n")
+                || text.contains("| claim | paper | paper's model | sealed wall |\n|---|---|---|---|\n"),
+            "{text}"
+        );
         assert!(text.contains("| v*, low viscosity | 5 cm/s | 5.00 cm/s: agrees | 10.00 cm/s: **disagrees**; measured: v_COM still rises at the fastest wave"), "{text}");
         // The sealed model has no healthy runs: its cell reads "–".
         assert!(text.contains("| adaptive beats v*, low viscosity | adaptive transports more | adaptive 1.00 cm/s vs fixed 1.00 cm/s: **disagrees**; measured: its mean v_WAVE is 3.00 cm/s against v* = 5.00 cm/s"), "{text}");
@@ -620,7 +667,13 @@ mod tests {
         assert!(adaptive.ends_with(": not decided: a run stopped |"), "{adaptive}");
         assert!(line("speed cut at stretch, low viscosity").ends_with(": agrees |"), "the adaptive run alone finished");
         let backflow = line("backflow past v*, low viscosity");
-        assert!(backflow.contains("(stopped, not used: 7 cm/s)") && backflow.ends_with(": not decided: no finished point past v* |"), "{backflow}");
-        assert!(text.contains("| fixed-vstar-mu7.85e-3 | `training` | 1.00 cm/s | 1.10 cm/s | 5.0% | 5.00 cm/s | 6.0% | at 0.15 s: step 153"), "{text}");
+        assert!(
+            backflow.contains("(stopped, not used: 7 cm/s)") && backflow.ends_with(": not decided: no finished point past v* |"),
+            "{backflow}"
+        );
+        assert!(
+            text.contains("| fixed-vstar-mu7.85e-3 | `training` | 1.00 cm/s | 1.10 cm/s | 5.0% | 5.00 cm/s | 6.0% | at 0.15 s: step 153"),
+            "{text}"
+        );
     }
 }

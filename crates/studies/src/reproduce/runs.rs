@@ -135,7 +135,11 @@ pub(super) fn figure4(runs: &[RunOut], dir: &Path, model: WallModel) -> Result<(
             let series = runs
                 .iter()
                 .filter(|r| r.viscosity == mu)
-                .map(|r| Series { name: r.controller.clone(), points: series_of(Path::new(&r.dir), column, scale), style: SeriesStyle::Line })
+                .map(|r| Series {
+                    name: r.controller.clone(),
+                    points: series_of(Path::new(&r.dir), column, scale),
+                    style: SeriesStyle::Line,
+                })
                 .collect();
             charts.push(Chart {
                 title: format!("{}, μ = {mu:.2e} Pa·s", model.title()),
@@ -157,7 +161,9 @@ pub(super) fn figure5(runs: &[RunOut], dir: &Path, onset: f64, model: WallModel)
             .iter()
             .filter(|r| r.viscosity == mu)
             .map(|r| Series {
-                name: format!("φ = {:.0}%", r.degree), points: series_of(Path::new(&r.dir), "v_wave", 100.0), style: SeriesStyle::Line
+                name: format!("φ = {:.0}%", r.degree),
+                points: series_of(Path::new(&r.dir), "v_wave", 100.0),
+                style: SeriesStyle::Line,
             })
             .collect();
         charts.push(Chart {
