@@ -397,16 +397,19 @@ pub fn run(options: &ReproduceOptions) -> Result<ReproduceOutcome> {
     let resume = options.resume;
     let mut results = prepare(options, &plan)?;
     if !(resume && results.estimate_seconds.is_some()) {
-        let (costs, estimate) = estimate(&plan, out)?;
+        let (costs, stages) = estimate(&plan, out)?;
         results.calibration = costs;
-        results.estimate_seconds = Some(estimate);
+        results.estimate_seconds = Some(stages.iter().map(|s| s.seconds).sum());
+        results.stage_estimates = stages;
         save(&results, out)?;
     }
     if let Some(e) = results.estimate_seconds {
+        let per_stage: Vec<String> = results.stage_estimates.iter().map(|s| format!("{} {}", s.stage, human(s.seconds))).collect();
         eprintln!(
-            "reproduce: estimated {:.1} min on {} threads (from a calibration of each scene, `results.json`: calibration)",
-            e / 60.0,
-            rayon::current_num_threads()
+            "reproduce: estimated {} on {} threads ({}; from a calibration of each scene, `results.json`: calibration)",
+            human(e),
+            rayon::current_num_threads(),
+            per_stage.join(", ")
         );
     }
     let n = plan.models.len() * STAGES.len();
@@ -507,57 +510,66 @@ fn prepare(options: &ReproduceOptions, plan: &Plan) -> Result<Results> {
     Ok(results)
 }
 
-/// Simulated seconds (settling included) of every run of each stage, per scene preset.
-fn planned_work(plan: &Plan) -> Result<Vec<(String, f64)>> {
-    let mut work: Vec<(String, f64)> = Vec::new();
-    let mut add = |preset: String, seconds: f64| match work.iter_mut().find(|w| w.0 == preset) {
-        Some(w) => w.1 += seconds,
-        None => work.push((preset, seconds)),
-    };
+/// Simulated seconds (settling included) of every stage: (`model/stage`, scene preset, seconds).
+fn planned_work(plan: &Plan) -> Result<Vec<(String, String, f64)>> {
+    let mut work = Vec::new();
     for &model in &plan.models {
         let settle = |preset: &str| presets::get(preset).map(|s| s.settle).context("preset");
         let sweep = plan.sweep_preset(model);
         let points = (plan.sweep_speeds.len() * VISCOSITIES.len()) as f64;
-        add(sweep.clone(), points * (settle(&sweep)? + plan.sweep_duration));
+        work.push((format!("{model}/sweep"), sweep.clone(), points * (settle(&sweep)? + plan.sweep_duration)));
         let stages = plan.episode_preset(model, Scene::Stages);
         let runs = (plan.train_seeds.len() + 1) as f64;
         let episodes = runs * (plan.train_iterations * plan.train_episodes) as f64;
-        add(stages.clone(), episodes * (settle(&stages)? + plan.episode_duration));
-        add(stages.clone(), 8.0 * (settle(&stages)? + plan.inflamed_duration));
+        work.push((format!("{model}/train"), stages.clone(), episodes * (settle(&stages)? + plan.episode_duration)));
         let eval = plan.episode_preset(model, Scene::Evaluation);
         let eval_settle = match plan.evaluation_settle {
             Some(s) => s,
             None => settle(&eval)?,
         };
-        add(eval, 9.0 * (eval_settle + plan.run_duration));
+        work.push((format!("{model}/healthy"), eval, 9.0 * (eval_settle + plan.run_duration)));
+        work.push((format!("{model}/inflamed"), stages.clone(), 8.0 * (settle(&stages)? + plan.inflamed_duration)));
     }
     Ok(work)
 }
 
-/// The time estimate printed before the first stage: each scene preset the plan uses runs
-/// 0.05 simulated seconds on one thread (`<out>/calibration/`), and its wall seconds per simulated second
-/// times the plan's simulated seconds on that scene, over the worker threads, is the estimate
-/// (the stages run their independent runs side by side).
-fn estimate(plan: &Plan, out: &Path) -> Result<(Vec<SceneCost>, f64)> {
+/// The time estimate printed before the first stage, per stage: each scene preset the plan
+/// uses runs 0.05 simulated seconds on one thread (`<out>/calibration/`); a stage's estimate is
+/// that preset's wall seconds per simulated second times the stage's simulated seconds, over
+/// the worker threads (the stages run their independent runs side by side).
+fn estimate(plan: &Plan, out: &Path) -> Result<(Vec<SceneCost>, Vec<StageTime>)> {
     let work = planned_work(plan)?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().context("calibration thread pool")?;
-    let mut costs = Vec::new();
-    let mut total = 0.0;
-    for (preset, seconds) in &work {
-        let mut s = presets::get(preset).context("calibration preset")?;
-        // 50 steps at dt = 1e-3 s (25 at the channel's 2e-3 s).
-        let settle = 0.02;
-        s.settle = settle;
-        s.duration = 0.03;
-        s.wave = WaveSpec::Fixed { speed: 0.05 };
-        s.outputs.plots = false;
-        let dir = out.join("calibration").join(preset);
-        let summary = pool.install(|| execute(&s, &dir, &ExecuteOptions::default())).with_context(|| format!("calibrating {preset}"))?;
-        let per_second = summary.wall_seconds / (settle + s.duration);
-        costs.push(SceneCost { preset: preset.clone(), seconds_per_second: per_second });
-        total += per_second * seconds;
+    let mut costs: Vec<SceneCost> = Vec::new();
+    let mut stages = Vec::new();
+    for (stage, preset, seconds) in &work {
+        if !costs.iter().any(|c| c.preset == *preset) {
+            let mut s = presets::get(preset).context("calibration preset")?;
+            // 50 steps at dt = 1e-3 s (25 at the channel's 2e-3 s).
+            let settle = 0.02;
+            s.settle = settle;
+            s.duration = 0.03;
+            s.wave = WaveSpec::Fixed { speed: 0.05 };
+            s.outputs.plots = false;
+            let dir = out.join("calibration").join(preset);
+            let summary =
+                pool.install(|| execute(&s, &dir, &ExecuteOptions::default())).with_context(|| format!("calibrating {preset}"))?;
+            costs.push(SceneCost { preset: preset.clone(), seconds_per_second: summary.wall_seconds / (settle + s.duration) });
+        }
+        let per_second = costs.iter().find(|c| c.preset == *preset).map_or(f64::NAN, |c| c.seconds_per_second);
+        stages.push(StageTime { stage: stage.clone(), seconds: per_second * seconds / rayon::current_num_threads() as f64 });
     }
-    Ok((costs, total / rayon::current_num_threads() as f64))
+    Ok((costs, stages))
+}
+
+/// A duration for people: seconds, minutes, hours or days.
+fn human(seconds: f64) -> String {
+    match seconds {
+        s if s < 90.0 => format!("{s:.0} s"),
+        s if s < 5400.0 => format!("{:.1} min", s / 60.0),
+        s if s < 172_800.0 => format!("{:.1} h", s / 3600.0),
+        s => format!("{:.1} days", s / 86400.0),
+    }
 }
 
 /// Stage 1: the fixed-wave sweep.
@@ -728,6 +740,12 @@ fn inflamed_stage(plan: &Plan, model: WallModel, dir: &Path, ens_policy: &Path) 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Estimates read in the unit that suits them.
+    #[test]
+    fn durations_for_people() {
+        assert_eq!([human(42.0), human(726.0), human(36_000.0), human(369_000.0)], ["42 s", "12.1 min", "10.0 h", "4.3 days"]);
+    }
 
     /// The plan of each fidelity, and its `plan.json` spelling (unchanged from the string era).
     #[test]

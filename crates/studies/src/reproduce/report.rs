@@ -310,7 +310,10 @@ fn healthy_claims(c: &mut Vec<Claim>, m: &ModelResults, plan: &Plan) {
                 "yes",
                 format!("{} → {} → {}", cm(means[0]), cm(means[1]), cm(means[2])),
                 means[0] >= means[1] && means[1] >= means[2],
-                || "the policy sees only the mean stretch, whose plateau does not order with viscosity in these runs".to_string(),
+                || {
+                    let strain: Vec<String> = adaptive(0).iter().map(|a| pct(a.strain)).collect();
+                    format!("the policy sees only the mean stretch; the plateau ε of its runs: {}", strain.join(" → "))
+                },
             )
         }));
     }
@@ -391,7 +394,7 @@ fn intro(s: &mut String, r: &Results, plan: &Plan, wall: f64) {
     let models: Vec<&str> = r.models.iter().map(|m| m.model.title()).collect();
     let _ = writeln!(
         s,
-        "Fidelity **{}**{}, models: **{}**. Every number below was computed by this run (`results.json` holds them); nothing is typed in by hand. Wall time {:.0} s{}.\n",
+        "Fidelity **{}**{}, models: **{}**. Every number in the tables and figures was computed by this run (`results.json` holds them); nothing is typed in by hand. The numbers quoted from the speed-accuracy study (2026-12-16) say so. Wall time {:.0} s{}.\n",
         plan.fidelity,
         if plan.quick { " (quick smoke run: numbers are not meaningful)" } else { "" },
         models.join("** and **"),
@@ -420,7 +423,7 @@ fn intro(s: &mut String, r: &Results, plan: &Plan, wall: f64) {
     if plan.fidelity == Fidelity::Fast {
         let _ = writeln!(
             s,
-            "\n**Why these scenes.** The final evaluation (`healthy`, Fig. 4) is on the paper's scene. The other stages run on the 2D channel, because nothing else fits the budget: the speed-accuracy study (docs/speed-accuracy.md) qualifies no cheap scene of the paper's wall at all three viscosities, and for the sealed wall it qualifies `lumen-3d-sealed` (by its mean criterion, not at the high viscosity), which costs about 0.7x the paper scene per simulated second. The channel is not qualified for either model (paper's wall 255%, sealed 74% mean v_COM error against the paper scene; the sealed channel finds the same v* at every viscosity), so the sweep's v* and the training environment differ from the paper scene's. The stretch-sensing policy sees only the mean stretch (mean pooling), so it moves to the paper scene's 250 sensors unchanged (`healthy/policy-ens.json`). `--fidelity paper` runs every stage on the paper scene.\n"
+            "\n**Why these scenes.** The final evaluation (`healthy`, Fig. 4) is on the paper's scene. The other stages run on the 2D channel, because nothing else fits the budget: the speed-accuracy study (docs/speed-accuracy.md, 2026-12-16) qualifies no cheap scene of the paper's wall at all three viscosities, and for the sealed wall it qualifies `lumen-3d-sealed` (by its mean criterion, not at the high viscosity), which costs about 0.7x the paper scene per simulated second. The channel is not qualified for either model (paper's wall 255%, sealed 74% mean v_COM error against the paper scene; the sealed channel finds the same v* at every viscosity), so the sweep's v* and the training environment differ from the paper scene's. The stretch-sensing policy sees only the mean stretch (mean pooling), so it moves to the paper scene's 250 sensors unchanged (`healthy/policy-ens.json`). `--fidelity paper` runs every stage on the paper scene.\n"
         );
     }
     let _ = writeln!(
@@ -539,9 +542,10 @@ fn liquid(s: &mut String, r: &Results) {
 
 fn cost(s: &mut String, r: &Results) {
     let _ = writeln!(s, "\n## Cost\n");
-    let mut cost = Table::new(["stage", "wall seconds"]);
+    let mut cost = Table::new(["stage", "wall seconds", "estimated before the start"]);
     for t in &r.stage_seconds {
-        cost.push([t.stage.clone(), format!("{:.1}", t.seconds)]);
+        let estimate = r.stage_estimates.iter().find(|e| e.stage == t.stage).map_or("–".into(), |e| format!("{:.1}", e.seconds));
+        cost.push([t.stage.clone(), format!("{:.1}", t.seconds), estimate]);
     }
     s.push_str(&cost.to_markdown());
     if !r.calibration.is_empty() {
@@ -636,7 +640,10 @@ mod tests {
         assert!(text.contains("**Fig. 2b–d** ([SVG](figure2.svg))\n\n![Fig. 2b–d](figure2.png)\n"));
         assert!(text.contains("| ens-seed1 | 1 | 1.00 cm/s | 2.00 cm/s | 2 |\n"));
         assert!(text.contains("| adaptive-mu7.85e-3 | `training` | 1.00 cm/s | 1.10 cm/s | 5.0% | 3.00 cm/s | 6.0% | no |\n"));
-        assert!(text.contains("## Cost\n\n| stage | wall seconds |\n|---|---|\n| paper/sweep | 1.5 |\n"));
+        assert!(
+            text.contains("## Cost\n\n| stage | wall seconds | estimated before the start |\n|---|---|---|\n| paper/sweep | 1.5 | – |\n"),
+            "{text}"
+        );
     }
 
     /// Verdicts come from finished runs only: a healthy run the guard stopped is named with

@@ -18,6 +18,9 @@ pub struct Results {
     /// The time estimate printed before the first stage, s (from the calibration).
     #[serde(default)]
     pub estimate_seconds: Option<f64>,
+    /// The same per stage (`paper/sweep`, …), s.
+    #[serde(default)]
+    pub stage_estimates: Vec<StageTime>,
     /// What one simulated second of each scene cost in the calibration.
     #[serde(default)]
     pub calibration: Vec<SceneCost>,
