@@ -104,7 +104,7 @@ pub fn execute(scenario: &Scenario, out: &Path, options: &ExecuteOptions) -> Res
 }
 
 /// One point of the fixed-wave sweep.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SweepPoint {
     /// Viscosity, Pa·s.
     pub viscosity: f64,
@@ -127,6 +127,10 @@ pub struct SweepPoint {
     pub crossings: f64,
     /// Wall seconds of the point.
     pub wall_seconds: f64,
+    /// Why the guard stopped it, if it did (`None` for a point that ran to its end).
+    pub error: Option<String>,
+    /// Simulated seconds it ran after settling (its stop time if it stopped).
+    pub simulated_seconds: f64,
 }
 
 /// The sweep's result: every point and v* per viscosity.
@@ -177,6 +181,8 @@ pub fn sweep(base: &Scenario, speeds: &[f64], viscosities: &[f64], out: &Path, p
                     leaked_fraction_max: summary.leaked_fraction_max,
                     crossings: summary.crossings_total.map_or(f64::NAN, |c| c as f64),
                     wall_seconds: summary.wall_seconds,
+                    error: summary.error.clone(),
+                    simulated_seconds: summary.simulated_seconds,
                 })
             };
             bar.inc(1);
@@ -216,6 +222,8 @@ fn read_point(path: &Path, mu: f64, v: f64) -> Option<SweepPoint> {
         leaked_fraction_max: json.get("leaked_fraction_max").and_then(serde_json::Value::as_f64).unwrap_or(f64::NAN),
         crossings: json.get("crossings_total").and_then(serde_json::Value::as_f64).unwrap_or(f64::NAN),
         wall_seconds: json.get("wall_seconds").and_then(serde_json::Value::as_f64).unwrap_or(0.0),
+        error: json.get("error").and_then(serde_json::Value::as_str).map(String::from),
+        simulated_seconds: json.get("simulated_seconds").and_then(serde_json::Value::as_f64).unwrap_or(f64::NAN),
     })
 }
 

@@ -26,7 +26,8 @@ mod runs;
 
 pub use report::report;
 pub use results::{
-    ModelResults, Optimum, Results, RunOut, SceneCost, SoundSpeed, StageTime, SweepOut, SweepPointOut, TrainingOut, TrainingRun,
+    ModelResults, Optimum, Results, RunOut, SceneCost, SoundSpeed, StageTime, StoppedPoint, SweepOut, SweepPointOut, TrainingOut,
+    TrainingRun,
 };
 
 use crate::train::{train, TrainConfig};
@@ -594,6 +595,18 @@ fn sweep_stage(plan: &Plan, model: WallModel, dir: &Path) -> Result<SweepOut> {
         crossings: r.points.iter().map(|p| p.crossings).collect(),
         optimum: r.optimum.iter().map(|&(viscosity, wave_speed, v_com)| Optimum { viscosity, wave_speed, v_com }).collect(),
         preset,
+        stopped: r
+            .points
+            .iter()
+            .filter_map(|p| {
+                p.error.as_ref().map(|e| StoppedPoint {
+                    viscosity: p.viscosity,
+                    wave_speed: p.wave_speed,
+                    at: p.simulated_seconds,
+                    cause: e.clone(),
+                })
+            })
+            .collect(),
     })
 }
 

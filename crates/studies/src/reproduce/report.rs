@@ -466,8 +466,11 @@ fn model_section(s: &mut String, m: &ModelResults) {
             sw.preset,
             sw.points.len() - stopped,
             sw.points.len(),
-            if stopped > 0 { " (the stopped ones are never used: `sweep/sweep.csv`)" } else { "" }
+            if stopped > 0 { "; the stopped ones are never used" } else { "" }
         );
+        for p in &sw.stopped {
+            let _ = writeln!(s, "- stopped: μ = {:.2e} Pa·s, {} at {:.2} s: {}", p.viscosity, cm(p.wave_speed), p.at, p.cause);
+        }
         if let Some((p, leak)) = worst {
             let _ = writeln!(
                 s,
@@ -591,6 +594,7 @@ mod tests {
             leaked_fraction_max: vec![0.01; n],
             crossings: vec![f64::NAN; n],
             preset: "fixed-wave-sweep-fast".into(),
+            stopped: Vec::new(),
         }
     }
 
@@ -666,8 +670,18 @@ mod tests {
             healthy: vec![run("adaptive", mu, 0.03), fixed],
             inflamed: Vec::new(),
         };
+        let mut m = m;
+        if let Some(sw) = m.sweep.as_mut() {
+            sw.stopped.push(crate::reproduce::StoppedPoint {
+                viscosity: mu,
+                wave_speed: 0.07,
+                at: 2.31,
+                cause: "step 1155: a crossing".into(),
+            });
+        }
         let r = Results { models: vec![m], ..Results::default() };
         let text = report(&r, &Plan::new(Fidelity::Fast, true), &[], 10.0);
+        assert!(text.contains("- stopped: μ = 7.85e-3 Pa·s, 7.00 cm/s at 2.31 s: step 1155: a crossing\n"), "{text}");
         let line = |claim: &str| text.lines().find(|l| l.starts_with(&format!("| {claim} |"))).unwrap_or_else(|| panic!("{claim}\n{text}"));
         let adaptive = line("adaptive beats v*, low viscosity");
         assert!(adaptive.contains("`fixed-vstar-mu7.85e-3` stopped at 0.15 s (step 153: fluid particle 462"), "{adaptive}");

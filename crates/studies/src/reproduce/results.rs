@@ -141,6 +141,22 @@ pub struct SweepOut {
     /// The scene preset the sweep ran on.
     #[serde(default)]
     pub preset: String,
+    /// The points the guard stopped: why and when.
+    #[serde(default)]
+    pub stopped: Vec<StoppedPoint>,
+}
+
+/// A sweep point the guard stopped.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StoppedPoint {
+    /// Pa·s.
+    pub viscosity: f64,
+    /// m/s.
+    pub wave_speed: f64,
+    /// Simulated seconds it ran after settling.
+    pub at: f64,
+    /// The guard's message.
+    pub cause: String,
 }
 
 /// One training run (stored as `[name, seed, last, best, iterations]`).

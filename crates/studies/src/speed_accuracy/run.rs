@@ -14,7 +14,7 @@ fn read_cost(dir: &Path, p: &SweepPoint) -> FidelityPoint {
         std::fs::read_to_string(path).ok().and_then(|t| serde_json::from_str(&t).ok()).unwrap_or(serde_json::Value::Null);
     let u = |k: &str| json.get(k).and_then(serde_json::Value::as_u64).unwrap_or(0);
     FidelityPoint {
-        point: *p,
+        point: p.clone(),
         particles: u("particles") as usize,
         steps: u("steps"),
         time_step: json.get("time_step").and_then(serde_json::Value::as_f64).unwrap_or(f64::NAN),
