@@ -71,7 +71,8 @@ fn quick_reproduction_writes_every_output() {
     assert!(!String::from_utf8_lossy(&again.stderr).contains("fixed-wave sweep"), "a sweep stage ran again on --resume");
 }
 
-/// `--model paper` runs the paper's model alone: one column, one folder.
+/// `--model sealed` runs the sealed wall alone: one column, one folder; an unknown model is a
+/// clear error.
 #[test]
 fn one_model_alone() {
     let dir = tempfile::tempdir().unwrap();

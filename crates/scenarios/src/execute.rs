@@ -160,7 +160,7 @@ pub fn sweep(base: &Scenario, speeds: &[f64], viscosities: &[f64], out: &Path, p
     let points: Vec<Result<SweepPoint, ExecuteError>> = jobs
         .par_iter()
         .map(|&(mu, v)| {
-            let dir = out.join("points").join(format!("mu{mu:.3e}_v{:.1}cm", v * 100.0));
+            let dir = sweep_point_dir(out, mu, v);
             let summary_path = dir.join("summary.json");
             let result = if let Some(p) = read_point(&summary_path, mu, v) {
                 Ok(p)
@@ -276,6 +276,11 @@ fn write_sweep(result: &SweepResult, viscosities: &[f64], out: &Path) -> Result<
     let columns = viscosities.len().max(1);
     multi_panel(out.join("sweep"), &charts, columns)?;
     Ok(())
+}
+
+/// The folder of one sweep point under a sweep's output directory (`points/mu…_v…cm`).
+pub fn sweep_point_dir(out: &Path, viscosity: f64, speed: f64) -> std::path::PathBuf {
+    out.join("points").join(format!("mu{viscosity:.3e}_v{:.1}cm", speed * 100.0))
 }
 
 /// Reads `timeseries.csv` of a run directory (for reports and tests).

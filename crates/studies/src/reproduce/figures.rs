@@ -5,8 +5,9 @@
 
 use super::{ModelResults, Results, WallModel, VISCOSITIES};
 use anyhow::Result;
+use peristalsis_rl::{CemTrainer, EntericPolicy};
+use peristalsis_scenarios::execute::{read_timeseries, sweep_point_dir};
 use peristalsis_scenarios::output::plot::{multi_panel, Chart, Series, SeriesStyle};
-use peristalsis_scenarios::output::read_csv;
 use std::path::Path;
 
 /// Wave speed of Fig. 2a, m/s (the paper's: 3 cm/s at the low viscosity).
@@ -23,14 +24,9 @@ pub struct Figure {
     pub png: String,
 }
 
-/// Folder of a sweep point, as `execute::sweep` names it.
-pub(super) fn sweep_point_dir(sweep_dir: &Path, viscosity: f64, speed: f64) -> std::path::PathBuf {
-    sweep_dir.join("points").join(format!("mu{viscosity:.3e}_v{:.1}cm", speed * 100.0))
-}
-
 /// (t, scale · column) of a run's `timeseries.csv` (empty if absent).
 pub(super) fn series_of(dir: &Path, column: &str, scale: f64) -> Vec<(f64, f64)> {
-    let Ok((cols, rows)) = read_csv(dir.join("timeseries.csv")) else { return Vec::new() };
+    let Ok((cols, rows)) = read_timeseries(dir) else { return Vec::new() };
     let (Some(it), Some(ic)) = (cols.iter().position(|c| c == "t"), cols.iter().position(|c| c == column)) else { return Vec::new() };
     rows.iter().map(|r| (r[it], scale * r[ic])).collect()
 }
@@ -177,21 +173,9 @@ fn figure_2bcd(models: &[ModelResults], stem: &Path) -> Result<()> {
 fn learning_curves(train_dir: &Path, training: &super::TrainingOut, model: WallModel, stem: &Path) -> Result<bool> {
     let mut series = Vec::new();
     for run in &training.runs {
-        // The curve has a text column (the iteration's viscosity, "7.85e-3 Pa·s"), so it is read
-        // by column name, not as a numeric table.
-        let Ok(text) = std::fs::read_to_string(train_dir.join(&run.name).join("learning_curve.csv")) else { continue };
-        let mut lines = text.lines();
-        let cols: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-        let (Some(ii), Some(im)) = (cols.iter().position(|c| *c == "iteration"), cols.iter().position(|c| *c == "reward_mean")) else {
-            continue;
-        };
-        let value = |fields: &[&str], k: usize| fields.get(k).and_then(|v| v.parse::<f64>().ok());
-        let points = lines
-            .filter_map(|l| {
-                let f: Vec<&str> = l.split(',').collect();
-                Some((value(&f, ii)?, 100.0 * value(&f, im)?))
-            })
-            .collect();
+        // The run's checkpoint holds its learning curve (written after every iteration).
+        let Ok(trainer) = CemTrainer::<EntericPolicy>::resume(train_dir.join(&run.name).join("checkpoint.json")) else { continue };
+        let points = trainer.curve().iter().map(|r| (r.iteration as f64, 100.0 * r.reward_mean)).collect();
         series.push(Series::line(run.name.clone(), points));
     }
     if series.is_empty() {

@@ -7,6 +7,8 @@
 use super::figures::Figure;
 use super::{Fidelity, ModelResults, Optimum, Plan, Results, RunOut, Scene, SweepOut, SweepPointOut, WallModel, VISCOSITIES};
 use peristalsis_core::table::Table;
+use peristalsis_scenarios::presets;
+use peristalsis_scenarios::scenario::WaveSpec;
 use std::fmt::Write as _;
 
 /// The report of a run's results (`figures`: what [`super::figures::write_all`] listed;
@@ -255,6 +257,17 @@ fn v_star_of(m: &ModelResults, i: usize) -> f64 {
     m.sweep.as_ref().and_then(|sw| sw.optimum.get(i)).map_or(f64::NAN, |o| o.wave_speed)
 }
 
+/// "; Δv = … per … bounds the drift to … per s", from the evaluation preset's wave control
+/// (empty if it is not policy-controlled or does not load).
+fn drift_bound(plan: &Plan, model: WallModel) -> String {
+    match presets::get(&plan.episode_preset(model, Scene::Evaluation)).map(|s| s.wave) {
+        Some(WaveSpec::Policy { decision_interval, delta_v, .. }) => {
+            format!("; Δv = {} per {decision_interval} s bounds the drift to ±{} per s", cm(delta_v), cm(delta_v / decision_interval))
+        }
+        _ => String::new(),
+    }
+}
+
 /// The claims of the healthy runs (Fig. 3 and 4), each decided from finished runs only.
 fn healthy_claims(c: &mut Vec<Claim>, m: &ModelResults, plan: &Plan) {
     if let (Some(a), Some(f)) = (find(m, "adaptive", VISCOSITIES[0]), find(m, "fixed-vstar", VISCOSITIES[0])) {
@@ -294,13 +307,12 @@ fn healthy_claims(c: &mut Vec<Claim>, m: &ModelResults, plan: &Plan) {
                 "≈ 2 cm/s",
                 format!("{} and {}", cm(means[1]), cm(means[2])),
                 (means[1] - 0.02).abs() <= 0.01 && (means[2] - 0.02).abs() <= 0.01,
-                || match plan.run_initial_speed {
-                    Some(v) => format!(
-                        "the runs started at {} and lasted {:.1} s; Δv = 0.1 cm/s per 0.1 s bounds the drift to ±1 cm/s per s",
-                        cm(v),
-                        plan.run_duration
-                    ),
-                    None => format!("the runs started from rest and lasted {:.1} s", plan.run_duration),
+                || {
+                    let start = match plan.run_initial_speed {
+                        Some(v) => format!("the runs started at {}", cm(v)),
+                        None => "the runs started from rest".to_string(),
+                    };
+                    format!("{start} and lasted {:.1} s{}", plan.run_duration, drift_bound(plan, m.model))
                 },
             )
         }));
