@@ -12,8 +12,8 @@
 //! r > r_occ = φ·R, so the contraction closes the lumen to r_occ and no further: the
 //! partially occlusive contraction of Shapiro, Jaffrin & Weinberg (1969, *J. Fluid Mech.*
 //! 37:799), whose minimum gap lets liquid flow back through the contracted section. The
-//! rule for φ is [`crate::sealed::occlusion_fraction`]; why: docs/decisions.md "Rings that
-//! reopen (issue #16, session 3)".
+//! rule for φ is [`crate::sealed::statics_occlusion_fraction`]; why: docs/decisions.md
+//! "Rings that reopen: the full case (issue #16, session 5)".
 
 use crate::CouplingError;
 use peristalsis_core::{paper, ForceTerm, Vector};
@@ -38,17 +38,17 @@ pub struct PeristalticActuator {
     /// Bounded occlusion: the push on a particle stops once its distance from the axis is at
     /// most this fraction of the reference radius R, r_occ = fraction·R. Default `None` (the
     /// paper's actuator pushes all the way to the axis; not serialised when `None`, so the
-    /// paper model's files are unchanged). Valid: (0, 1). The sealed mode sets it by the rule
-    /// r_occ = r_min + r0 ([`crate::sealed::occlusion_fraction`]; docs/decisions.md "Rings
-    /// that reopen (issue #16, session 3)").
+    /// paper model's files are unchanged). Valid: (0, 1). The sealed mode sets it by the
+    /// statics rule ([`crate::sealed::statics_occlusion_fraction`]; docs/decisions.md "Rings
+    /// that reopen: the full case (issue #16, session 5)").
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub occlusion_fraction: Option<f64>,
     /// Sub-pitch section: the rear ring is pushed with the fraction of it the section still
     /// covers and the ring ahead of the front with the fraction it already covers (so the
     /// total push is `section_rings·f` at any position and no ring is released or taken at
     /// once). Default false (the paper's actuator pushes whole rings; not serialised when
-    /// false). A measurement option (docs/decisions.md "Rings that reopen: the full case
-    /// (issue #16, session 5)"), used by no preset.
+    /// false). The sealed mode turns it on ([`crate::sealed::SealOptions::sub_pitch`];
+    /// docs/decisions.md "Rings that reopen: the full case (issue #16, session 5)").
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub sub_pitch: bool,
 }

@@ -7,16 +7,22 @@
 //!   sealed [`CrossingGuard`] in place of the leak guard (`guard.stop_on_leak = false`), the lumen support (tubes) or the transverse anchor
 //!   (channels), the membrane repulsion off and the time step (default 1e-3 s: the wall-force
 //!   limit at v_ref = 0.4 m/s is 2.08e-3 s, docs/sealed-wall.md §1 "Time step");
-//! * bounds the occlusion of a tube: the actuator's push stops at r_occ = r_min + r0
-//!   ([`occlusion_fraction`]; docs/sealed-wall.md §2 "Bounded occlusion");
+//! * bounds the occlusion of a tube: the actuator's push stops at r_occ, by the statics rule
+//!   ([`statics_occlusion_fraction`]: the deepest r_occ at which the ring 2 behind a held
+//!   section is statically within 5% of R, searched from the lattice rule r_min + r0,
+//!   [`occlusion_fraction`]; 0.5291 R on the paper tube, ≈ 8 s of the build; docs/sealed-wall.md
+//!   §2 "Bounded occlusion");
+//! * turns on the actuator's sub-pitch section ([`PeristalticActuator::sub_pitch`]), tubes
+//!   and channels (docs/decisions.md "Rings that reopen: the full case (issue #16, session 5)");
 //! * removes every liquid particle that starts within the wall force's range of the surface
 //!   ([`liquid_within_range`]; the paper's bath has ~2,400 such sites, where U would be up to
 //!   10⁵ times the barrier) and rebuilds the world, which recomputes the luminal set.
 
 use crate::surface::{CrossingGuard, SurfaceContact, SurfaceContactParameters, SurfaceState, WallForceLaw, WallSurface};
+use crate::PeristalticActuator;
 use crate::{CouplingError, World};
 use peristalsis_core::{Domain, Vector};
-use peristalsis_lsm::{LatticeShape, LumenParameters, TransverseAnchorParameters};
+use peristalsis_lsm::{LatticeShape, LumenParameters, Membrane, SpringNetwork, TransverseAnchorParameters};
 use peristalsis_sph::kernel::Kernel;
 use peristalsis_sph::viscosity::Viscosity;
 use peristalsis_sph::{ParticleKind, Particles};
@@ -57,9 +63,18 @@ pub struct SealOptions {
     /// stops at the occlusion radius r_occ ([`PeristalticActuator::occlusion_fraction`](crate::PeristalticActuator)).
     /// Default true (docs/decisions.md "Rings that reopen (issue #16, session 3)").
     pub bounded_occlusion: bool,
-    /// r_occ/R when `bounded_occlusion`; `None` (default) = the rule [`occlusion_fraction`]
-    /// `(r_min + r0)/R` (r_min of `lumen`, 0 without it; r0 the surface range). Valid: (0, 1).
+    /// r_occ/R when `bounded_occlusion`; `None` (default) = the statics rule
+    /// [`statics_occlusion_fraction`] (the deepest r_occ at which the ring 2 behind a held
+    /// section is statically within 5% of R, the `ring-reopens` criterion), searched from the
+    /// lattice rule [`occlusion_fraction`] `(r_min + r0)/R` (r_min of `lumen`, 0 without it;
+    /// r0 the surface range), which it returns when that already holds; the lattice rule
+    /// alone without a lumen support. Paper tube: 0.5290 (lattice rule 0.3757). Valid: (0, 1).
     pub occlusion_fraction: Option<f64>,
+    /// The actuator's sub-pitch section ([`PeristalticActuator::sub_pitch`]): the rear and
+    /// front rings are pushed by the fraction of them the section covers, so no ring is
+    /// released at once. Default true (docs/decisions.md "Rings that reopen: the full case
+    /// (issue #16, session 5)").
+    pub sub_pitch: bool,
 }
 
 impl Default for SealOptions {
@@ -74,6 +89,7 @@ impl Default for SealOptions {
             max_density_error: None,
             bounded_occlusion: true,
             occlusion_fraction: None,
+            sub_pitch: true,
         }
     }
 }
@@ -129,25 +145,58 @@ pub fn occlusion_fraction(minimum_lumen_fraction: f64, range: f64, radius: f64) 
 const SHOULDER_DRAG: f64 = 5.0;
 /// Steps of [`static_shoulder`]'s relaxation (at the membrane's default 2e-3 s: 6 s).
 const SHOULDER_STEPS: u64 = 3000;
+/// The ring, counted behind the section's rear, whose static strain [`seal`]'s statics rule
+/// bounds: 2, the ring where `ring-reopens` starts a ring's clock
+/// ([`crate::validation_sealed`]: the section's rear one pitch past it).
+pub const STATICS_BEHIND: usize = crate::validation_sealed::PASSED_PITCHES + 1;
+/// The bound on that ring's static |r̄/R − 1|: 0.05, the `ring-reopens` tolerance.
+pub const STATICS_TOLERANCE: f64 = crate::validation_sealed::REOPEN_TOLERANCE;
+/// Width of the bracket [`statics_occlusion_fraction`] stops at, in r_occ/R: below the
+/// ±4e-4 the section's dither gives the depth (see [`SHOULDER_DRAG`]), so a finer search
+/// would only resolve the dither.
+pub const STATICS_BRACKET: f64 = 2.5e-4;
 
 /// The static shoulder behind a contracted section (docs/sealed-wall.md §2, "What holds the
 /// rings out of 5%"): the membrane of a sealed tube `world` alone (its springs, its lumen
-/// support, its actuator held where it is, enabled, with `occlusion_fraction`), relaxed by
-/// the velocity Verlet with a 5 s⁻¹ drag for 6 s. Returns |r̄/R − 1| of the rings behind the
-/// section's rear ring, nearest first (half the tube). Measured on the paper tube at the
-/// rule's 0.3757: 0.345, 0.124, 0.031, 0.007.
-pub fn static_shoulder<K: Kernel, V: Viscosity>(world: &World<3, K, V>, occlusion_fraction: f64) -> Result<Vec<f64>, CouplingError> {
-    use peristalsis_lsm::{LumenSupport, MembraneIntegrator, VelocityVerlet, VerletParameters};
+/// support, its actuator's force held on whole rings where it is, with
+/// `occlusion_fraction`), relaxed by the velocity Verlet with a 5 s⁻¹ drag for 6 s. Call it
+/// on a fresh world (the membrane at rest). The whole tube is relaxed: its length matters,
+/// because the periodic tube's axial springs share the contracted section's slant, and a
+/// 30-ring segment of the paper tube gave a shoulder of 0.353, 0.159 where the 100 rings give
+/// 0.345, 0.124 (session 6). Returns |r̄/R − 1| of the rings behind the section's rear
+/// ring, nearest first (half the tube). Measured on the paper tube at the lattice rule's
+/// 0.3757: 0.345, 0.124, 0.031, 0.007 (≈ 0.6 s).
+pub fn static_shoulder<const D: usize, K: Kernel, V: Viscosity>(
+    world: &World<D, K, V>,
+    occlusion_fraction: f64,
+) -> Result<Vec<f64>, CouplingError> {
     let lumen = world.params.lumen.as_ref().ok_or(CouplingError::Invalid {
         field: "lumen",
         value: f64::NAN,
         limit: "the static shoulder needs the lumen support (a sealed tube)",
     })?;
-    let mut membrane = world.membrane.clone();
-    let springs = &world.springs;
-    let mut actuator = world.actuator;
-    actuator.occlusion_fraction = Some(occlusion_fraction);
-    actuator.enabled = true;
+    shoulder_of(&world.membrane, &world.springs, &world.actuator, lumen, occlusion_fraction)
+}
+
+/// [`static_shoulder`] from the world's parts (what [`seal`] has before it rebuilds).
+fn shoulder_of<const D: usize>(
+    membrane: &Membrane<D>,
+    springs: &SpringNetwork,
+    actuator: &PeristalticActuator,
+    lumen: &LumenParameters,
+    occlusion_fraction: f64,
+) -> Result<Vec<f64>, CouplingError> {
+    use peristalsis_lsm::{LumenSupport, MembraneIntegrator, VelocityVerlet, VerletParameters};
+    if membrane.layout.shape != LatticeShape::Tube {
+        return Err(CouplingError::Invalid {
+            field: "membrane",
+            value: membrane.layout.rings as f64,
+            limit: "the static shoulder needs a tube (a sealed tube scene)",
+        });
+    }
+    let mut membrane = membrane.clone();
+    // Whole rings, the section held where it is.
+    let actuator = PeristalticActuator { occlusion_fraction: Some(occlusion_fraction), enabled: true, sub_pitch: false, ..*actuator };
     actuator.validate(membrane.layout.rings)?;
     let support = LumenSupport::from_rule(lumen, &membrane, springs.law.stiffness)?;
     let mut verlet =
@@ -158,16 +207,34 @@ pub fn static_shoulder<K: Kernel, V: Viscosity>(world: &World<3, K, V>, occlusio
     Ok((1..rings / 2).map(|j| (membrane.ring_radius((first + rings - j) % rings) / radius - 1.0).abs()).collect())
 }
 
-/// The statics rule for the bounded occlusion (decided in session 5, not yet the default:
-/// docs/decisions.md "Rings that reopen: the full case (issue #16, session 5)"): the deepest
-/// r_occ/R at which the ring `behind` rings behind the section's rear is statically within
-/// `tolerance` of R ([`static_shoulder`]), by bisection on [lower, 0.95] to 1e-4 (14
-/// relaxations). With the `ring-reopens` criterion (`behind` = 2, where a ring's clock
+/// The statics rule for the bounded occlusion, the sealed mode's default (docs/decisions.md
+/// "Rings that reopen: the full case (issue #16, session 5)"): the deepest r_occ/R at which
+/// the ring `behind` rings behind the section's rear is statically within `tolerance` of R
+/// ([`static_shoulder`]), by bisection on [lower, 0.95] to [`STATICS_BRACKET`] (13
+/// relaxations, ≈ 8 s on the paper tube). With the `ring-reopens` criterion (`behind` = 2, where a ring's clock
 /// starts; `tolerance` = 0.05) the paper tube gives 0.529. `lower` is where the search
-/// starts, and is returned if it already meets the tolerance (e.g. the lattice rule
-/// [`occlusion_fraction`]).
-pub fn statics_occlusion_fraction<K: Kernel, V: Viscosity>(
-    world: &World<3, K, V>,
+/// starts, and is returned if it already meets the tolerance ([`seal`] starts at the lattice
+/// rule [`occlusion_fraction`]).
+pub fn statics_occlusion_fraction<const D: usize, K: Kernel, V: Viscosity>(
+    world: &World<D, K, V>,
+    behind: usize,
+    tolerance: f64,
+    lower: f64,
+) -> Result<f64, CouplingError> {
+    let lumen = world.params.lumen.as_ref().ok_or(CouplingError::Invalid {
+        field: "lumen",
+        value: f64::NAN,
+        limit: "the statics rule needs the lumen support (a sealed tube)",
+    })?;
+    statics_of(&world.membrane, &world.springs, &world.actuator, lumen, behind, tolerance, lower)
+}
+
+/// [`statics_occlusion_fraction`] from the world's parts.
+fn statics_of<const D: usize>(
+    membrane: &Membrane<D>,
+    springs: &SpringNetwork,
+    actuator: &PeristalticActuator,
+    lumen: &LumenParameters,
     behind: usize,
     tolerance: f64,
     lower: f64,
@@ -179,7 +246,7 @@ pub fn statics_occlusion_fraction<K: Kernel, V: Viscosity>(
         return Err(CouplingError::Invalid { field: "lower", value: lower, limit: "must lie in (0, 0.95)" });
     }
     let within = |fraction: f64| -> Result<bool, CouplingError> {
-        let profile = static_shoulder(world, fraction)?;
+        let profile = shoulder_of(membrane, springs, actuator, lumen, fraction)?;
         let e = *profile.get(behind.max(1) - 1).ok_or(CouplingError::Invalid {
             field: "behind",
             value: behind as f64,
@@ -191,7 +258,7 @@ pub fn statics_occlusion_fraction<K: Kernel, V: Viscosity>(
         return Ok(lower);
     }
     let (mut lo, mut hi) = (lower, 0.95);
-    while hi - lo > 1e-4 {
+    while hi - lo > STATICS_BRACKET {
         let mid = 0.5 * (lo + hi);
         if within(mid)? {
             hi = mid;
@@ -274,7 +341,18 @@ pub fn seal<const D: usize, K: Kernel, V: Viscosity>(
     if !channel && options.bounded_occlusion {
         let r_min = options.lumen.as_ref().map_or(0.0, |l| l.minimum_lumen_fraction);
         let rule = occlusion_fraction(r_min, surface.range, membrane.reference_radius);
-        let fraction = options.occlusion_fraction.unwrap_or(rule);
+        if rule >= 1.0 {
+            return Err(CouplingError::Invalid {
+                field: "seal.occlusion_fraction",
+                value: rule,
+                limit: "the occlusion radius must lie inside the tube (r_occ < R; the lattice is too coarse)",
+            });
+        }
+        let fraction = match (options.occlusion_fraction, &params.lumen) {
+            (Some(f), _) => f,
+            (None, Some(lumen)) => statics_of(&membrane, &springs, &actuator, lumen, STATICS_BEHIND, STATICS_TOLERANCE, rule)?,
+            (None, None) => rule,
+        };
         if fraction >= 1.0 {
             return Err(CouplingError::Invalid {
                 field: "seal.occlusion_fraction",
@@ -284,6 +362,7 @@ pub fn seal<const D: usize, K: Kernel, V: Viscosity>(
         }
         actuator.occlusion_fraction = Some(fraction);
     }
+    actuator.sub_pitch = options.sub_pitch;
     params.transverse_anchor = if channel { options.transverse_anchor.clone() } else { None };
     if !options.membrane_repulsion {
         params.membrane_repulsion = None;

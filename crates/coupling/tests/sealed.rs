@@ -22,6 +22,13 @@ fn sealed(p: &SceneParameters, liquid: Liquid) -> (Tube, usize) {
     seal(tube(p, liquid).unwrap(), &SealOptions::default()).unwrap()
 }
 
+/// Sealed with the occlusion at `occlusion_fraction` (0: the statics rule's default) rather
+/// than searched: for the tests of the rule itself, which need no search to build.
+fn sealed_at(p: &SceneParameters, liquid: Liquid, occlusion_fraction: f64) -> (Tube, usize) {
+    let o = SealOptions { occlusion_fraction: (occlusion_fraction > 0.0).then_some(occlusion_fraction), ..SealOptions::default() };
+    seal(tube(p, liquid).unwrap(), &o).unwrap()
+}
+
 fn noise(seed: &mut u64) -> f64 {
     *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
     ((*seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
@@ -186,20 +193,26 @@ fn the_guard_stops_on_a_forced_crossing() {
 }
 
 /// The bounded occlusion (docs/decisions.md "Rings that reopen (issue #16, session 3)"):
-/// off in the paper's actuator (and not serialised), set by `seal` to the rule
-/// `(r_min + r0)/R` (0.5118 on the coarse tube of 12 per ring), and the push on a
-/// particle stops at r_occ while a particle outside it still feels the whole force.
+/// off in the paper's actuator (and not serialised), set by `seal` to the statics rule
+/// searched from the lattice rule `(r_min + r0)/R` (0.5118 on the coarse tube of 12 per
+/// ring), the sub-pitch section on, and the push on a particle stops at r_occ while a
+/// particle outside it still feels the whole force.
 #[test]
 fn the_bounded_occlusion_stops_the_push_at_the_occlusion_radius() {
     use peristalsis_core::ForceTerm;
-    use peristalsis_coupling::sealed::occlusion_fraction;
+    use peristalsis_coupling::sealed::{occlusion_fraction, statics_occlusion_fraction, STATICS_BEHIND, STATICS_TOLERANCE};
     let plain = tube(&coarse(24), Liquid::LumenOnly).unwrap();
     assert_eq!(plain.actuator.occlusion_fraction, None);
+    assert!(!plain.actuator.sub_pitch);
     assert!(!serde_json::to_string(&plain.actuator).unwrap().contains("occlusion"));
     let (mut w, _) = sealed(&coarse(24), Liquid::LumenOnly);
+    assert!(w.actuator.sub_pitch);
     let m = &w.membrane;
-    let expected = occlusion_fraction(0.25, 0.5 * m.layout.axial_pitch, m.reference_radius);
-    assert!((expected - (0.25 + std::f64::consts::PI / 12.0)).abs() < 1e-12, "{expected}");
+    let lattice = occlusion_fraction(0.25, 0.5 * m.layout.axial_pitch, m.reference_radius);
+    assert!((lattice - (0.25 + std::f64::consts::PI / 12.0)).abs() < 1e-12, "{lattice}");
+    let expected = statics_occlusion_fraction(&w, STATICS_BEHIND, STATICS_TOLERANCE, lattice).unwrap();
+    println!("coarse tube: statics rule {expected:.4}, lattice rule {lattice:.4}");
+    assert!(expected >= lattice);
     assert_eq!(w.actuator.occlusion_fraction, Some(expected));
     // The paper tube's rule: R/4 + dL/(2R).
     let paper = occlusion_fraction(0.25, 0.5 * 6.2832e-3, 0.025);
@@ -439,10 +452,12 @@ fn paper_recovery_diagnostic() {
 }
 
 /// [`peristalsis_coupling::sealed::static_shoulder`] of the sealed paper tube at
-/// `occlusion_fraction` (`None`: its rule), and the axial pitch (m).
+/// `occlusion_fraction` (`None`: the lattice rule, 0.3757), and the axial pitch (m).
 fn static_shoulder(occlusion_fraction: Option<f64>) -> (Vec<f64>, f64) {
-    let (world, _) = sealed(&SceneParameters::default(), Liquid::LumenOnly);
-    let fraction = occlusion_fraction.or(world.actuator.occlusion_fraction).unwrap();
+    let (world, _) = sealed_at(&SceneParameters::default(), Liquid::LumenOnly, 0.0);
+    let m = &world.membrane;
+    let lattice = peristalsis_coupling::sealed::occlusion_fraction(0.25, 0.5 * m.layout.axial_pitch, m.reference_radius);
+    let fraction = occlusion_fraction.unwrap_or(lattice);
     (peristalsis_coupling::sealed::static_shoulder(&world, fraction).unwrap(), world.membrane.layout.axial_pitch)
 }
 
@@ -508,28 +523,32 @@ fn static_shoulder_occlusion_diagnostic() {
     }
 }
 
-/// The statics rule for the occlusion (decided in session 5, not yet the default): on the
-/// paper tube, the deepest r_occ/R with the ring 2 behind the rear statically within 5% is
-/// 0.529 (measured 0.52899 here; a bisection on [0.3757, 0.6] gave 0.52866). Tolerance
-/// 1e-3: the bounded occlusion's on/off push keeps the section dithering at r_occ, so the
-/// "static" profile never settles: relaxed 3 to 24 s, the ring 2 behind reads 0.04994–0.05012
-/// at 0.5287 R (kinetic energy ≈ 1e-6 J throughout), ±1.5e-4 in strain, i.e. ±4e-4 in depth
-/// at the profile's slope of 0.36 per unit r_occ/R. The bracket: at the returned depth the
-/// ring is within 5%, 1e-3 deeper (≈ +3.6e-4 in strain, past the dither) it is not. (≈ 9 s:
-/// 15 relaxations.)
+/// The statics rule for the occlusion, the sealed default (docs/decisions.md "Rings that
+/// reopen: the full case (issue #16, session 5)"): on the paper tube, the deepest r_occ/R
+/// with the ring 2 behind the rear statically within 5% is 0.529 (session 5: 0.52899 with
+/// a bracket of 1e-4). Tolerance 1e-3: the bounded occlusion's on/off push keeps the section
+/// dithering at r_occ, so the "static" profile never settles: relaxed 3 to 24 s, the ring 2
+/// behind reads 0.04994–0.05012 at 0.5287 R (kinetic energy ≈ 1e-6 J throughout), ±1.5e-4
+/// in strain, i.e. ±4e-4 in depth at the profile's slope of 0.36 per unit r_occ/R. The
+/// bracket: at the returned depth the ring is within 5%, 1e-3 deeper (≈ +3.6e-4 in strain,
+/// past the dither) it is not. `seal` wires in exactly what the function returns.
 #[test]
 fn statics_occlusion_rule_on_the_paper_tube() {
-    use peristalsis_coupling::sealed::{static_shoulder, statics_occlusion_fraction};
+    use peristalsis_coupling::sealed::{occlusion_fraction, static_shoulder, statics_occlusion_fraction};
     let (world, _) = sealed(&SceneParameters::default(), Liquid::LumenOnly);
-    let rule = world.actuator.occlusion_fraction.unwrap();
+    let m = &world.membrane;
+    let rule = occlusion_fraction(0.25, 0.5 * m.layout.axial_pitch, m.reference_radius);
+    let clock = std::time::Instant::now();
     let f = statics_occlusion_fraction(&world, 2, 0.05, rule).unwrap();
-    println!("statics rule: r_occ = {f:.5} R (lattice rule {rule:.4})");
+    println!("statics rule: r_occ = {f:.5} R (lattice rule {rule:.4}), {:.1} s", clock.elapsed().as_secs_f64());
+    assert_eq!(world.actuator.occlusion_fraction, Some(f));
     assert!((f - 0.529).abs() < 1e-3, "{f}");
     assert!(static_shoulder(&world, f).unwrap()[1] <= 0.05);
     assert!(static_shoulder(&world, f - 1e-3).unwrap()[1] > 0.05);
     // At the lattice rule the ring 3 behind already meets 5%: the rule is returned as is.
     assert_eq!(statics_occlusion_fraction(&world, 3, 0.05, rule).unwrap(), rule);
     assert!(statics_occlusion_fraction(&world, 2, 0.0, rule).is_err());
+    assert!(statics_occlusion_fraction(&world, 50, 0.05, rule).is_err(), "half the tube's rings");
 }
 
 /// Diagnostic (session 5): the cost of the ray-parity inside test on the sealed paper bath.
