@@ -435,21 +435,26 @@ fn recovery_table_diagnostic() {
 }
 
 /// Diagnostic (session 3): the paper scene's recovery (bath, 30 pitches, 3 s more);
-/// `DIAG_C0`, `DIAG_SPEED`, `DIAG_OCC` (1 = the rule, 0 = unbounded), `DIAG_SUBPITCH`.
+/// `DIAG_C0`, `DIAG_SPEED`, `DIAG_OCC` (1 = the rule, 0 = unbounded), `DIAG_SUBPITCH`
+/// (0 = whole rings).
 #[test]
 #[ignore = "diagnostic, minutes"]
 fn paper_recovery_diagnostic() {
     let c0: f64 = std::env::var("DIAG_C0").ok().and_then(|s| s.parse().ok()).unwrap_or(0.5);
     let v: f64 = std::env::var("DIAG_SPEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0.05);
     let occ: f64 = std::env::var("DIAG_OCC").ok().and_then(|s| s.parse().ok()).unwrap_or(1.0);
-    let o =
-        SealOptions { bounded_occlusion: occ > 0.0, occlusion_fraction: (occ > 0.0 && occ < 1.0).then_some(occ), ..SealOptions::default() };
-    let mut p = SceneParameters { sound_speed: c0, ..SceneParameters::default() };
-    // DIAG_SUBPITCH=1: the sub-pitch section (session 5).
-    p.actuator.sub_pitch = std::env::var("DIAG_SUBPITCH").is_ok_and(|s| s == "1");
+    // DIAG_SUBPITCH=0: whole rings (the sub-pitch section is the sealed default since session 6).
+    let sub_pitch = std::env::var("DIAG_SUBPITCH").map_or(true, |s| s != "0");
+    let o = SealOptions {
+        bounded_occlusion: occ > 0.0,
+        occlusion_fraction: (occ > 0.0 && occ < 1.0).then_some(occ),
+        sub_pitch,
+        ..SealOptions::default()
+    };
+    let p = SceneParameters { sound_speed: c0, ..SceneParameters::default() };
     let clock = std::time::Instant::now();
     let r = recovery_behind_wave(&p, Liquid::Bath, v, 30, 3.0, &o).unwrap();
-    println!("paper c0 {c0} v {v} occ {occ} sub-pitch {}: {r:?} ({:.0} s wall)", p.actuator.sub_pitch, clock.elapsed().as_secs_f64());
+    println!("paper c0 {c0} v {v} occ {occ} sub-pitch {sub_pitch}: {r:?} ({:.0} s wall)", clock.elapsed().as_secs_f64());
 }
 
 /// [`peristalsis_coupling::sealed::static_shoulder`] of the sealed paper tube at
