@@ -406,7 +406,7 @@ fn intro(s: &mut String, r: &Results, plan: &Plan, wall: f64) {
     let models: Vec<&str> = r.models.iter().map(|m| m.model.title()).collect();
     let _ = writeln!(
         s,
-        "Fidelity **{}**{}, models: **{}**. Every number in the tables and figures was computed by this run (`results.json` holds them); nothing is typed in by hand. The numbers quoted from the speed-accuracy study (2026-12-16) say so. Wall time {:.0} s{}.\n",
+        "Fidelity **{}**{}, models: **{}**. Every number in the tables and figures was computed by this run (`results.json` holds them); nothing is typed in by hand. The numbers quoted from the speed-accuracy study (2026-12-18) say so. Wall time {:.0} s{}.\n",
         plan.fidelity,
         if plan.quick { " (quick smoke run: numbers are not meaningful)" } else { "" },
         models.join("** and **"),
