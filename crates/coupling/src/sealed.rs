@@ -170,41 +170,51 @@ pub fn static_shoulder<const D: usize, K: Kernel, V: Viscosity>(
     world: &World<D, K, V>,
     occlusion_fraction: f64,
 ) -> Result<Vec<f64>, CouplingError> {
-    let lumen = world.params.lumen.as_ref().ok_or(CouplingError::Invalid {
-        field: "lumen",
-        value: f64::NAN,
-        limit: "the static shoulder needs the lumen support (a sealed tube)",
-    })?;
-    shoulder_of(&world.membrane, &world.springs, &world.actuator, lumen, occlusion_fraction)
+    ShoulderParts::of_world(world)?.shoulder(occlusion_fraction)
 }
 
-/// [`static_shoulder`] from the world's parts (what [`seal`] has before it rebuilds).
-fn shoulder_of<const D: usize>(
-    membrane: &Membrane<D>,
-    springs: &SpringNetwork,
-    actuator: &PeristalticActuator,
-    lumen: &LumenParameters,
-    occlusion_fraction: f64,
-) -> Result<Vec<f64>, CouplingError> {
-    use peristalsis_lsm::{LumenSupport, MembraneIntegrator, VelocityVerlet, VerletParameters};
-    if membrane.layout.shape != LatticeShape::Tube {
-        return Err(CouplingError::Invalid {
-            field: "membrane",
-            value: membrane.layout.rings as f64,
-            limit: "the static shoulder needs a tube (a sealed tube scene)",
-        });
+/// What [`static_shoulder`] relaxes: a sealed tube's membrane, springs, actuator and lumen
+/// support, from a world or from the parts [`seal`] has before it rebuilds.
+struct ShoulderParts<'a, const D: usize> {
+    membrane: &'a Membrane<D>,
+    springs: &'a SpringNetwork,
+    actuator: &'a PeristalticActuator,
+    lumen: &'a LumenParameters,
+}
+
+impl<'a, const D: usize> ShoulderParts<'a, D> {
+    fn of_world<K: Kernel, V: Viscosity>(world: &'a World<D, K, V>) -> Result<Self, CouplingError> {
+        let lumen = world.params.lumen.as_ref().ok_or(CouplingError::Invalid {
+            field: "lumen",
+            value: f64::NAN,
+            limit: "the static shoulder needs the lumen support (a sealed tube)",
+        })?;
+        Ok(Self { membrane: &world.membrane, springs: &world.springs, actuator: &world.actuator, lumen })
     }
-    let mut membrane = membrane.clone();
-    // Whole rings, the section held where it is.
-    let actuator = PeristalticActuator { occlusion_fraction: Some(occlusion_fraction), enabled: true, sub_pitch: false, ..*actuator };
-    actuator.validate(membrane.layout.rings)?;
-    let support = LumenSupport::from_rule(lumen, &membrane, springs.law.stiffness)?;
-    let mut verlet =
-        VelocityVerlet::new(VerletParameters { damping_rate: SHOULDER_DRAG, ..VerletParameters::default() }, &membrane, springs)?;
-    verlet.run(&mut membrane, springs, &[&support, &actuator], SHOULDER_STEPS)?;
-    let (rings, radius) = (membrane.layout.rings, membrane.reference_radius);
-    let first = actuator.propulsive_ring(&membrane);
-    Ok((1..rings / 2).map(|j| (membrane.ring_radius((first + rings - j) % rings) / radius - 1.0).abs()).collect())
+
+    /// [`static_shoulder`].
+    fn shoulder(&self, occlusion_fraction: f64) -> Result<Vec<f64>, CouplingError> {
+        use peristalsis_lsm::{LumenSupport, MembraneIntegrator, VelocityVerlet, VerletParameters};
+        let (membrane, springs, actuator, lumen) = (self.membrane, self.springs, self.actuator, self.lumen);
+        if membrane.layout.shape != LatticeShape::Tube {
+            return Err(CouplingError::Invalid {
+                field: "membrane",
+                value: membrane.layout.rings as f64,
+                limit: "the static shoulder needs a tube (a sealed tube scene)",
+            });
+        }
+        let mut membrane = membrane.clone();
+        // Whole rings, the section held where it is.
+        let actuator = PeristalticActuator { occlusion_fraction: Some(occlusion_fraction), enabled: true, sub_pitch: false, ..*actuator };
+        actuator.validate(membrane.layout.rings)?;
+        let support = LumenSupport::from_rule(lumen, &membrane, springs.law.stiffness)?;
+        let mut verlet =
+            VelocityVerlet::new(VerletParameters { damping_rate: SHOULDER_DRAG, ..VerletParameters::default() }, &membrane, springs)?;
+        verlet.run(&mut membrane, springs, &[&support, &actuator], SHOULDER_STEPS)?;
+        let (rings, radius) = (membrane.layout.rings, membrane.reference_radius);
+        let first = actuator.propulsive_ring(&membrane);
+        Ok((1..rings / 2).map(|j| (membrane.ring_radius((first + rings - j) % rings) / radius - 1.0).abs()).collect())
+    }
 }
 
 /// The statics rule for the bounded occlusion, the sealed mode's default (docs/decisions.md
@@ -221,52 +231,41 @@ pub fn statics_occlusion_fraction<const D: usize, K: Kernel, V: Viscosity>(
     tolerance: f64,
     lower: f64,
 ) -> Result<f64, CouplingError> {
-    let lumen = world.params.lumen.as_ref().ok_or(CouplingError::Invalid {
-        field: "lumen",
-        value: f64::NAN,
-        limit: "the statics rule needs the lumen support (a sealed tube)",
-    })?;
-    statics_of(&world.membrane, &world.springs, &world.actuator, lumen, behind, tolerance, lower)
+    ShoulderParts::of_world(world)?.statics(behind, tolerance, lower)
 }
 
-/// [`statics_occlusion_fraction`] from the world's parts.
-fn statics_of<const D: usize>(
-    membrane: &Membrane<D>,
-    springs: &SpringNetwork,
-    actuator: &PeristalticActuator,
-    lumen: &LumenParameters,
-    behind: usize,
-    tolerance: f64,
-    lower: f64,
-) -> Result<f64, CouplingError> {
-    if !(tolerance.is_finite() && tolerance > 0.0) {
-        return Err(CouplingError::Invalid { field: "tolerance", value: tolerance, limit: "must be positive" });
-    }
-    if !(lower.is_finite() && lower > 0.0 && lower < 0.95) {
-        return Err(CouplingError::Invalid { field: "lower", value: lower, limit: "must lie in (0, 0.95)" });
-    }
-    let within = |fraction: f64| -> Result<bool, CouplingError> {
-        let profile = shoulder_of(membrane, springs, actuator, lumen, fraction)?;
-        let e = *profile.get(behind.max(1) - 1).ok_or(CouplingError::Invalid {
-            field: "behind",
-            value: behind as f64,
-            limit: "must lie in [1, rings/2)",
-        })?;
-        Ok(e <= tolerance)
-    };
-    if within(lower)? {
-        return Ok(lower);
-    }
-    let (mut lo, mut hi) = (lower, 0.95);
-    while hi - lo > STATICS_BRACKET {
-        let mid = 0.5 * (lo + hi);
-        if within(mid)? {
-            hi = mid;
-        } else {
-            lo = mid;
+impl<const D: usize> ShoulderParts<'_, D> {
+    /// [`statics_occlusion_fraction`].
+    fn statics(&self, behind: usize, tolerance: f64, lower: f64) -> Result<f64, CouplingError> {
+        if !(tolerance.is_finite() && tolerance > 0.0) {
+            return Err(CouplingError::Invalid { field: "tolerance", value: tolerance, limit: "must be positive" });
         }
+        if !(lower.is_finite() && lower > 0.0 && lower < 0.95) {
+            return Err(CouplingError::Invalid { field: "lower", value: lower, limit: "must lie in (0, 0.95)" });
+        }
+        let within = |fraction: f64| -> Result<bool, CouplingError> {
+            let profile = self.shoulder(fraction)?;
+            let e = *profile.get(behind.max(1) - 1).ok_or(CouplingError::Invalid {
+                field: "behind",
+                value: behind as f64,
+                limit: "must lie in [1, rings/2)",
+            })?;
+            Ok(e <= tolerance)
+        };
+        if within(lower)? {
+            return Ok(lower);
+        }
+        let (mut lo, mut hi) = (lower, 0.95);
+        while hi - lo > STATICS_BRACKET {
+            let mid = 0.5 * (lo + hi);
+            if within(mid)? {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        Ok(hi)
     }
-    Ok(hi)
 }
 
 /// The liquid particles ([`ParticleKind::Fluid`]) within `range` (m) of the surface, in
@@ -350,7 +349,11 @@ pub fn seal<const D: usize, K: Kernel, V: Viscosity>(
         }
         let fraction = match (options.occlusion_fraction, &params.lumen) {
             (Some(f), _) => f,
-            (None, Some(lumen)) => statics_of(&membrane, &springs, &actuator, lumen, STATICS_BEHIND, STATICS_TOLERANCE, rule)?,
+            (None, Some(lumen)) => ShoulderParts { membrane: &membrane, springs: &springs, actuator: &actuator, lumen }.statics(
+                STATICS_BEHIND,
+                STATICS_TOLERANCE,
+                rule,
+            )?,
             (None, None) => rule,
         };
         if fraction >= 1.0 {
