@@ -10,7 +10,7 @@
 //! * bounds the occlusion of a tube: the actuator's push stops at r_occ, by the statics rule
 //!   ([`statics_occlusion_fraction`]: the deepest r_occ at which the ring 2 behind a held
 //!   section is statically within 5% of R, searched from the lattice rule r_min + r0,
-//!   [`occlusion_fraction`]; 0.5291 R on the paper tube, ≈ 8 s of the build; docs/sealed-wall.md
+//!   [`occlusion_fraction`]; 0.52906 R on the paper tube, ≈ 8 s of the build; docs/sealed-wall.md
 //!   §2 "Bounded occlusion");
 //! * turns on the actuator's sub-pitch section ([`PeristalticActuator::sub_pitch`]), tubes
 //!   and channels (docs/decisions.md "Rings that reopen: the full case (issue #16, session 5)");
@@ -68,7 +68,7 @@ pub struct SealOptions {
     /// section is statically within 5% of R, the `ring-reopens` criterion), searched from the
     /// lattice rule [`occlusion_fraction`] `(r_min + r0)/R` (r_min of `lumen`, 0 without it;
     /// r0 the surface range), which it returns when that already holds; the lattice rule
-    /// alone without a lumen support. Paper tube: 0.5290 (lattice rule 0.3757). Valid: (0, 1).
+    /// alone without a lumen support. Paper tube: 0.52906 (lattice rule 0.3757). Valid: (0, 1).
     pub occlusion_fraction: Option<f64>,
     /// The actuator's sub-pitch section ([`PeristalticActuator::sub_pitch`]): the rear and
     /// front rings are pushed by the fraction of them the section covers, so no ring is
