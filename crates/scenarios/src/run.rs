@@ -116,6 +116,12 @@ pub struct RunSummary {
     /// Liquid particles that crossed the wall during the run (`None`: not measured, see
     /// [`RunSpec::count_crossings`]). A sealed wall's guard stops the run on the first.
     pub crossings_total: Option<u64>,
+    /// The occlusion depth r_occ/R the actuator stopped its push at, as the scene was built
+    /// (the sealed wall's statics rule resolves `[sealed] occlusion_fraction = None` to a
+    /// number at build time: 0.52906 on the paper tube, docs/sealed-wall.md §2). Left out for
+    /// the paper's actuator, which closes to the axis.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub occlusion_fraction: Option<f64>,
     /// Whether the receiving segment reached rings the wave closed on an earlier pass.
     pub receiving_reached_closed: bool,
     /// Wall seconds (settling included).
@@ -350,6 +356,7 @@ fn summarize(spec: &RunSpec, rows: &[StepStats], stepped: &Stepped, com0: f64, w
         leaks_max: rows.iter().map(|r| r.leaks).max().unwrap_or(0),
         leaked_fraction_max: rows.iter().map(|r| r.leaked_fraction).fold(0.0, f64::max),
         crossings_total: spec.count_crossings.then_some(stepped.crossings),
+        occlusion_fraction: sim.actuator().occlusion_fraction,
         receiving_reached_closed: rows.iter().any(|r| r.receiving_reached_closed),
         wall_seconds: wall,
         particle_steps_per_second: sim.particle_count() as f64 * (steps + settle_steps) as f64 / wall.max(1e-9),

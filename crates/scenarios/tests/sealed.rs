@@ -65,6 +65,33 @@ fn crossings_are_a_column_and_a_total() {
     assert_eq!(rows.last().unwrap()[c], total as f64);
 }
 
+/// `summary.json` records the occlusion depth the sealed tube was built with (the statics
+/// rule resolves `[sealed] occlusion_fraction = None` at build time). On the coarse tube the
+/// rule keeps the lattice rule r_min/R + r0/R = 1/4 + π/12 (dL/2 over R = π/12 at 12 per
+/// ring; exact to round-off); the channel (no bounded occlusion) and the paper's actuator
+/// leave it out.
+#[test]
+fn the_summary_records_the_occlusion_depth() {
+    let dir = tempfile::tempdir().unwrap();
+    let options = ExecuteOptions { duration: Some(0.05), ..ExecuteOptions::default() };
+    let mut coarse = presets::get("fixed-wave-sweep-coarse-sealed").unwrap();
+    coarse.settle = 0.0;
+    let summary = execute(&coarse, &dir.path().join("coarse"), &options).unwrap();
+    let f = summary.occlusion_fraction.expect("a sealed tube's depth");
+    assert!((f - (0.25 + std::f64::consts::PI / 12.0)).abs() < 1e-12, "{f}");
+    let json = std::fs::read_to_string(dir.path().join("coarse/summary.json")).unwrap();
+    assert!(json.contains("\"occlusion_fraction\""), "{json}");
+    let mut channel = presets::get("fixed-wave-sweep-fast-sealed").unwrap();
+    channel.settle = 0.0;
+    assert_eq!(execute(&channel, &dir.path().join("channel"), &options).unwrap().occlusion_fraction, None);
+    let mut paper = presets::get("fixed-wave-sweep-fast").unwrap();
+    paper.settle = 0.0;
+    let summary = execute(&paper, &dir.path().join("paper"), &options).unwrap();
+    assert_eq!(summary.occlusion_fraction, None);
+    let json = std::fs::read_to_string(dir.path().join("paper/summary.json")).unwrap();
+    assert!(!json.contains("occlusion_fraction\": "), "{json}");
+}
+
 /// A bad `[sealed]` field is refused naming it; an unknown one too (deny_unknown_fields).
 #[test]
 fn sealed_table_errors_name_the_field() {
