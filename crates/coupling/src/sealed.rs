@@ -155,6 +155,8 @@ pub const STATICS_TOLERANCE: f64 = crate::validation_sealed::REOPEN_TOLERANCE;
 /// ±4e-4 the section's dither gives the depth (see [`SHOULDER_DRAG`]), so a finer search
 /// would only resolve the dither.
 pub const STATICS_BRACKET: f64 = 2.5e-4;
+/// Upper end of [`statics_occlusion_fraction`]'s search, r_occ/R.
+const STATICS_UPPER: f64 = 0.95;
 
 /// The static shoulder behind a contracted section (docs/sealed-wall.md §2, "What holds the
 /// rings out of 5%"): the membrane of a sealed tube `world` alone (its springs, its lumen
@@ -240,7 +242,7 @@ impl<const D: usize> ShoulderParts<'_, D> {
         if !(tolerance.is_finite() && tolerance > 0.0) {
             return Err(CouplingError::Invalid { field: "tolerance", value: tolerance, limit: "must be positive" });
         }
-        if !(lower.is_finite() && lower > 0.0 && lower < 0.95) {
+        if !(lower.is_finite() && lower > 0.0 && lower < STATICS_UPPER) {
             return Err(CouplingError::Invalid { field: "lower", value: lower, limit: "must lie in (0, 0.95)" });
         }
         let within = |fraction: f64| -> Result<bool, CouplingError> {
@@ -255,7 +257,7 @@ impl<const D: usize> ShoulderParts<'_, D> {
         if within(lower)? {
             return Ok(lower);
         }
-        let (mut lo, mut hi) = (lower, 0.95);
+        let (mut lo, mut hi) = (lower, STATICS_UPPER);
         while hi - lo > STATICS_BRACKET {
             let mid = 0.5 * (lo + hi);
             if within(mid)? {
@@ -340,21 +342,18 @@ pub fn seal<const D: usize, K: Kernel, V: Viscosity>(
     if !channel && options.bounded_occlusion {
         let r_min = options.lumen.as_ref().map_or(0.0, |l| l.minimum_lumen_fraction);
         let rule = occlusion_fraction(r_min, surface.range, membrane.reference_radius);
-        if rule >= 1.0 {
-            return Err(CouplingError::Invalid {
-                field: "seal.occlusion_fraction",
-                value: rule,
-                limit: "the occlusion radius must lie inside the tube (r_occ < R; the lattice is too coarse)",
-            });
-        }
+        // An explicit fraction was checked by `validate`; the lattice rule is the statics
+        // search's lower end, and is kept as is where no search fits above it.
         let fraction = match (options.occlusion_fraction, &params.lumen) {
             (Some(f), _) => f,
-            (None, Some(lumen)) => ShoulderParts { membrane: &membrane, springs: &springs, actuator: &actuator, lumen }.statics(
-                STATICS_BEHIND,
-                STATICS_TOLERANCE,
-                rule,
-            )?,
-            (None, None) => rule,
+            (None, Some(lumen)) if rule < STATICS_UPPER => {
+                ShoulderParts { membrane: &membrane, springs: &springs, actuator: &actuator, lumen }.statics(
+                    STATICS_BEHIND,
+                    STATICS_TOLERANCE,
+                    rule,
+                )?
+            }
+            (None, _) => rule,
         };
         if fraction >= 1.0 {
             return Err(CouplingError::Invalid {

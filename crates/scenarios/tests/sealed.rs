@@ -5,6 +5,11 @@ use peristalsis_scenarios::execute::{execute, read_timeseries, ExecuteOptions};
 use peristalsis_scenarios::presets;
 use peristalsis_scenarios::scenario::{Scenario, SealOptions};
 
+/// A shipped preset with its settling shortened to `settle` s (for short test runs).
+fn preset_settling(name: &str, settle: f64) -> Scenario {
+    Scenario { settle, ..presets::get(name).expect("a shipped preset") }
+}
+
 /// The paper scene sealed: `seal` removes the 2,400 bath sites within r0 = dL/2 of the
 /// surface (docs/sealed-wall.md §4: 12,100 → 9,700 liquid, plus 2,500 membrane particles),
 /// and the `auto` step is the wall's own 1e-3 s (below 0.9 × the wall-force limit 2.08e-3 s).
@@ -41,8 +46,7 @@ fn each_sealed_preset_differs_from_its_base_by_the_wall_only() {
 fn crossings_are_a_column_and_a_total() {
     let dir = tempfile::tempdir().unwrap();
     let options = ExecuteOptions { duration: Some(0.2), ..ExecuteOptions::default() };
-    let mut sealed = presets::get("fixed-wave-sweep-fast-sealed").unwrap();
-    sealed.settle = 0.05;
+    let mut sealed = preset_settling("fixed-wave-sweep-fast-sealed", 0.05);
     sealed.wave = peristalsis_scenarios::scenario::WaveSpec::Fixed { speed: 0.1 };
     let summary = execute(&sealed, &dir.path().join("sealed"), &options).unwrap();
     assert!(summary.error.is_none(), "{:?}", summary.error);
@@ -51,8 +55,7 @@ fn crossings_are_a_column_and_a_total() {
     let c = header.iter().position(|h| h == "crossings").expect("a crossings column");
     assert!(rows.iter().all(|r| r[c] == 0.0));
 
-    let mut paper = presets::get("fixed-wave-sweep-fast").unwrap();
-    paper.settle = 0.05;
+    let mut paper = preset_settling("fixed-wave-sweep-fast", 0.05);
     let summary = execute(&paper, &dir.path().join("paper"), &options).unwrap();
     assert_eq!(summary.crossings_total, None);
     let (_, rows) = read_timeseries(&dir.path().join("paper")).unwrap();
@@ -74,22 +77,23 @@ fn crossings_are_a_column_and_a_total() {
 fn the_summary_records_the_occlusion_depth() {
     let dir = tempfile::tempdir().unwrap();
     let options = ExecuteOptions { duration: Some(0.05), ..ExecuteOptions::default() };
-    let mut coarse = presets::get("fixed-wave-sweep-coarse-sealed").unwrap();
-    coarse.settle = 0.0;
+    let coarse = preset_settling("fixed-wave-sweep-coarse-sealed", 0.0);
     let summary = execute(&coarse, &dir.path().join("coarse"), &options).unwrap();
     let f = summary.occlusion_fraction.expect("a sealed tube's depth");
     assert!((f - (0.25 + std::f64::consts::PI / 12.0)).abs() < 1e-12, "{f}");
-    let json = std::fs::read_to_string(dir.path().join("coarse/summary.json")).unwrap();
-    assert!(json.contains("\"occlusion_fraction\""), "{json}");
-    let mut channel = presets::get("fixed-wave-sweep-fast-sealed").unwrap();
-    channel.settle = 0.0;
+    // The file's top-level key (the scenario's own `[sealed]` table holds `null` for it).
+    let top_level = |run: &str| -> Option<f64> {
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.path().join(run).join("summary.json")).unwrap()).unwrap();
+        json.get("occlusion_fraction").map(|v| v.as_f64().expect("a number"))
+    };
+    assert_eq!(top_level("coarse"), Some(f));
+    let channel = preset_settling("fixed-wave-sweep-fast-sealed", 0.0);
     assert_eq!(execute(&channel, &dir.path().join("channel"), &options).unwrap().occlusion_fraction, None);
-    let mut paper = presets::get("fixed-wave-sweep-fast").unwrap();
-    paper.settle = 0.0;
-    let summary = execute(&paper, &dir.path().join("paper"), &options).unwrap();
-    assert_eq!(summary.occlusion_fraction, None);
-    let json = std::fs::read_to_string(dir.path().join("paper/summary.json")).unwrap();
-    assert!(!json.contains("occlusion_fraction\": "), "{json}");
+    assert_eq!(top_level("channel"), None);
+    let paper = preset_settling("fixed-wave-sweep-fast", 0.0);
+    assert_eq!(execute(&paper, &dir.path().join("paper"), &options).unwrap().occlusion_fraction, None);
+    assert_eq!(top_level("paper"), None);
 }
 
 /// A bad `[sealed]` field is refused naming it; an unknown one too (deny_unknown_fields).

@@ -102,7 +102,7 @@ pub fn cases() -> Vec<Case> {
         },
         Case {
             name: "ring-reopens",
-            about: "sealed tube (bounded occlusion): every ring back within 5% of R for good within 1 s after the section passed it (quick: coarse tube, c0 = 0.5 m/s, 5 and 10 cm/s; --full: the paper scene, 3 viscosities x 1/5/10 cm/s)",
+            about: "sealed tube (sealed defaults: the statics-rule occlusion depth, the sub-pitch section): every ring back within 5% of R for good within 1 s after the section passed it (quick: coarse tube, c0 = 0.5 m/s, 5 and 10 cm/s; --full: the paper scene, 3 viscosities x 1/5/10 cm/s)",
             run: |o| Ok(peristalsis_coupling::validation_sealed::ring_reopens(!o.full)?),
             in_all: true,
         },
