@@ -1,0 +1,174 @@
+//! The half-stencil distance scan of a neighbour-list build.
+
+use super::CellList;
+use peristalsis_core::Vector;
+use rayon::prelude::*;
+
+impl<const D: usize> CellList<D> {
+    /// The candidate ranges of cell `coords`'s forward half stencil: for each run of
+    /// [`forward_runs`] the pieces (split where the run crosses a periodic boundary) as
+    /// `(start, end, shift)` in [`CellList::sorted_indices`] order, `xⱼ + shift` being the
+    /// image of a member j nearest to the cell. Needs at least 3 cells along each periodic
+    /// axis (then no two stencil cells coincide and the shift gives the minimum image).
+    fn forward_pieces(&self, coords: &[usize; D], runs: &[([i64; D], i64, i64)], pieces: &mut Vec<(usize, usize, Vector<D>)>) {
+        pieces.clear();
+        let last = D - 1;
+        let n_last = self.counts[last] as i64;
+        'runs: for &(o, k_lo, k_hi) in runs {
+            // The row of cells: every axis but the last, with its periodic shift.
+            let mut row = 0usize;
+            let mut shift = Vector::<D>::zeros();
+            for a in 0..last {
+                let n = self.counts[a] as i64;
+                let mut k = coords[a] as i64 + o[a];
+                if self.periodic[a] {
+                    if k < 0 {
+                        k += n;
+                        shift[a] = -(self.upper[a] - self.origin[a]);
+                    } else if k >= n {
+                        k -= n;
+                        shift[a] = self.upper[a] - self.origin[a];
+                    }
+                } else if k < 0 || k >= n {
+                    continue 'runs;
+                }
+                row = row * self.counts[a] + k as usize;
+            }
+            // Along the last axis: the pieces of the run with one periodic image each
+            // (segment −1, 0 or +1 of the box), or the part inside an open axis.
+            let (mut k, k_end) = (coords[last] as i64 + k_lo, coords[last] as i64 + k_hi);
+            if !self.periodic[last] {
+                k = k.max(0);
+            }
+            while k <= k_end {
+                let segment = k.div_euclid(n_last);
+                if !self.periodic[last] && segment != 0 {
+                    break;
+                }
+                let piece_end = k_end.min((segment + 1) * n_last - 1);
+                shift[last] = segment as f64 * (self.upper[last] - self.origin[last]);
+                let first = row * self.counts[last] + (k - segment * n_last) as usize;
+                let end = row * self.counts[last] + (piece_end - segment * n_last) as usize;
+                let (lo, hi) = (self.cell_start[first], self.cell_start[end + 1]);
+                k = piece_end + 1;
+                if lo < hi {
+                    pieces.push((lo, hi, shift));
+                }
+            }
+        }
+    }
+
+    /// The half-stencil rows in cell order: for each particle, by its rank r in
+    /// [`CellList::sorted_indices`], the ranks of the partners closer than √`cutoff2` among
+    /// the later members of its cell and the members of the (3^D − 1)/2 forward cells (offset
+    /// o with its first non-zero component +1), so each candidate pair is looked at once. Rows
+    /// come out grouped by rank, in chunks of cells, so no sort is needed to number the pairs.
+    /// `axes[a * n + r]` is coordinate a of rank r. The rows are a function of the positions
+    /// only (the same on any number of threads).
+    pub(super) fn half_stencil_rows(&self, axes: &[f64], cutoff2: f64, chunks: &mut Vec<RowChunk>) {
+        let n = self.sorted.len();
+        let axis = |a: usize| &axes[a * n..(a + 1) * n];
+        let total: usize = self.counts.iter().product();
+        let runs = forward_runs::<D>();
+        chunks.resize_with(total.div_ceil(CELLS_PER_CHUNK), RowChunk::default);
+        chunks.par_iter_mut().enumerate().for_each(|(chunk, out)| {
+            out.lens.clear();
+            out.rows.clear();
+            let mut pieces = Vec::new();
+            let mut coords = [0usize; D];
+            for c in chunk * CELLS_PER_CHUNK..((chunk + 1) * CELLS_PER_CHUNK).min(total) {
+                let (lo, hi) = (self.cell_start[c], self.cell_start[c + 1]);
+                if lo == hi {
+                    continue;
+                }
+                let mut rest = c;
+                for a in (0..D).rev() {
+                    coords[a] = rest % self.counts[a];
+                    rest /= self.counts[a];
+                }
+                self.forward_pieces(&coords, &runs, &mut pieces);
+                for r in lo..hi {
+                    let before = out.rows.len();
+                    let xi = Vector::<D>::from_fn(|a, _| axis(a)[r]);
+                    scan(&mut out.rows, r + 1, &xi, std::array::from_fn(|a| &axis(a)[r + 1..hi]), cutoff2);
+                    for &(lo2, hi2, shift) in &pieces {
+                        // The image of a member of the piece nearest to xᵢ is xⱼ + shift.
+                        scan(&mut out.rows, lo2, &(xi - shift), std::array::from_fn(|a| &axis(a)[lo2..hi2]), cutoff2);
+                    }
+                    out.lens.push((out.rows.len() - before) as u32);
+                }
+            }
+        });
+    }
+}
+
+/// Cells per parallel task of the half-stencil search.
+const CELLS_PER_CHUNK: usize = 64;
+
+/// One parallel task's rows: the row length of each of its particles (in rank order) and
+/// the partners' ranks, row after row. Kept between builds (no allocation once grown).
+#[derive(Debug, Clone, Default)]
+pub(super) struct RowChunk {
+    pub(super) lens: Vec<u32>,
+    pub(super) rows: Vec<u32>,
+}
+
+/// The forward half of the cell stencil as runs along the last axis: for each offset of the
+/// other axes whose first non-zero component is +1, the three cells −1..=+1 along the last
+/// axis (`(offset, −1, +1)`), and for the all-zero prefix the cell +1 alone (`(0, 1, 1)`). The
+/// cells of a run are adjacent in the cell order, so their members are one contiguous range of
+/// the sorted particles (split only where the run crosses a periodic boundary): 5 scans per
+/// particle in 3D instead of 13, each over ~3x as many candidates (longer vectorised loops).
+fn forward_runs<const D: usize>() -> Vec<([i64; D], i64, i64)> {
+    let last = D - 1;
+    let mut runs = Vec::new();
+    for code in 0..3usize.pow(last as u32) {
+        let mut o = [0i64; D];
+        let mut c = code;
+        for a in (0..last).rev() {
+            o[a] = (c % 3) as i64 - 1;
+            c /= 3;
+        }
+        match o[..last].iter().find(|&&v| v != 0) {
+            None => runs.push((o, 1, 1)),
+            Some(&1) => runs.push((o, -1, 1)),
+            Some(_) => {}
+        }
+    }
+    runs
+}
+
+/// Appends the rank `base + k` of every candidate k (coordinates `xs[axis][k]`) closer to
+/// `xi` than √`cutoff2`: the squared distances of a block of candidates first, all axes in
+/// one loop (which the compiler vectorises), then the partners among them compacted without
+/// a branch (the hits, ~15% of candidates, are where the skin puts them: a branch on them
+/// mispredicts), appended as one slice. The distances are summed axis by axis from 0 as
+/// before, so the pairs found are the same.
+#[inline(always)]
+fn scan<const D: usize>(rows: &mut Vec<u32>, base: usize, xi: &Vector<D>, xs: [&[f64]; D], cutoff2: f64) {
+    const BLOCK: usize = 32;
+    let mut d2 = [0.0f64; BLOCK];
+    let mut hits = [0u32; BLOCK];
+    let count = xs[0].len();
+    let mut start = 0;
+    while start < count {
+        let len = BLOCK.min(count - start);
+        let block: [&[f64]; D] = std::array::from_fn(|a| &xs[a][start..start + len]);
+        for (k, d) in d2[..len].iter_mut().enumerate() {
+            let mut sum = 0.0;
+            for a in 0..D {
+                let t = xi[a] - block[a][k];
+                sum += t * t;
+            }
+            *d = sum;
+        }
+        let mut found = 0;
+        for (k, &d) in d2[..len].iter().enumerate() {
+            hits[found] = (base + start + k) as u32;
+            found += usize::from(d < cutoff2);
+        }
+        rows.extend_from_slice(&hits[..found]);
+        start += len;
+    }
+}
+
