@@ -6,6 +6,7 @@ use crate::SphError;
 use peristalsis_core::{Domain, Vector};
 use rayon::prelude::*;
 
+
 /// A half neighbour list in cell order: every pair with |rᵢⱼ| < cutoff (minimum image) once.
 ///
 /// **Ranks.** At each build the particles are numbered in the cell order of the build's cell
@@ -15,27 +16,108 @@ use rayon::prelude::*;
 /// partners are in its own and the adjacent cells). The particles themselves keep their
 /// order: the mapping is the caller's (see `Solver`, docs/decisions.md "Particle order").
 ///
-/// Pair `p` has members `first[p]` (the rank whose row holds it: the particle whose cell
-/// scanned the other's) and `second[p]`. Pairs are numbered by their first member
-/// (`offsets[r]..offsets[r + 1]` is r's row), and a transposed index lists, for each rank,
-/// the pairs in which it is the second member (ascending pair number). The forces are
-/// evaluated once per pair and gathered per particle through these two indices in a fixed
-/// order, so the result does not depend on the number of threads. The list's arrays are
-/// reused by [`NeighbourList::rebuild`] (no allocation once grown).
+/// **Rows.** Rank r's row holds the partners its cell's scan found (the later members of its
+/// cell and the members of the forward cells). Each row is stored padded to a multiple of
+/// [`LANES`] with copies of r itself ([`NeighbourList::padded_row`]), a partner at zero
+/// separation and zero relative velocity, so that a pair kernel working on [`LANES`]
+/// partners at a time needs no remainder loop; pair numbers are slots of that padded
+/// storage (`upper(r)` gives the real pairs only).
+///
+/// **Blocks.** The rows are grouped in blocks of [`PAIR_BLOCK`] consecutive ranks, a
+/// function of the data alone (never of the thread count). [`PairBlock`] gives each block's
+/// partner window: the ranks its rows name lie in `start..forward_end` or in `back`, the
+/// earlier ranks reached across a periodic boundary. A block can so sum its partner
+/// contributions into a private window and the windows be merged in block order
+/// ([`PairBlock::merge`]), with the same result on any number of threads.
+///
+/// **Transpose.** For each rank the pairs in which it is the second member (ascending pair
+/// number), built on first use after each build (`lower_pairs`, `for_each_neighbour`,
+/// `symmetric_sum`): the force pass of `Solver` does not need it.
 #[derive(Debug, Clone, Default)]
 pub struct NeighbourList {
     order: Vec<u32>,
     rank: Vec<u32>,
+    /// `offsets[r]..offsets[r + 1]`: rank r's padded row in `second`.
     offsets: Vec<usize>,
-    first: Vec<u32>,
+    /// Real partners in each row (the rest of the padded row is r itself).
+    lens: Vec<u32>,
     second: Vec<u32>,
-    in_offsets: Vec<usize>,
-    in_pairs: Vec<u32>,
+    pairs: usize,
+    blocks: Vec<PairBlock>,
+    transpose: std::sync::OnceLock<Transpose>,
     cutoff: f64,
     /// Build scratch: coordinates by rank, axis by axis (`axes[a * n + r]`).
     axes: Vec<f64>,
     /// Build scratch: each parallel task's rows.
     chunks: Vec<RowChunk>,
+}
+
+/// Partners a pair kernel evaluates at once; rows are padded to a multiple of it.
+pub const LANES: usize = 4;
+
+/// Ranks per block of the pair kernel's accumulation (see [`NeighbourList`], "Blocks").
+pub const PAIR_BLOCK: usize = 256;
+
+/// One block of [`PAIR_BLOCK`] rows and the window of ranks its partners lie in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct PairBlock {
+    /// First rank of the block.
+    pub start: u32,
+    /// One past the last rank of the block.
+    pub end: u32,
+    /// One past the last partner rank at or after `start` (at least `end`).
+    pub forward_end: u32,
+    /// The partners before `start` (reached across a periodic boundary): `back.0..back.1`
+    /// (empty when there are none).
+    pub back: (u32, u32),
+}
+
+impl PairBlock {
+    /// Length of the window: the forward part, then the back part.
+    #[inline]
+    pub fn window_len(&self) -> usize {
+        (self.forward_end - self.start + self.back.1 - self.back.0) as usize
+    }
+
+    /// Window slot of partner rank `l`: `l − start` forward, after the forward part behind.
+    #[inline(always)]
+    pub fn slot(&self, l: u32) -> usize {
+        if l >= self.start {
+            (l - self.start) as usize
+        } else {
+            (l - self.back.0 + (self.forward_end - self.start)) as usize
+        }
+    }
+
+    /// Adds the windows of `blocks` (in block order) into `out` (indexed by rank, from rank
+    /// `first`): for each rank the windows that cover it, ascending block, so the sums do
+    /// not depend on how the caller splits `out` between threads.
+    pub fn merge<const W: usize>(blocks: &[PairBlock], windows: &[Vec<[f64; W]>], first: usize, out: &mut [[f64; W]]) {
+        let (lo, hi) = (first, first + out.len());
+        for (block, window) in blocks.iter().zip(windows) {
+            let forward = (block.forward_end - block.start) as usize;
+            let parts = [(block.start as usize, block.forward_end as usize, 0), (block.back.0 as usize, block.back.1 as usize, forward)];
+            for (a, b, at) in parts {
+                let (a2, b2) = (a.max(lo), b.min(hi));
+                for r in a2..b2 {
+                    let w = &window[at + r - a];
+                    let o = &mut out[r - lo];
+                    for c in 0..W {
+                        o[c] += w[c];
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The transposed index of a [`NeighbourList`] (see there).
+#[derive(Debug, Clone, Default)]
+struct Transpose {
+    /// Row (first member) of each pair slot.
+    first: Vec<u32>,
+    in_offsets: Vec<usize>,
+    in_pairs: Vec<u32>,
 }
 
 impl NeighbourList {
@@ -145,46 +227,102 @@ impl NeighbourList {
         });
     }
 
-    /// Numbers the pairs row after row (the chunks are in rank order) and builds the
-    /// transposed index by a counting sort over the second members (stable: ascending pair).
+
+    /// Lays the rows out padded (the chunks are in rank order), in parallel over chunks, and
+    /// finds the blocks' partner windows, in parallel over blocks.
     fn assemble(&mut self, chunks: &[RowChunk]) {
         let n = self.order.len();
-        self.offsets.clear();
-        self.offsets.push(0);
-        self.first.clear();
-        self.second.clear();
-        let mut r = 0u32;
+        self.transpose = std::sync::OnceLock::new();
+        self.lens.clear();
         for chunk in chunks {
-            for &len in &chunk.lens {
-                self.offsets.push(self.offsets[r as usize] + len as usize);
-                self.first.extend(std::iter::repeat_n(r, len as usize));
-                r += 1;
+            self.lens.extend_from_slice(&chunk.lens);
+        }
+        debug_assert_eq!(self.lens.len(), n);
+        self.offsets.clear();
+        self.offsets.reserve(n + 1);
+        self.offsets.push(0);
+        let mut at = 0usize;
+        let mut pairs = 0usize;
+        for &len in &self.lens {
+            at += (len as usize).div_ceil(LANES) * LANES;
+            pairs += len as usize;
+            self.offsets.push(at);
+        }
+        self.pairs = pairs;
+        self.second.resize(at, 0);
+        // Each chunk's padded rows as one slice of `second`, split off in rank order.
+        let mut jobs = Vec::with_capacity(chunks.len());
+        let mut rest = self.second.as_mut_slice();
+        let mut r0 = 0usize;
+        for chunk in chunks {
+            let r1 = r0 + chunk.lens.len();
+            let (mine, tail) = rest.split_at_mut(self.offsets[r1] - self.offsets[r0]);
+            jobs.push((r0, chunk, mine));
+            rest = tail;
+            r0 = r1;
+        }
+        jobs.into_par_iter().for_each(|(r0, chunk, out)| {
+            let (mut read, mut write) = (0usize, 0usize);
+            for (k, &len) in chunk.lens.iter().enumerate() {
+                let len = len as usize;
+                let padded = len.div_ceil(LANES) * LANES;
+                out[write..write + len].copy_from_slice(&chunk.rows[read..read + len]);
+                out[write + len..write + padded].fill((r0 + k) as u32);
+                read += len;
+                write += padded;
             }
-            self.second.extend_from_slice(&chunk.rows);
-        }
-        debug_assert_eq!(r as usize, n);
-        self.in_offsets.clear();
-        self.in_offsets.resize(n + 1, 0);
-        for &j in &self.second {
-            self.in_offsets[j as usize + 1] += 1;
-        }
-        for j in 0..n {
-            self.in_offsets[j + 1] += self.in_offsets[j];
-        }
-        self.in_pairs.clear();
-        self.in_pairs.resize(self.second.len(), 0);
-        // The fill pointers: `in_offsets` shifted by one slot, restored by the fill itself.
-        for (p, &j) in self.second.iter().enumerate() {
-            let at = &mut self.in_offsets[j as usize];
-            self.in_pairs[*at] = p as u32;
-            *at += 1;
-        }
-        for j in (0..n).rev() {
-            self.in_offsets[j + 1] = self.in_offsets[j];
-        }
-        if n > 0 {
-            self.in_offsets[0] = 0;
-        }
+        });
+        let offsets = &self.offsets;
+        let second = &self.second;
+        self.blocks.clear();
+        self.blocks.extend((0..n.div_ceil(PAIR_BLOCK)).map(|b| PairBlock {
+            start: (b * PAIR_BLOCK) as u32,
+            end: ((b + 1) * PAIR_BLOCK).min(n) as u32,
+            forward_end: 0,
+            back: (0, 0),
+        }));
+        self.blocks.par_iter_mut().for_each(|block| {
+            let (mut forward_end, mut back_lo, mut back_hi) = (block.end, u32::MAX, 0u32);
+            for &l in &second[offsets[block.start as usize]..offsets[block.end as usize]] {
+                if l >= block.start {
+                    forward_end = forward_end.max(l + 1);
+                } else {
+                    back_lo = back_lo.min(l);
+                    back_hi = back_hi.max(l + 1);
+                }
+            }
+            block.forward_end = forward_end;
+            block.back = if back_hi > 0 { (back_lo, back_hi) } else { (0, 0) };
+        });
+    }
+
+    /// The transposed index, built on first use after a build.
+    fn transpose(&self) -> &Transpose {
+        self.transpose.get_or_init(|| {
+            let n = self.len();
+            let mut t = Transpose { first: vec![0; self.second.len()], in_offsets: vec![0; n + 1], in_pairs: vec![0; self.pairs] };
+            for r in 0..n {
+                t.first[self.offsets[r]..self.offsets[r + 1]].fill(r as u32);
+            }
+            for r in 0..n {
+                for &j in self.upper(r).1 {
+                    t.in_offsets[j as usize + 1] += 1;
+                }
+            }
+            for j in 0..n {
+                t.in_offsets[j + 1] += t.in_offsets[j];
+            }
+            // Stable by pair slot: rows in rank order, each row in list order.
+            let mut fill = t.in_offsets.clone();
+            for r in 0..n {
+                let (range, partners) = self.upper(r);
+                for (p, &j) in range.zip(partners) {
+                    t.in_pairs[fill[j as usize]] = p as u32;
+                    fill[j as usize] += 1;
+                }
+            }
+            t
+        })
     }
 
     /// Particles in rank order: `order()[r]` is the particle of rank r (the build's cell order).
@@ -199,24 +337,37 @@ impl NeighbourList {
         &self.rank
     }
 
-    /// Pair numbers and partner ranks of the row of rank `r`.
+    /// Pair numbers and partner ranks of the row of rank `r` (its real pairs).
     #[inline]
     pub fn upper(&self, r: usize) -> (std::ops::Range<usize>, &[u32]) {
-        let range = self.offsets[r]..self.offsets[r + 1];
+        let range = self.offsets[r]..self.offsets[r] + self.lens[r] as usize;
         let s = &self.second[range.clone()];
         (range, s)
+    }
+
+    /// The row of rank `r` padded with r itself to a multiple of [`LANES`] partners.
+    #[inline]
+    pub fn padded_row(&self, r: usize) -> &[u32] {
+        &self.second[self.offsets[r]..self.offsets[r + 1]]
+    }
+
+    /// The blocks of the pair kernel's accumulation and their partner windows.
+    #[inline]
+    pub fn blocks(&self) -> &[PairBlock] {
+        &self.blocks
     }
 
     /// Pair numbers in which rank `r` is the second member.
     #[inline]
     pub fn lower_pairs(&self, r: usize) -> &[u32] {
-        &self.in_pairs[self.in_offsets[r]..self.in_offsets[r + 1]]
+        let t = self.transpose();
+        &t.in_pairs[t.in_offsets[r]..t.in_offsets[r + 1]]
     }
 
     /// Rank of the first member (the row holding it) of pair `p`.
     #[inline]
     pub fn first(&self, p: usize) -> usize {
-        self.first[p] as usize
+        self.transpose().first[p] as usize
     }
 
     /// Calls `f(j)` for every neighbour j of particle `i` (particle indices, not ranks; its
@@ -227,8 +378,9 @@ impl NeighbourList {
         for &l in self.upper(r).1 {
             f(self.order[l as usize] as usize);
         }
-        for &p in self.lower_pairs(r) {
-            f(self.order[self.first[p as usize] as usize] as usize);
+        let t = self.transpose();
+        for &p in &t.in_pairs[t.in_offsets[r]..t.in_offsets[r + 1]] {
+            f(self.order[t.first[p as usize] as usize] as usize);
         }
     }
 
@@ -244,6 +396,11 @@ impl NeighbourList {
 
     /// Number of pairs.
     pub fn pair_count(&self) -> usize {
+        self.pairs
+    }
+
+    /// Number of pair slots (pairs and row padding): the size of a per-pair buffer.
+    pub fn pair_slots(&self) -> usize {
         self.second.len()
     }
 
@@ -254,13 +411,12 @@ impl NeighbourList {
 
     /// The unique pairs `(i, j)`, `i < j`, sorted.
     pub fn pairs(&self) -> Vec<(usize, usize)> {
-        let mut p: Vec<(usize, usize)> = self
-            .first
-            .iter()
-            .zip(&self.second)
-            .map(|(&k, &l)| {
-                let (i, j) = (self.order[k as usize] as usize, self.order[l as usize] as usize);
-                (i.min(j), i.max(j))
+        let mut p: Vec<(usize, usize)> = (0..self.len())
+            .flat_map(|k| {
+                self.upper(k).1.iter().map(move |&l| {
+                    let (i, j) = (self.order[k] as usize, self.order[l as usize] as usize);
+                    (i.min(j), i.max(j))
+                })
             })
             .collect();
         p.sort_unstable();
@@ -284,12 +440,12 @@ impl NeighbourList {
         A: Copy + Default + std::ops::AddAssign + Send,
     {
         let n = self.len();
-        // Every slot is overwritten below (each pair belongs to exactly one particle's upper
-        // range), so only a size change needs filling: a serial memset of the whole buffer
-        // every step measurably limited the two-thread speed-up.
-        if buffer.len() != self.pair_count() {
+        // Every pair slot read below is written first (each pair belongs to exactly one row; the
+        // padding slots are never read), so only a size change needs filling: a serial memset
+        // of the whole buffer every step measurably limited the two-thread speed-up.
+        if buffer.len() != self.pair_slots() {
             buffer.clear();
-            buffer.resize(self.pair_count(), T::default());
+            buffer.resize(self.pair_slots(), T::default());
         }
         let evaluate_block = |b: usize, outs: &mut [A], pairs: &mut [T]| {
             let base_pair = self.offsets[b * SUM_BLOCK];
@@ -307,10 +463,11 @@ impl NeighbourList {
         };
         self.for_blocks(0, n.div_ceil(SUM_BLOCK), &mut out[..n], buffer.as_mut_slice(), &evaluate_block);
         let buffer = &*buffer;
+        let t = self.transpose();
         out[..n].par_iter_mut().enumerate().for_each(|(l, acc)| {
             let mut sum = *acc;
-            for &p in self.lower_pairs(l) {
-                sum += to_second(&buffer[p as usize], self.first[p as usize] as usize);
+            for &p in &t.in_pairs[t.in_offsets[l]..t.in_offsets[l + 1]] {
+                sum += to_second(&buffer[p as usize], t.first[p as usize] as usize);
             }
             *acc = sum;
         });

@@ -28,7 +28,7 @@ mod list;
 mod scan;
 pub use cells::CellList;
 pub use close::CloseSearch;
-pub use list::NeighbourList;
+pub use list::{NeighbourList, PairBlock, LANES, PAIR_BLOCK};
 
 /// All pairs `(i, j)`, `i < j`, closer than `cutoff` (minimum image), by the O(N²) search:
 /// the reference the cell list is tested against.
