@@ -44,6 +44,7 @@ mod eos;
 mod error;
 pub mod finite;
 pub mod kernel;
+pub mod lanes;
 pub mod neighbour;
 mod particles;
 pub mod scenes;

@@ -9,6 +9,7 @@ mod density;
 mod eos;
 mod errors;
 mod kernel;
+mod lanes;
 mod momentum;
 mod neighbour;
 mod pumping;

@@ -5,6 +5,7 @@
 //!
 //! Reference: LAMMPS `src/SPH/pair_sph_rhosum.cpp`.
 
+use crate::lanes::Lanes;
 use super::{check, Kernel};
 use crate::SphError;
 use std::f64::consts::PI;
@@ -59,5 +60,13 @@ impl Kernel for LammpsQuartic {
         // (H − r)(H + r)/H², exactly zero at r = H.
         let s = ((self.support - r).max(0.0) * (self.support + r)) * self.inv_support * self.inv_support;
         -8.0 * self.sigma * s * s * s * self.inv_support * self.inv_support
+    }
+
+    #[inline(always)]
+    fn derivative_over_r_lanes<L: Lanes>(&self, r: L) -> L {
+        let h = L::splat(self.support);
+        let inv = L::splat(self.inv_support);
+        let s = ((h - r).max(L::splat(0.0)) * (h + r)) * inv * inv;
+        L::splat(-8.0 * self.sigma) * s * s * s * inv * inv
     }
 }

@@ -6,6 +6,7 @@
 //!
 //! Reference: L. B. Lucy, Astron. J. 82 (1977) 1013; LAMMPS `src/SPH/pair_sph_taitwater.cpp`.
 
+use crate::lanes::Lanes;
 use super::{check, Kernel};
 use crate::SphError;
 use std::f64::consts::PI;
@@ -60,5 +61,11 @@ impl Kernel for Lucy {
         // (H − r)/H, not 1 − r/H: exactly zero at r = H.
         let s = ((self.support - r) * self.inv_support).max(0.0);
         -12.0 * self.sigma * s * s * self.inv_support * self.inv_support
+    }
+
+    #[inline(always)]
+    fn derivative_over_r_lanes<L: Lanes>(&self, r: L) -> L {
+        let s = ((L::splat(self.support) - r) * L::splat(self.inv_support)).max(L::splat(0.0));
+        L::splat(-12.0 * self.sigma) * s * s * L::splat(self.inv_support) * L::splat(self.inv_support)
     }
 }

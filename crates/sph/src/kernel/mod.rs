@@ -24,6 +24,7 @@ pub use lammps_quartic::LammpsQuartic;
 pub use lucy::Lucy;
 pub use wendland_c2::WendlandC2;
 
+use crate::lanes::Lanes;
 use crate::SphError;
 use peristalsis_core::Vector;
 use serde::{Deserialize, Serialize};
@@ -40,6 +41,26 @@ pub trait Kernel: Send + Sync {
     fn derivative(&self, r: f64) -> f64;
     /// F(r) = W'(r)/r, 1/m^(D+2): the factor with `∇ᵢWᵢⱼ = F·rᵢⱼ`. Finite at `r = 0`.
     fn derivative_over_r(&self, r: f64) -> f64;
+    /// F(r) for four distances at once (see [`crate::lanes`]); the default applies
+    /// [`Kernel::derivative_over_r`] lane by lane. An override must give, lane by lane, the
+    /// same value for every [`Lanes`] implementation.
+    #[inline(always)]
+    fn derivative_over_r_lanes<L: Lanes>(&self, r: L) -> L
+    where
+        Self: Sized,
+    {
+        r.map(|x| self.derivative_over_r(x))
+    }
+    /// Calls `visitor` with the concrete kernel: the kernel itself, or for [`AnyKernel`] the
+    /// variant it holds, so that a hot loop is compiled for each kernel type and the choice
+    /// made once per call instead of once per pair.
+    #[inline]
+    fn visit<T: KernelVisitor>(&self, visitor: T) -> T::Output
+    where
+        Self: Sized,
+    {
+        visitor.visit(self)
+    }
     /// ∇ᵢWᵢⱼ for the separation `rij = xᵢ − xⱼ` of length `r`.
     #[inline]
     fn gradient<const D: usize>(&self, rij: &Vector<D>, r: f64) -> Vector<D>
@@ -118,7 +139,19 @@ macro_rules! dispatch {
     };
 }
 
+/// Work run with a concrete kernel type (see [`Kernel::visit`]).
+pub trait KernelVisitor {
+    /// What the work returns.
+    type Output;
+    /// Runs the work with `kernel`.
+    fn visit<K: Kernel>(self, kernel: &K) -> Self::Output;
+}
+
 impl Kernel for AnyKernel {
+    #[inline]
+    fn visit<T: KernelVisitor>(&self, visitor: T) -> T::Output {
+        dispatch!(self, k => visitor.visit(k))
+    }
     #[inline]
     fn support_radius(&self) -> f64 {
         dispatch!(self, k => k.support_radius())

@@ -6,6 +6,7 @@
 //! References: H. Wendland, Adv. Comput. Math. 4 (1995) 389; W. Dehnen & H. Aly,
 //! MNRAS 425 (2012) 1068, table 1.
 
+use crate::lanes::Lanes;
 use super::{check, Kernel};
 use crate::SphError;
 use std::f64::consts::PI;
@@ -60,5 +61,11 @@ impl Kernel for WendlandC2 {
         // (H − r)/H, not 1 − r/H: exactly zero at r = H.
         let s = ((self.support - r) * self.inv_support).max(0.0);
         -20.0 * self.sigma * s * s * s * self.inv_support * self.inv_support
+    }
+
+    #[inline(always)]
+    fn derivative_over_r_lanes<L: Lanes>(&self, r: L) -> L {
+        let s = ((L::splat(self.support) - r) * L::splat(self.inv_support)).max(L::splat(0.0));
+        L::splat(-20.0 * self.sigma) * s * s * s * L::splat(self.inv_support) * L::splat(self.inv_support)
     }
 }

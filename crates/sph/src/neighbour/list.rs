@@ -18,10 +18,10 @@ use rayon::prelude::*;
 ///
 /// **Rows.** Rank r's row holds the partners its cell's scan found (the later members of its
 /// cell and the members of the forward cells). Each row is stored padded to a multiple of
-/// [`LANES`] with copies of r itself ([`NeighbourList::padded_row`]), a partner at zero
-/// separation and zero relative velocity, so that a pair kernel working on [`LANES`]
-/// partners at a time needs no remainder loop; pair numbers are slots of that padded
-/// storage (`upper(r)` gives the real pairs only).
+/// [`LANES`] with the sentinel rank `len()` ([`NeighbourList::padded_row`]), which names no
+/// particle (a pair kernel gives it a record that contributes nothing), so that a kernel
+/// working on [`LANES`] partners at a time needs no remainder loop; pair numbers are slots
+/// of that padded storage (`upper(r)` gives the real pairs only).
 ///
 /// **Blocks.** The rows are grouped in blocks of [`PAIR_BLOCK`] consecutive ranks, a
 /// function of the data alone (never of the thread count). [`PairBlock`] gives each block's
@@ -73,20 +73,25 @@ pub struct PairBlock {
 }
 
 impl PairBlock {
-    /// Length of the window: the forward part, then the back part.
+    /// Length of the window: the forward part, the back part, then one slot for the
+    /// sentinel partner of the row padding (never merged).
     #[inline]
     pub fn window_len(&self) -> usize {
-        (self.forward_end - self.start + self.back.1 - self.back.0) as usize
+        (self.forward_end - self.start + self.back.1 - self.back.0) as usize + 1
     }
 
-    /// Window slot of partner rank `l`: `l − start` forward, after the forward part behind.
+    /// Window slot of partner rank `l`: `l − start` forward, after the forward part behind,
+    /// the last slot for any other rank (the sentinel).
     #[inline(always)]
     pub fn slot(&self, l: u32) -> usize {
-        if l >= self.start {
-            (l - self.start) as usize
-        } else {
-            (l - self.back.0 + (self.forward_end - self.start)) as usize
+        let forward = self.forward_end - self.start;
+        let f = l.wrapping_sub(self.start);
+        if f < forward {
+            return f as usize;
         }
+        let back = self.back.1 - self.back.0;
+        let b = l.wrapping_sub(self.back.0);
+        (forward + if b < back { b } else { back }) as usize
     }
 
     /// Adds the windows of `blocks` (in block order) into `out` (indexed by rank, from rank
@@ -261,13 +266,14 @@ impl NeighbourList {
             rest = tail;
             r0 = r1;
         }
-        jobs.into_par_iter().for_each(|(r0, chunk, out)| {
+        let sentinel = n as u32;
+        jobs.into_par_iter().for_each(|(_, chunk, out)| {
             let (mut read, mut write) = (0usize, 0usize);
-            for (k, &len) in chunk.lens.iter().enumerate() {
+            for &len in &chunk.lens {
                 let len = len as usize;
                 let padded = len.div_ceil(LANES) * LANES;
                 out[write..write + len].copy_from_slice(&chunk.rows[read..read + len]);
-                out[write + len..write + padded].fill((r0 + k) as u32);
+                out[write + len..write + padded].fill(sentinel);
                 read += len;
                 write += padded;
             }
@@ -345,7 +351,8 @@ impl NeighbourList {
         (range, s)
     }
 
-    /// The row of rank `r` padded with r itself to a multiple of [`LANES`] partners.
+    /// The row of rank `r` padded with the sentinel rank `len()` to a multiple of [`LANES`]
+    /// partners.
     #[inline]
     pub fn padded_row(&self, r: usize) -> &[u32] {
         &self.second[self.offsets[r]..self.offsets[r + 1]]

@@ -12,7 +12,8 @@
 //! References: J. J. Monaghan, Annu. Rev. Astron. Astrophys. 30 (1992) 543;
 //! LAMMPS `src/SPH/pair_sph_taitwater.cpp`.
 
-use super::{PairContext, Viscosity, ViscousPair};
+use super::{LanePairs, PairContext, Viscosity, ViscousPair};
+use crate::lanes::Lanes;
 use crate::SphError;
 use serde::{Deserialize, Serialize};
 
@@ -41,6 +42,8 @@ impl Monaghan {
 }
 
 impl Viscosity for Monaghan {
+    const ALONG_VELOCITY: bool = false;
+
     #[inline]
     fn pair<const D: usize>(&self, p: &PairContext<D>) -> ViscousPair {
         // Branch-free "approaching pairs only": min(vᵢⱼ·rᵢⱼ, 0) makes Π = 0 for receding
@@ -52,6 +55,13 @@ impl Viscosity for Monaghan {
         ViscousPair { radial, along_velocity: 0.0 }
     }
 
+    #[inline(always)]
+    fn pair_lanes<L: Lanes, const D: usize>(&self, p: &LanePairs<L, D>) -> (L, L) {
+        let h = p.support_radius;
+        let mu = L::splat(h) * p.velocity_dot_separation.min(L::splat(0.0)) / (p.distance_squared + L::splat(0.01 * h * h));
+        let radial = L::splat(-self.alpha * (p.sound_speed + p.sound_speed)) * mu / (p.densities.0 + p.densities.1);
+        (radial, L::splat(0.0))
+    }
     fn kinematic_viscosity(&self, _rest_density: f64, sound_speed: f64, support_radius: f64) -> f64 {
         self.alpha * support_radius * sound_speed / 8.0
     }

@@ -14,7 +14,8 @@
 //!
 //! Reference: J. P. Morris, P. J. Fox & Y. Zhu, J. Comput. Phys. 136 (1997) 214, eq. (8).
 
-use super::{PairContext, Viscosity, ViscousPair};
+use super::{LanePairs, PairContext, Viscosity, ViscousPair};
+use crate::lanes::Lanes;
 use crate::SphError;
 use serde::{Deserialize, Serialize};
 
@@ -51,6 +52,8 @@ impl Morris1997 {
 }
 
 impl Viscosity for Morris1997 {
+    const RADIAL: bool = false;
+
     #[inline]
     fn pair<const D: usize>(&self, p: &PairContext<D>) -> ViscousPair {
         let eta = self.regularisation * p.support_radius;
@@ -59,6 +62,13 @@ impl Viscosity for Morris1997 {
         ViscousPair { radial: 0.0, along_velocity }
     }
 
+    #[inline(always)]
+    fn pair_lanes<L: Lanes, const D: usize>(&self, p: &LanePairs<L, D>) -> (L, L) {
+        let eta = self.regularisation * p.support_radius;
+        let along = L::splat(2.0 * self.dynamic_viscosity) * p.distance_squared * p.kernel_factor
+            / (p.densities.0 * p.densities.1 * (p.distance_squared + L::splat(eta * eta)));
+        (L::splat(0.0), along)
+    }
     fn kinematic_viscosity(&self, rest_density: f64, _sound_speed: f64, _support_radius: f64) -> f64 {
         self.dynamic_viscosity / rest_density
     }

@@ -34,7 +34,11 @@ use crate::kernel::Kernel;
 use crate::neighbour::{CellList, NeighbourList};
 use crate::particles::{ParticleKind, Particles};
 use crate::timestep::TimeStepLimits;
-use crate::viscosity::{PairContext, Viscosity};
+use crate::viscosity::Viscosity;
+use crate::lanes::LanePath;
+use pairs::{Fields, PairPass, PairSums, PeriodicImages};
+
+mod pairs;
 use crate::SphError;
 use peristalsis_core::{Domain, ForceTerm, Vector};
 use rayon::prelude::*;
@@ -74,119 +78,6 @@ pub enum WallVelocity {
     /// (2012) 7057, eq. 23). Used in the viscous terms only; continuity uses v_w.
     #[default]
     Adami2012,
-}
-
-/// Per-pair (and per-particle accumulated) acceleration and density rate.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct PairSum<const D: usize> {
-    acceleration: Vector<D>,
-    density_rate: f64,
-}
-
-impl<const D: usize> Default for PairSum<D> {
-    fn default() -> Self {
-        Self { acceleration: Vector::<D>::zeros(), density_rate: 0.0 }
-    }
-}
-
-impl<const D: usize> std::ops::AddAssign for PairSum<D> {
-    #[inline]
-    fn add_assign(&mut self, o: Self) {
-        self.acceleration += o.acceleration;
-        self.density_rate += o.density_rate;
-    }
-}
-
-/// What the pair loop reads of one particle, gathered in the neighbour list's rank order.
-#[derive(Debug, Clone, Copy)]
-struct PairInput<const D: usize> {
-    position: Vector<D>,
-    /// Extrapolated velocity ṽ (continuity and the pressure-free terms).
-    velocity: Vector<D>,
-    /// Velocity the viscous terms see (ṽ, or the mirrored wall velocity).
-    viscous_velocity: Vector<D>,
-    density: f64,
-    /// P/ρ², m⁵/(kg·s²).
-    pressure_term: f64,
-    sound_speed: f64,
-    mass: f64,
-}
-
-impl<const D: usize> Default for PairInput<D> {
-    fn default() -> Self {
-        let zero = Vector::<D>::zeros();
-        Self { position: zero, velocity: zero, viscous_velocity: zero, density: 0.0, pressure_term: 0.0, sound_speed: 0.0, mass: 0.0 }
-    }
-}
-
-/// The minimum image of separations between wrapped positions, per axis: the box length L
-/// and L/2 along periodic axes, L/2 = ∞ along open ones (so no per-axis flag is tested).
-/// The same values as [`Domain::minimum_image`] (x − L for x > L/2, x + L for x < −L/2),
-/// written as selects the compiler turns into compares and blends, without the integer
-/// conversions of the generic version (measured: ~70 instructions per pair before).
-#[derive(Debug, Clone, Copy)]
-struct PeriodicImages<const D: usize> {
-    length: [f64; D],
-    half: [f64; D],
-}
-
-impl<const D: usize> PeriodicImages<D> {
-    fn new(domain: &Domain<D>) -> Self {
-        let length: [f64; D] = std::array::from_fn(|a| if domain.periodic[a] { domain.upper[a] - domain.lower[a] } else { 0.0 });
-        let half = std::array::from_fn(|a| if domain.periodic[a] { 0.5 * length[a] } else { f64::INFINITY });
-        Self { length, half }
-    }
-
-    #[inline(always)]
-    fn minimum_image(&self, mut d: Vector<D>) -> Vector<D> {
-        for a in 0..D {
-            let x = d[a];
-            d[a] = if x > self.half[a] {
-                x - self.length[a]
-            } else if x < -self.half[a] {
-                x + self.length[a]
-            } else {
-                x
-            };
-        }
-        d
-    }
-}
-
-/// One pair's terms for rows k (`a`) and l (`b`) of [`Solver`]'s pair loop:
-/// G = −(P_a/ρ_a² + P_b/ρ_b² + Π) F r_ab + K v_ab and s = (v_ab·r_ab) F. `MIRROR` is whether
-/// the viscous terms see a velocity of their own (mirrored wall velocities); without it they
-/// see ṽ, so the viscous relative velocity is v_ab itself (the same values).
-#[inline(always)]
-fn pair_term<const D: usize, const MIRROR: bool, K: Kernel, V: Viscosity>(
-    a: &PairInput<D>,
-    b: &PairInput<D>,
-    images: &PeriodicImages<D>,
-    kernel: &K,
-    viscosity: &V,
-    h: f64,
-) -> PairSum<D> {
-    let rij = images.minimum_image(a.position - b.position);
-    let r2 = rij.norm_squared();
-    // No `r2 < h2` test: F = 0 beyond the support (every kernel), which zeroes each term, and
-    // the test would be a data-dependent branch in the skin.
-    let f = kernel.derivative_over_r(r2.sqrt());
-    let vij = a.velocity - b.velocity;
-    let vij_visc = if MIRROR { a.viscous_velocity - b.viscous_velocity } else { vij };
-    let visc = viscosity.pair(&PairContext {
-        separation: rij,
-        relative_velocity: vij_visc,
-        distance_squared: r2,
-        velocity_dot_separation: vij_visc.dot(&rij),
-        kernel_factor: f,
-        densities: (a.density, b.density),
-        sound_speeds: (a.sound_speed, b.sound_speed),
-        support_radius: h,
-    });
-    PairSum {
-        acceleration: rij * (-(a.pressure_term + b.pressure_term + visc.radial) * f) + vij_visc * visc.along_velocity,
-        density_rate: vij.dot(&rij) * f,
-    }
 }
 
 /// What one step did.
@@ -241,10 +132,11 @@ pub struct Solver<const D: usize, K: Kernel, V: Viscosity> {
     velocity_estimates: Vec<Vector<D>>,
     scratch: Vec<(f64, f64)>,
     viscous_velocities: Vec<Vector<D>>,
-    pair_terms: Vec<PairSum<D>>,
-    pair_sums: Vec<PairSum<D>>,
+    pair_sums: Vec<PairSums>,
+    pair_windows: Vec<Vec<PairSums>>,
     pair_weights: Vec<f64>,
-    pair_inputs: Vec<PairInput<D>>,
+    pair_inputs: Vec<f64>,
+    pair_path: LanePath,
     forces_current: bool,
     rebuilt: bool,
     rebuilds: u64,
@@ -284,10 +176,11 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
             velocity_estimates: Vec::new(),
             scratch: Vec::new(),
             viscous_velocities: Vec::new(),
-            pair_terms: Vec::new(),
             pair_sums: Vec::new(),
+            pair_windows: Vec::new(),
             pair_weights: Vec::new(),
             pair_inputs: Vec::new(),
+            pair_path: LanePath::default(),
             forces_current: false,
             rebuilt: false,
             rebuilds: 0,
@@ -330,6 +223,14 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
     pub fn with_wall_velocity(mut self, wall_velocity: WallVelocity) -> Self {
         self.wall_velocity = wall_velocity;
         self.forces_current = false;
+        self
+    }
+
+    /// Sets the instruction set of the pair pass (default: detected at run time). Every
+    /// choice gives the same bits; [`LanePath::Portable`] is the reference the detected path
+    /// is tested against.
+    pub fn with_lane_path(mut self, path: LanePath) -> Self {
+        self.pair_path = path;
         self
     }
 
@@ -610,21 +511,18 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
         mirror
     }
 
-    /// The pair forces and density rates (one evaluation per pair), plus the body force:
-    /// overwrites the accelerations and density rates.
+    /// The pair forces and density rates (one evaluation per pair, see `pairs`), plus the
+    /// body force: overwrites the accelerations and density rates.
     ///
     /// What the pairs read is first gathered into one record per particle in the neighbour
-    /// list's rank (cell) order, so the pair loop loads a partner with one bounds check from
-    /// memory near its own, instead of from seven arrays in construction order; the sums
-    /// come back by rank and are scattered to the particles once.
+    /// list's rank (cell) order, so the pair loop loads a partner from memory near its own,
+    /// instead of from seven arrays in construction order; the sums come back by rank and
+    /// are scattered to the particles once.
     fn add_pair_terms(&mut self, particles: &Particles<D>, mirror: bool) {
         let n = particles.len();
-        let h = self.kernel.support_radius();
-        let kernel = &self.kernel;
         let neighbours = &self.neighbours;
         let order = neighbours.order();
         let kinds = &particles.kinds;
-        let viscosity = &self.viscosity;
         let body = self.body_acceleration;
         let boundary_continuity = self.density_method == DensityMethod::FluidSummation;
         let continuity = self.density_method == DensityMethod::Continuity;
@@ -635,51 +533,41 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
             let densities = &particles.densities;
             let masses = &particles.masses;
             let scratch = &self.scratch;
-            self.pair_inputs.resize(n, PairInput::default());
-            self.pair_inputs.par_iter_mut().zip(order.par_iter()).for_each(|(input, &i)| {
+            let stride = pairs::stride(D);
+            let fields = Fields::new(D);
+            self.pair_inputs.resize((n + 1) * stride, 0.0);
+            // The sentinel partner of the row padding (rank n): far away, at rest, massless.
+            let (records, sentinel) = self.pair_inputs.split_at_mut(n * stride);
+            sentinel.fill(0.0);
+            sentinel[fields.position..fields.position + D].fill(pairs::SENTINEL_POSITION);
+            sentinel[fields.density] = 1.0;
+            records.par_chunks_mut(stride).zip(order.par_iter()).for_each(|(record, &i)| {
                 let i = i as usize;
-                *input = PairInput {
-                    position: positions[i],
-                    velocity: velocities[i],
-                    viscous_velocity: viscous_velocities[i],
-                    density: densities[i],
-                    pressure_term: scratch[i].0,
-                    sound_speed: scratch[i].1,
-                    mass: masses[i],
-                };
+                for a in 0..D {
+                    record[fields.position + a] = positions[i][a];
+                    record[fields.velocity + a] = velocities[i][a];
+                    record[fields.viscous_velocity + a] = viscous_velocities[i][a];
+                }
+                record[fields.density] = densities[i];
+                record[fields.pressure_term] = scratch[i].0;
+                record[fields.mass] = masses[i];
             });
         }
-        let inputs = &self.pair_inputs;
-        let images = PeriodicImages::new(&self.domain);
-
-        // One evaluation per pair: G = −(Pᵢ/ρᵢ² + Pⱼ/ρⱼ² + Π) F rᵢⱼ + K vᵢⱼ and s = (vᵢⱼ·rᵢⱼ) F,
-        // then aᵢ += mⱼG, aⱼ −= mᵢG, ρ̇ᵢ += mⱼs, ρ̇ⱼ += mᵢs.
+        let pass = PairPass {
+            inputs: &self.pair_inputs,
+            list: neighbours,
+            images: PeriodicImages::new(&self.domain),
+            sound_speed: self.eos.sound_speed,
+            mirror,
+            path: self.pair_path,
+        };
         let mut sums = std::mem::take(&mut self.pair_sums);
-        sums.resize(n, PairSum::default());
-        let mut buffer = std::mem::take(&mut self.pair_terms);
-        let to_first = |t: &PairSum<D>, l: usize| {
-            let m = inputs[l].mass;
-            PairSum { acceleration: t.acceleration * m, density_rate: t.density_rate * m }
-        };
-        let to_second = |t: &PairSum<D>, k: usize| {
-            let m = inputs[k].mass;
-            PairSum { acceleration: t.acceleration * (-m), density_rate: t.density_rate * m }
-        };
-        // Two instances of the loop: without mirrored wall velocities the viscous relative
-        // velocity is vᵢⱼ itself, and is not formed a second time.
-        if mirror {
-            let eval = |k: usize, l: usize| pair_term::<D, true, K, V>(&inputs[k], &inputs[l], &images, kernel, viscosity, h);
-            neighbours.symmetric_sum(&mut sums, &mut buffer, eval, to_first, to_second);
-        } else {
-            let eval = |k: usize, l: usize| pair_term::<D, false, K, V>(&inputs[k], &inputs[l], &images, kernel, viscosity, h);
-            neighbours.symmetric_sum(&mut sums, &mut buffer, eval, to_first, to_second);
-        }
-        self.pair_terms = buffer;
+        pass.run(&self.kernel, &self.viscosity, &mut sums, &mut self.pair_windows);
         let ranks = neighbours.ranks();
         self.accelerations.par_iter_mut().zip(self.density_rates.par_iter_mut()).enumerate().for_each(|(i, (acc, drho))| {
-            let s = sums[ranks[i] as usize];
-            *acc = if kinds[i] == ParticleKind::Fluid { s.acceleration + body } else { Vector::<D>::zeros() };
-            *drho = if continuity || (boundary_continuity && kinds[i] == ParticleKind::Boundary) { s.density_rate } else { 0.0 };
+            let s = &sums[ranks[i] as usize];
+            *acc = if kinds[i] == ParticleKind::Fluid { Vector::<D>::from_fn(|a, _| s[a]) + body } else { Vector::<D>::zeros() };
+            *drho = if continuity || (boundary_continuity && kinds[i] == ParticleKind::Boundary) { s[3] } else { 0.0 };
         });
         self.pair_sums = sums;
     }
