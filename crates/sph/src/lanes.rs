@@ -42,6 +42,10 @@ pub trait Lanes: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = S
     /// `window[slots[k]][c] += t[c]ₖ · scale[c]` for every lane k (in lane order) and
     /// component c.
     fn scatter_add(window: &mut [[f64; WIDTH]], slots: [usize; WIDTH], t: [Self; WIDTH], scale: [f64; WIDTH]);
+    /// Writes `base + k` for every lane k with `self < bound` to the front of `out`, in lane
+    /// order, and returns how many (what lies beyond them in `out` is unspecified). Panics
+    /// unless `out` holds at least [`WIDTH`] values.
+    fn compact_less(self, bound: Self, base: u32, out: &mut [u32]) -> usize;
     /// Applies `f` to each lane (for models without a lane form of their own).
     #[inline(always)]
     fn map(self, f: impl Fn(f64) -> f64) -> Self {
@@ -154,6 +158,16 @@ impl Neg for Portable {
 
 impl Lanes for Portable {
     #[inline(always)]
+    fn compact_less(self, bound: Self, base: u32, out: &mut [u32]) -> usize {
+        let out = &mut out[..WIDTH];
+        let mut found = 0;
+        for k in 0..WIDTH {
+            out[found] = base.wrapping_add(k as u32);
+            found += usize::from(self.0[k] < bound.0[k]);
+        }
+        found
+    }
+    #[inline(always)]
     fn splat(x: f64) -> Self {
         Portable([x; WIDTH])
     }
@@ -209,6 +223,29 @@ mod avx2 {
     use super::{Lanes, Records, WIDTH};
     use std::arch::x86_64::*;
     use std::ops::{Add, Div, Mul, Neg, Sub};
+
+    /// For each 4-bit lane mask, the byte shuffle that moves the 32-bit values of the set
+    /// lanes to the front, in lane order (the rest zeroed).
+    const COMPACT: [[u8; 16]; 16] = {
+        let mut table = [[0x80u8; 16]; 16];
+        let mut mask = 0;
+        while mask < 16 {
+            let (mut lane, mut at) = (0, 0);
+            while lane < 4 {
+                if mask & (1 << lane) != 0 {
+                    let mut byte = 0;
+                    while byte < 4 {
+                        table[mask][4 * at + byte] = (4 * lane + byte) as u8;
+                        byte += 1;
+                    }
+                    at += 1;
+                }
+                lane += 1;
+            }
+            mask += 1;
+        }
+        table
+    };
 
     /// Four lanes in one AVX2 register. Values of this type exist only inside [`super::run`]
     /// after AVX2 was detected (nothing else constructs one), which is what makes the
@@ -301,6 +338,19 @@ mod avx2 {
                     out[f] = Avx2(_mm256_i32gather_pd::<8>(base.add(records.fields[f]), at));
                 }
                 out
+            }
+        }
+        #[inline(always)]
+        fn compact_less(self, bound: Self, base: u32, out: &mut [u32]) -> usize {
+            let out = &mut out[..WIDTH];
+            // SAFETY: as above for AVX2 (SSSE3's shuffle included); the store writes the four
+            // values of `out`, whose length was just checked.
+            unsafe {
+                let mask = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(self.0, bound.0)) as usize;
+                let ranks = _mm_add_epi32(_mm_set1_epi32(base as i32), _mm_setr_epi32(0, 1, 2, 3));
+                let packed = _mm_shuffle_epi8(ranks, _mm_loadu_si128(COMPACT[mask].as_ptr().cast()));
+                _mm_storeu_si128(out.as_mut_ptr().cast(), packed);
+                mask.count_ones() as usize
             }
         }
         #[inline(always)]

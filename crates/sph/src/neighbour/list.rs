@@ -46,6 +46,9 @@ pub struct NeighbourList {
     blocks: Vec<PairBlock>,
     transpose: std::sync::OnceLock<Transpose>,
     cutoff: f64,
+    /// Which [`Lanes`](crate::lanes::Lanes) the distance scan of a build uses (every path
+    /// finds the same rows in the same order).
+    lane_path: crate::lanes::LanePath,
     /// Build scratch: coordinates by rank, axis by axis (`axes[a * n + r]`).
     axes: Vec<f64>,
     /// Build scratch: each parallel task's rows.
@@ -174,7 +177,7 @@ impl NeighbourList {
         let inside = positions.iter().all(|x| (0..D).all(|a| !domain.periodic[a] || (x[a] >= domain.lower[a] && x[a] < domain.upper[a])));
         let mut chunks = std::mem::take(&mut self.chunks);
         if inside && (0..D).all(|a| !domain.periodic[a] || cells.counts[a] >= 3) {
-            cells.half_stencil_rows(&self.axes, cutoff * cutoff, &mut chunks);
+            cells.half_stencil_rows(&self.axes, cutoff * cutoff, &mut chunks, self.lane_path);
         } else {
             self.full_stencil_rows(cells, domain, positions, inside, &mut chunks);
         }
@@ -329,6 +332,12 @@ impl NeighbourList {
             }
             t
         })
+    }
+
+    /// Sets the instruction set of the builds' distance scan (default: detected at run time;
+    /// the rows are the same on every path).
+    pub fn set_lane_path(&mut self, path: crate::lanes::LanePath) {
+        self.lane_path = path;
     }
 
     /// Particles in rank order: `order()[r]` is the particle of rank r (the build's cell order).

@@ -2,6 +2,7 @@
 
 use super::CellList;
 use peristalsis_core::Vector;
+use crate::lanes::{self, LanePath, Lanes, WithLanes, WIDTH};
 use rayon::prelude::*;
 
 impl<const D: usize> CellList<D> {
@@ -65,40 +66,63 @@ impl<const D: usize> CellList<D> {
     /// come out grouped by rank, in chunks of cells, so no sort is needed to number the pairs.
     /// `axes[a * n + r]` is coordinate a of rank r. The rows are a function of the positions
     /// only (the same on any number of threads).
-    pub(super) fn half_stencil_rows(&self, axes: &[f64], cutoff2: f64, chunks: &mut Vec<RowChunk>) {
-        let n = self.sorted.len();
-        let axis = |a: usize| &axes[a * n..(a + 1) * n];
+    pub(super) fn half_stencil_rows(&self, axes: &[f64], cutoff2: f64, chunks: &mut Vec<RowChunk>, path: LanePath) {
         let total: usize = self.counts.iter().product();
         let runs = forward_runs::<D>();
         chunks.resize_with(total.div_ceil(CELLS_PER_CHUNK), RowChunk::default);
         chunks.par_iter_mut().enumerate().for_each(|(chunk, out)| {
+            lanes::run(path, ChunkScan { cells: self, axes, cutoff2, runs: &runs, chunk, out });
+        });
+    }
+}
+
+/// The scan of one chunk of cells as a [`WithLanes`] job.
+struct ChunkScan<'a, const D: usize> {
+    cells: &'a CellList<D>,
+    axes: &'a [f64],
+    cutoff2: f64,
+    runs: &'a [([i64; D], i64, i64)],
+    chunk: usize,
+    out: &'a mut RowChunk,
+}
+
+impl<const D: usize> WithLanes for ChunkScan<'_, D> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run<L: Lanes>(self) {
+        let ChunkScan { cells, axes, cutoff2, runs, chunk, out } = self;
+        let n = cells.sorted.len();
+        let axis = |a: usize| &axes[a * n..(a + 1) * n];
+        let total: usize = cells.counts.iter().product();
+        {
             out.lens.clear();
             out.rows.clear();
             let mut pieces = Vec::new();
             let mut coords = [0usize; D];
             for c in chunk * CELLS_PER_CHUNK..((chunk + 1) * CELLS_PER_CHUNK).min(total) {
-                let (lo, hi) = (self.cell_start[c], self.cell_start[c + 1]);
+                let (lo, hi) = (cells.cell_start[c], cells.cell_start[c + 1]);
                 if lo == hi {
                     continue;
                 }
                 let mut rest = c;
                 for a in (0..D).rev() {
-                    coords[a] = rest % self.counts[a];
-                    rest /= self.counts[a];
+                    coords[a] = rest % cells.counts[a];
+                    rest /= cells.counts[a];
                 }
-                self.forward_pieces(&coords, &runs, &mut pieces);
+                cells.forward_pieces(&coords, runs, &mut pieces);
                 for r in lo..hi {
                     let before = out.rows.len();
                     let xi = Vector::<D>::from_fn(|a, _| axis(a)[r]);
-                    scan(&mut out.rows, r + 1, &xi, std::array::from_fn(|a| &axis(a)[r + 1..hi]), cutoff2);
+                    scan::<L, D>(&mut out.rows, r + 1, &xi, std::array::from_fn(|a| &axis(a)[r + 1..hi]), cutoff2);
                     for &(lo2, hi2, shift) in &pieces {
                         // The image of a member of the piece nearest to xᵢ is xⱼ + shift.
-                        scan(&mut out.rows, lo2, &(xi - shift), std::array::from_fn(|a| &axis(a)[lo2..hi2]), cutoff2);
+                        scan::<L, D>(&mut out.rows, lo2, &(xi - shift), std::array::from_fn(|a| &axis(a)[lo2..hi2]), cutoff2);
                     }
                     out.lens.push((out.rows.len() - before) as u32);
                 }
             }
-        });
+        }
     }
 }
 
@@ -139,36 +163,39 @@ fn forward_runs<const D: usize>() -> Vec<([i64; D], i64, i64)> {
 }
 
 /// Appends the rank `base + k` of every candidate k (coordinates `xs[axis][k]`) closer to
-/// `xi` than √`cutoff2`: the squared distances of a block of candidates first, all axes in
-/// one loop (which the compiler vectorises), then the partners among them compacted without
-/// a branch (the hits, ~15% of candidates, are where the skin puts them: a branch on them
-/// mispredicts), appended as one slice. The distances are summed axis by axis from 0 as
-/// before, so the pairs found are the same.
+/// `xi` than √`cutoff2`, four candidates at a time in the [`Lanes`] arithmetic: the squared
+/// distances (summed axis by axis), then the partners among them compacted without a branch
+/// (the hits, ~15% of candidates, are where the skin puts them: a branch on them
+/// mispredicts); a scalar tail for the last 0–3 candidates.
 #[inline(always)]
-fn scan<const D: usize>(rows: &mut Vec<u32>, base: usize, xi: &Vector<D>, xs: [&[f64]; D], cutoff2: f64) {
-    const BLOCK: usize = 32;
-    let mut d2 = [0.0f64; BLOCK];
-    let mut hits = [0u32; BLOCK];
+fn scan<L: Lanes, const D: usize>(rows: &mut Vec<u32>, base: usize, xi: &Vector<D>, xs: [&[f64]; D], cutoff2: f64) {
     let count = xs[0].len();
-    let mut start = 0;
-    while start < count {
-        let len = BLOCK.min(count - start);
-        let block: [&[f64]; D] = std::array::from_fn(|a| &xs[a][start..start + len]);
-        for (k, d) in d2[..len].iter_mut().enumerate() {
-            let mut sum = 0.0;
-            for a in 0..D {
-                let t = xi[a] - block[a][k];
-                sum += t * t;
-            }
-            *d = sum;
+    let at = rows.len();
+    rows.resize(at + count + WIDTH, 0);
+    let out = &mut rows[at..];
+    let bound = L::splat(cutoff2);
+    let mut found = 0;
+    let mut k = 0;
+    while k + WIDTH <= count {
+        let t = L::splat(xi[0]) - L::from_array(xs[0][k..k + WIDTH].try_into().expect("four candidates"));
+        let mut d2 = t * t;
+        for a in 1..D {
+            let t = L::splat(xi[a]) - L::from_array(xs[a][k..k + WIDTH].try_into().expect("four candidates"));
+            d2 = d2 + t * t;
         }
-        let mut found = 0;
-        for (k, &d) in d2[..len].iter().enumerate() {
-            hits[found] = (base + start + k) as u32;
-            found += usize::from(d < cutoff2);
-        }
-        rows.extend_from_slice(&hits[..found]);
-        start += len;
+        found += d2.compact_less(bound, (base + k) as u32, &mut out[found..]);
+        k += WIDTH;
     }
+    while k < count {
+        let t = xi[0] - xs[0][k];
+        let mut d2 = t * t;
+        for a in 1..D {
+            let t = xi[a] - xs[a][k];
+            d2 += t * t;
+        }
+        out[found] = (base + k) as u32;
+        found += usize::from(d2 < cutoff2);
+        k += 1;
+    }
+    rows.truncate(at + found);
 }
-

@@ -209,6 +209,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
         self.skin = skin;
         self.forces_current = false;
         self.neighbours = NeighbourList::default();
+        self.neighbours.set_lane_path(self.pair_path);
         Ok(self)
     }
 
@@ -231,6 +232,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
     /// is tested against.
     pub fn with_lane_path(mut self, path: LanePath) -> Self {
         self.pair_path = path;
+        self.neighbours.set_lane_path(path);
         self
     }
 
@@ -299,6 +301,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
     pub fn invalidate(&mut self) {
         self.forces_current = false;
         self.neighbours = NeighbourList::default();
+        self.neighbours.set_lane_path(self.pair_path);
     }
 
     fn ensure_neighbours(&mut self, particles: &Particles<D>) -> Result<(), SphError> {
@@ -311,6 +314,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
             let cutoff = self.cutoff();
             if let Err(e) = self.neighbours.rebuild_with(&mut self.cells, &self.domain, &particles.positions, cutoff) {
                 self.neighbours = NeighbourList::default();
+                self.neighbours.set_lane_path(self.pair_path);
                 return Err(e);
             }
             self.reference_positions.clone_from(&particles.positions);
