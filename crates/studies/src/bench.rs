@@ -228,8 +228,16 @@ fn paper(args: &BenchOptions, sound_speed: f64, preset: &str) -> Result<Value> {
     let builds_before = world.sph.neighbour_rebuilds();
     let start = Instant::now();
     let mut leaks = 0;
+    // What the instruction counts of docs/performance.md are divided by: the listed pairs
+    // the pair pass evaluates each step, and the candidates each build's scan looks at.
+    let (mut pairs, mut candidates, mut builds) = (0usize, 0usize, world.sph.neighbour_rebuilds());
     for _ in 0..steps {
         leaks = world.step()?.leaks;
+        pairs += world.sph.neighbour_list().pair_count();
+        if world.sph.neighbour_rebuilds() != builds {
+            builds = world.sph.neighbour_rebuilds();
+            candidates += world.sph.neighbour_list().candidates();
+        }
     }
     let secs = start.elapsed().as_secs_f64();
     let n = world.particle_count();
@@ -238,6 +246,11 @@ fn paper(args: &BenchOptions, sound_speed: f64, preset: &str) -> Result<Value> {
               "membrane_particles": world.membrane.len(), "liquid_particles": world.fluid.len(), "steps": steps,
               "wall_seconds": secs, "step_seconds": secs / steps as f64,
               "neighbour_builds": world.sph.neighbour_rebuilds() - builds_before,
+              "listed_pairs_per_step": pairs as f64 / steps as f64,
+              "pair_slots": world.sph.neighbour_list().pair_slots(),
+              "window_slots": world.sph.neighbour_list().blocks().iter().map(|b| b.window_len()).sum::<usize>(),
+              "pair_blocks": world.sph.neighbour_list().blocks().len(),
+              "candidates_per_build": candidates as f64 / (world.sph.neighbour_rebuilds() - builds_before).max(1) as f64,
               "neighbour_skin": world.sph.cutoff() / world.sph.kernel_support() - 1.0, "leaks_at_end": leaks}))
 }
 
