@@ -28,6 +28,9 @@ use peristalsis_sph::viscosity::Viscosity;
 use peristalsis_sph::{ParticleKind, Particles};
 use serde::{Deserialize, Serialize};
 
+mod cache;
+pub use cache::OcclusionCache;
+
 /// How [`seal`] makes a world sealed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -206,8 +209,15 @@ impl<'a, const D: usize> ShoulderParts<'a, D> {
             });
         }
         let mut membrane = membrane.clone();
-        // Whole rings, the section held where it is.
-        let actuator = PeristalticActuator { occlusion_fraction: Some(occlusion_fraction), enabled: true, sub_pitch: false, ..*actuator };
+        // Whole rings, the section held where it is (the wave speed is not read: zeroed, so
+        // it is not an input of the cached search).
+        let actuator = PeristalticActuator {
+            occlusion_fraction: Some(occlusion_fraction),
+            enabled: true,
+            sub_pitch: false,
+            wave_speed: 0.0,
+            ..*actuator
+        };
         actuator.validate(membrane.layout.rings)?;
         let support = LumenSupport::from_rule(lumen, &membrane, springs.law.stiffness)?;
         let mut verlet =
@@ -226,14 +236,15 @@ impl<'a, const D: usize> ShoulderParts<'a, D> {
 /// relaxations, ≈ 8 s on the paper tube). With the `ring-reopens` criterion (`behind` = 2, where a ring's clock
 /// starts; `tolerance` = 0.05) the paper tube gives 0.529. `lower` is where the search
 /// starts, and is returned if it already meets the tolerance ([`seal`] starts at the lattice
-/// rule [`occlusion_fraction`]).
+/// rule [`occlusion_fraction`]). Computed once per distinct tube and process: the process's
+/// [`OcclusionCache`] returns the first search's value, bit for bit, for the same inputs.
 pub fn statics_occlusion_fraction<const D: usize, K: Kernel, V: Viscosity>(
     world: &World<D, K, V>,
     behind: usize,
     tolerance: f64,
     lower: f64,
 ) -> Result<f64, CouplingError> {
-    ShoulderParts::of_world(world)?.statics(behind, tolerance, lower)
+    OcclusionCache::shared().statics_occlusion_fraction(world, behind, tolerance, lower)
 }
 
 impl<const D: usize> ShoulderParts<'_, D> {
@@ -347,11 +358,8 @@ pub fn seal<const D: usize, K: Kernel, V: Viscosity>(
         let fraction = match (options.occlusion_fraction, &params.lumen) {
             (Some(f), _) => f,
             (None, Some(lumen)) if rule < STATICS_UPPER => {
-                ShoulderParts { membrane: &membrane, springs: &springs, actuator: &actuator, lumen }.statics(
-                    STATICS_BEHIND,
-                    STATICS_TOLERANCE,
-                    rule,
-                )?
+                let parts = ShoulderParts { membrane: &membrane, springs: &springs, actuator: &actuator, lumen };
+                OcclusionCache::shared().statics(&parts, STATICS_BEHIND, STATICS_TOLERANCE, rule)?
             }
             (None, _) => rule,
         };

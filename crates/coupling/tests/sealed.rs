@@ -236,6 +236,52 @@ fn the_bounded_occlusion_stops_the_push_at_the_occlusion_radius() {
     assert!(seal(tube(&coarse(24), Liquid::LumenOnly).unwrap(), &bad).is_err());
 }
 
+/// The statics search is computed once per distinct tube: a second call with the same
+/// inputs returns the held depth bit for bit without searching again, a fresh cache's search
+/// gives the same bits (the search is deterministic), the wave speed (not read by the held
+/// section) still hits, and a changed input misses: the search's lower end, a spring
+/// stiffness, one membrane coordinate. `seal` goes through the process's cache.
+#[test]
+fn the_statics_search_is_cached_per_tube() {
+    use peristalsis_coupling::sealed::{occlusion_fraction, OcclusionCache, STATICS_BEHIND as B, STATICS_TOLERANCE as T};
+    let (mut w, _) = sealed_at(&coarse(24), Liquid::LumenOnly, 0.6);
+    let m = &w.membrane;
+    let lower = occlusion_fraction(0.25, 0.5 * m.layout.axial_pitch, m.reference_radius);
+    let cache = OcclusionCache::new();
+    let first = cache.statics_occlusion_fraction(&w, B, T, lower).unwrap();
+    assert_eq!((cache.searches(), cache.len()), (1, 1));
+    assert_eq!(cache.statics_occlusion_fraction(&w, B, T, lower).unwrap().to_bits(), first.to_bits());
+    assert_eq!(cache.searches(), 1, "a hit does not search");
+    assert_eq!(OcclusionCache::new().statics_occlusion_fraction(&w, B, T, lower).unwrap().to_bits(), first.to_bits());
+    w.actuator.wave_speed = 0.1;
+    assert_eq!(cache.statics_occlusion_fraction(&w, B, T, lower).unwrap().to_bits(), first.to_bits());
+    assert_eq!(cache.searches(), 1, "the wave speed is not an input");
+    let key = OcclusionCache::key(&w, B, T, lower).unwrap();
+    assert!(cache.contains(key));
+    // Changed inputs: each a new digest and a new search.
+    cache.statics_occlusion_fraction(&w, B, T, lower + 0.01).unwrap();
+    assert_eq!(cache.searches(), 2);
+    w.springs.law.stiffness *= 1.0 + 1e-12;
+    assert_ne!(OcclusionCache::key(&w, B, T, lower).unwrap(), key);
+    cache.statics_occlusion_fraction(&w, B, T, lower).unwrap();
+    assert_eq!(cache.searches(), 3);
+    w.springs.law.stiffness /= 1.0 + 1e-12;
+    let y = w.membrane.positions[7][1];
+    w.membrane.positions[7][1] = f64::from_bits(y.to_bits() + 1);
+    assert_ne!(OcclusionCache::key(&w, B, T, lower).unwrap(), key);
+    w.membrane.positions[7][1] = y;
+    if OcclusionCache::key(&w, B, T, lower).unwrap() == key {
+        // The stiffness round trip restored the bits: the original entry hits again.
+        cache.statics_occlusion_fraction(&w, B, T, lower).unwrap();
+        assert_eq!(cache.searches(), 3);
+    }
+    // A world sealed by the statics rule leaves its depth in the process's cache.
+    let (sealed_world, _) = sealed(&coarse(24), Liquid::LumenOnly);
+    let key = OcclusionCache::key(&sealed_world, B, T, lower).unwrap();
+    assert!(OcclusionCache::shared().contains(key));
+    assert_eq!(sealed_world.actuator.occlusion_fraction.map(f64::to_bits), Some(first.to_bits()));
+}
+
 /// Rings behind a moving contraction in the coupled sealed tube (bounded occlusion on): the
 /// coarse lumen-only tube of 48 rings, the 10-ring section moving 20 pitches and then
 /// released, 2 s more. Measured with the session-6 defaults (r_occ = 0.5118 R, the sub-pitch
