@@ -21,7 +21,8 @@
 
 use crate::actuator::PeristalticActuator;
 use crate::contact::CosineContact;
-use crate::surface::{swept_crossings, Crossing, CrossingGuard, SurfaceContact, SurfaceContactParameters, WallForceLaw, WallSurface};
+use crate::surface::pass::{PassInput, SurfacePass};
+use crate::surface::{Crossing, CrossingGuard, SurfaceContact, SurfaceContactParameters, WallForceLaw, WallSurface};
 use crate::terms::{AxialAnchor, ContactScratch, CoupledState, FluidMembraneContact, MembraneRepulsion, SealedWallContact};
 use crate::{CouplingError, StepError};
 use peristalsis_core::{paper, Domain, ForceTerm, Vector};
@@ -214,6 +215,8 @@ pub(crate) struct StepScratch<const D: usize> {
     membrane_start: Vec<Vector<D>>,
     /// The crossings the swept check found in the last step.
     pub(crate) crossings: Vec<Crossing>,
+    /// The surface work of a step (the sealed contact, the swept check), one pass.
+    surface: SurfacePass<D>,
 }
 
 impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
@@ -269,6 +272,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
                 liquid_start: Vec::new(),
                 membrane_start: Vec::new(),
                 crossings: Vec::new(),
+                surface: SurfacePass::default(),
             },
             wall_terms: Vec::new(),
             coupled_terms: Vec::new(),
@@ -386,7 +390,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
     pub fn initialize(&mut self) -> Result<(), StepError> {
         let step = self.step;
         self.sph.compute_forces(&mut self.fluid).map_err(|source| StepError::Sph { step, source })?;
-        self.evaluate_interactions();
+        self.evaluate_interactions(false);
         self.initialized = true;
         Ok(())
     }
@@ -397,7 +401,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
     /// so this is for timing the wall's share of a step (`peristalsis bench contact`), not
     /// for use between steps.
     pub fn evaluate_wall_forces(&mut self) {
-        self.evaluate_interactions();
+        self.evaluate_interactions(false);
     }
 
     /// The terms that read the membrane alone, in the order they add: springs, actuator,
@@ -419,13 +423,23 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
 
     /// Bins both bodies for the two-body terms. Only a periodic axis shorter than two cutoffs
     /// fails (the scene builders exclude it): then no two-body term acts at all, neither the
-    /// repulsion nor the contact.
+    /// repulsion nor the contact. The liquid is not binned where nothing reads its cell list
+    /// (the sealed contact in place of the cosine one, no further two-body term).
     fn bin_for_contact(&mut self) {
         let domain = &self.sph.domain;
         let cells = &mut self.scratch.contact;
-        rebin(&mut cells.fluid_cells, domain, &self.fluid.positions, self.params.contact.cutoff);
+        let cutoff = self.params.contact.cutoff;
+        let liquid_read = self.sealed_contact.is_none() || !self.coupled_terms.is_empty();
+        let fits = if liquid_read {
+            rebin(&mut cells.fluid_cells, domain, &self.fluid.positions, cutoff);
+            cells.fluid_cells.is_some()
+        } else {
+            cells.fluid_cells = None;
+            // What binning the liquid would have found (the cell list's only failure).
+            (0..D).all(|a| !domain.periodic[a] || domain.upper[a] - domain.lower[a] >= 2.0 * cutoff)
+        };
         match self.params.membrane_repulsion {
-            Some(rep) if cells.fluid_cells.is_some() => {
+            Some(rep) if fits => {
                 rebin(&mut cells.membrane_cells, domain, &self.membrane.positions, rep.cutoff);
                 if cells.membrane_cells.is_none() {
                     cells.fluid_cells = None;
@@ -438,7 +452,9 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
     /// Steps 3–4 of [`World::step`]: the wall's terms, then the two-body terms on the
     /// liquid-then-membrane array, whose liquid part is the SPH solver's accelerations
     /// (copied in and back exactly, so every term adds onto the sums it always added onto).
-    fn evaluate_interactions(&mut self) {
+    /// With `sweep` (a step's evaluation) and the sealed contact, the swept check of the
+    /// step's drift runs in the contact's pass over the liquid ([`SurfacePass`]).
+    fn evaluate_interactions(&mut self, sweep: bool) {
         let n = self.fluid.len();
         self.accelerations.resize(n + self.membrane.len(), Vector::<D>::zeros());
         self.add_wall_terms();
@@ -455,7 +471,23 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
             MembraneRepulsion { law }.add_accelerations(&state, &mut self.accelerations);
         }
         match &self.sealed_contact {
-            Some(sealed) => sealed.add_accelerations(&state, &mut self.accelerations),
+            Some(sealed) => {
+                let input = PassInput {
+                    surface: &sealed.surface,
+                    domain: state.domain,
+                    liquid: &self.fluid.positions,
+                    membrane: &self.membrane.positions,
+                };
+                let (pass, crossings) = (&mut self.scratch.surface, &mut self.scratch.crossings);
+                let (liquid_start, membrane_start) = (&self.scratch.liquid_start, &self.scratch.membrane_start);
+                let swept = (sweep && self.wall_surface.is_some()).then_some((&liquid_start[..], &membrane_start[..]));
+                let kinds = &self.fluid.kinds;
+                pass.run(&input, Some(&sealed.contact), swept, |i| kinds[i] == ParticleKind::Fluid);
+                if swept.is_some() {
+                    std::mem::swap(crossings, &mut pass.crossings);
+                }
+                sealed.apply(&pass.hits, &state, &mut self.accelerations);
+            }
             None => FluidMembraneContact { law: self.params.contact, depth: self.params.depth }
                 .add_accelerations(&state, &mut self.accelerations),
         }
@@ -507,9 +539,12 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         }
         self.sph.initial_integrate(&mut self.fluid, dt).map_err(|source| StepError::Sph { step, source })?;
         self.kick_membrane(dt, true);
-        self.sweep();
+        // With the sealed contact the swept check runs in its pass (same crossings).
+        if self.sealed_contact.is_none() {
+            self.sweep();
+        }
         self.sph.compute_forces_extrapolated(&mut self.fluid).map_err(|source| StepError::Sph { step, source })?;
-        self.evaluate_interactions();
+        self.evaluate_interactions(true);
         self.sph.final_integrate(&mut self.fluid, dt);
         self.kick_membrane(dt, false);
         self.membrane.time += dt;
@@ -525,10 +560,10 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
     fn sweep(&mut self) {
         let Some(surface) = &self.wall_surface else { return };
         let s = &mut self.scratch;
-        s.crossings =
-            swept_crossings(surface, &self.sph.domain, &s.liquid_start, &self.fluid.positions, &s.membrane_start, &self.membrane.positions);
+        let input = PassInput { surface, domain: &self.sph.domain, liquid: &self.fluid.positions, membrane: &self.membrane.positions };
         let kinds = &self.fluid.kinds;
-        s.crossings.retain(|c| kinds[c.particle] == ParticleKind::Fluid);
+        s.surface.run(&input, None, Some((&s.liquid_start, &s.membrane_start)), |i| kinds[i] == ParticleKind::Fluid);
+        std::mem::swap(&mut s.crossings, &mut s.surface.crossings);
     }
 
     /// Runs `duration` seconds with the actuator off, then records the settled radius and

@@ -192,6 +192,71 @@ fn the_guard_stops_on_a_forced_crossing() {
     }
 }
 
+/// The step's swept check runs inside the sealed contact's pass over the liquid: its
+/// crossings equal, bit for bit, those of `swept_crossings` on the step's start and end
+/// positions (liquid particles only). Twelve particles of the bath are shot through the wall
+/// (count-only guard) so that there are crossings to compare, both ways through it.
+#[test]
+fn the_fused_swept_check_finds_the_standalone_crossings() {
+    use peristalsis_coupling::surface::swept_crossings;
+    use peristalsis_sph::ParticleKind;
+    let (mut w, _) = sealed_at(&coarse(24), Liquid::Bath, 0.6);
+    w.params.crossing_guard.sealed = false;
+    w.params.guard.max_speed = 1e3;
+    let r0 = w.params.surface.unwrap().range;
+    let (dl, radius) = (w.membrane.layout.axial_pitch, w.membrane.reference_radius);
+    let fluid: Vec<usize> = (0..w.fluid.len()).filter(|&i| w.fluid.kinds[i] == ParticleKind::Fluid).collect();
+    for k in 0..12 {
+        let angle = 2.0 * std::f64::consts::PI * (k as f64 + 0.37) / 12.0;
+        let dir = Vector::<3>::new(0.0, angle.cos(), angle.sin());
+        let (side, i) = if k % 2 == 0 { (1.2, fluid[k]) } else { (-1.2, fluid[fluid.len() - k]) };
+        w.fluid.positions[i] = Vector::<3>::new((3.3 + k as f64) * dl, 0.0, 0.0) + dir * (radius + side * r0);
+        w.fluid.velocities[i] = -dir * (side * 2.0 * r0 / w.params.time_step);
+    }
+    w.step().unwrap();
+    let mut total = w.crossings().len();
+    for _ in 0..3 {
+        let (liquid, membrane) = (w.fluid.positions.clone(), w.membrane.positions.clone());
+        let stats = w.step().unwrap();
+        let surface = w.wall_surface().unwrap();
+        let mut expected = swept_crossings(surface, &w.sph.domain, &liquid, &w.fluid.positions, &membrane, &w.membrane.positions);
+        expected.retain(|c| w.fluid.kinds[c.particle] == ParticleKind::Fluid);
+        assert_eq!(w.crossings(), &expected[..]);
+        assert_eq!(stats.crossings, expected.len());
+        total += expected.len();
+    }
+    println!("{total} crossings compared");
+    assert!(total > 0, "the shots must cross");
+    let first = {
+        let (liquid, membrane) = (w.fluid.positions.clone(), w.membrane.positions.clone());
+        w.step().unwrap();
+        swept_crossings(w.wall_surface().unwrap(), &w.sph.domain, &liquid, &w.fluid.positions, &membrane, &w.membrane.positions)
+    };
+    assert_eq!(w.crossings(), &first[..]);
+}
+
+/// The sealed world on 1, 2 and 3 threads: bit-identical state and crossings (the surface
+/// pass works in fixed chunks of liquid particles, the reactions are added in particle order).
+#[test]
+fn sealed_results_do_not_depend_on_the_thread_count() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut p = coarse(24);
+            p.actuator.wave_speed = 0.1;
+            let (mut w, _) = sealed_at(&p, Liquid::Bath, 0.6);
+            let mut crossings = 0;
+            for _ in 0..20 {
+                crossings += w.step().unwrap().crossings;
+            }
+            (w.fluid.positions.clone(), w.fluid.velocities.clone(), w.fluid.densities.clone(), w.membrane.positions.clone(), crossings)
+        })
+    };
+    let one = run(1);
+    assert!(one == run(2), "1 and 2 threads differ");
+    assert!(one == run(3), "1 and 3 threads differ");
+}
+
 /// The bounded occlusion (docs/decisions.md "Rings that reopen (issue #16, session 3)"):
 /// off in the paper's actuator (and not serialised), set by `seal` to the statics rule
 /// searched from the lattice rule `(r_min + r0)/R` (0.5118 on the coarse tube of 12 per

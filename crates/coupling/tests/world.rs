@@ -229,6 +229,27 @@ fn results_do_not_depend_on_the_thread_count() {
     assert!(run(1) == run(2), "1 and 2 threads differ");
 }
 
+/// The contact reaction is added in parallel over fixed blocks of 1024 liquid particles:
+/// on a bath of several blocks, 1, 2 and 3 threads give the same state bit for bit.
+#[test]
+fn contact_reaction_blocks_do_not_depend_on_the_thread_count() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut world = tube(&coarse(), Liquid::Bath).unwrap();
+            assert!(world.fluid.len() > 3 * 1024, "several blocks: {}", world.fluid.len());
+            world.actuator.wave_speed = 0.05;
+            for _ in 0..15 {
+                world.step().unwrap();
+            }
+            (world.fluid.velocities.clone(), world.membrane.velocities.clone(), world.fluid.positions.clone())
+        })
+    };
+    let one = run(1);
+    assert!(one == run(2), "1 and 2 threads differ");
+    assert!(one == run(3), "1 and 3 threads differ");
+}
+
 #[test]
 fn settling_records_the_radius_and_restarts_the_clock() {
     let mut world = tube(&coarse(), Liquid::Bath).unwrap();

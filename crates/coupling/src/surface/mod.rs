@@ -39,6 +39,7 @@ pub mod geometry;
 mod grid;
 mod law;
 mod mesh;
+pub(crate) mod pass;
 pub mod sweep;
 mod term;
 

@@ -11,18 +11,19 @@
 //! approximation is second order in the element's rotation over the step (exact for a
 //! translating element); a particle that crosses twice within one step (an even count) is
 //! not seen, and one that crosses within round-off of an edge shared by two elements is
-//! reported for both (the inside test's tolerance). Pairs come out sorted by (particle,
-//! element).
+//! reported for both (the inside test's tolerance). The elements tested for a particle are
+//! those whose swept box (the bounding box of their start and end corners, grown by the
+//! largest displacement of any liquid particle in the step plus 1e-12 m) holds its start
+//! position: every element it can cross, found through a bucket grid. Pairs come out sorted
+//! by (particle, element).
 
-use crate::surface::geometry::{projected_weights, scaled_normal};
-use crate::surface::grid::ElementGrid;
 use crate::surface::mesh::WallSurface;
+use crate::surface::pass::{PassInput, SurfacePass};
 use peristalsis_core::{Domain, Vector};
-use rayon::prelude::*;
 
 /// Tolerance of the inside test on barycentric weights (a crossing exactly through a shared
 /// edge counts for both elements rather than for neither).
-const INSIDE_TOLERANCE: f64 = 1e-12;
+pub(crate) const INSIDE_TOLERANCE: f64 = 1e-12;
 
 /// A liquid particle that crossed a surface element during a step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,50 +47,10 @@ pub fn swept_crossings<const D: usize>(
     membrane_start: &[Vector<D>],
     membrane_end: &[Vector<D>],
 ) -> Vec<Crossing> {
-    let moves = |e: usize| -> ([Vector<D>; D], [Vector<D>; D]) {
-        let c0 = surface.corners(e, membrane_start, domain);
-        let idx = &surface.elements[e];
-        let c1 = std::array::from_fn(|k| c0[k] + domain.minimum_image(membrane_end[idx[k]] - membrane_start[idx[k]]));
-        (c0, c1)
-    };
-    let reach = liquid_start.iter().zip(liquid_end).map(|(a, b)| domain.minimum_image(b - a).norm()).fold(0.0, f64::max);
-    let grid = ElementGrid::build(surface.len(), domain, reach + 1e-12, |e| {
-        let (c0, c1) = moves(e);
-        let lo = c0.iter().chain(c1.iter()).fold(c0[0], |m, x| m.inf(x));
-        let hi = c0.iter().chain(c1.iter()).fold(c0[0], |m, x| m.sup(x));
-        (lo, hi)
-    });
-    liquid_start
-        .par_iter()
-        .enumerate()
-        .flat_map_iter(|(i, x0)| {
-            let dx = domain.minimum_image(liquid_end[i] - x0);
-            let grid = &grid;
-            grid.candidates(x0).iter().filter_map(move |&e| {
-                let e = e as usize;
-                let (c0, c1) = moves(e);
-                // The particle's image next to the element's first corner.
-                let p0 = c0[0] + domain.minimum_image(x0 - c0[0]);
-                let p1 = p0 + dx;
-                let (n0, n1) = (scaled_normal(&c0), scaled_normal(&c1));
-                let (l0, l1) = (n0.norm(), n1.norm());
-                if l0 == 0.0 || l1 == 0.0 {
-                    return None;
-                }
-                let s0 = n0.dot(&(p0 - c0[0])) / l0;
-                let s1 = n1.dot(&(p1 - c1[0])) / l1;
-                let product = s0 * s1;
-                if product.is_nan() || product >= 0.0 {
-                    return None;
-                }
-                let t = s0 / (s0 - s1);
-                let p = p0 + dx * t;
-                let c: [Vector<D>; D] = std::array::from_fn(|k| c0[k] + (c1[k] - c0[k]) * t);
-                let w = projected_weights(&p, &c)?;
-                w.iter().all(|&w| w >= -INSIDE_TOLERANCE).then_some(Crossing { particle: i, element: e, time_fraction: t })
-            })
-        })
-        .collect()
+    let mut pass = SurfacePass::default();
+    let input = PassInput { surface, domain, liquid: liquid_end, membrane: membrane_end };
+    pass.run(&input, None, Some((liquid_start, membrane_start)), |_| true);
+    pass.crossings
 }
 
 /// A liquid particle crossed the wall in sealed mode: a bug, the run stops.

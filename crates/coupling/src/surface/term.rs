@@ -1,11 +1,9 @@
 //! The surface contact force term.
 
-use crate::surface::geometry::{closest_point, scaled_normal};
-use crate::surface::grid::ElementGrid;
 use crate::surface::law::WallForceLaw;
 use crate::surface::mesh::WallSurface;
+use crate::surface::pass::{PassInput, SurfacePass};
 use peristalsis_core::{Domain, ForceTerm, Vector};
-use rayon::prelude::*;
 
 /// What the surface contact reads: borrowed liquid and membrane arrays, the surface and the
 /// box. Its accelerations array is the liquid's, then the membrane's
@@ -75,39 +73,11 @@ impl SurfaceContact {
 
     /// Every liquid particle within range of the surface, in particle order.
     pub fn hits<const D: usize>(&self, state: &SurfaceState<'_, D>) -> Vec<SurfaceHit<D>> {
-        let (surface, domain, mpos) = (state.surface, state.domain, state.membrane_positions);
-        let range = self.law.range;
-        let grid = ElementGrid::build(surface.len(), domain, range, |e| {
-            let c = surface.corners(e, mpos, domain);
-            let lo = c.iter().fold(c[0], |m, x| m.inf(x));
-            let hi = c.iter().fold(c[0], |m, x| m.sup(x));
-            (lo, hi)
-        });
-        state
-            .liquid_positions
-            .par_iter()
-            .enumerate()
-            .filter_map(|(i, x)| {
-                let mut best: Option<(f64, usize, [f64; D], Vector<D>)> = None;
-                for &e in grid.candidates(x) {
-                    let e = e as usize;
-                    // The particle's image next to the element's first corner.
-                    let a = mpos[surface.elements[e][0]];
-                    let p = a + domain.minimum_image(x - a);
-                    if !grid.in_box(e, &p) {
-                        continue;
-                    }
-                    let corners = surface.corners(e, mpos, domain);
-                    let c = closest_point(&p, &corners);
-                    let d = (p - c.point).norm();
-                    if d < range && best.as_ref().is_none_or(|b| d < b.0) {
-                        let n = if d > 0.0 { (p - c.point) / d } else { scaled_normal(&corners).normalize() };
-                        best = Some((d, e, c.weights, n));
-                    }
-                }
-                best.map(|(d, e, w, n)| SurfaceHit { particle: i, element: e, weights: w, distance: d, force: n * self.law.force(d) })
-            })
-            .collect()
+        let mut pass = SurfacePass::default();
+        let input =
+            PassInput { surface: state.surface, domain: state.domain, liquid: state.liquid_positions, membrane: state.membrane_positions };
+        pass.run(&input, Some(self), None, |_| true);
+        pass.hits
     }
 
     /// Adds the contact forces (N) into `liquid` and `membrane` (one entry per particle).

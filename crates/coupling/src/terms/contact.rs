@@ -7,9 +7,13 @@
 //! column of the world's `depth`; in 3D the factor is 1).
 //!
 //! Pairs are found from the membrane side (the wall is the smaller set, and only liquid
-//! within r_c of it interacts): each membrane particle sums its pairs in cell order, and the
-//! reactions are then added to the liquid in membrane order, serially — a fixed order, so the
-//! result is the same on any number of threads.
+//! within r_c of it interacts): each membrane particle sums its pairs in cell order, in
+//! parallel over fixed chunks of membrane particles, each chunk bucketing its pairs by
+//! fixed blocks of liquid particles (a stable counting sort). The reactions are then added in
+//! parallel over the liquid blocks, each block taking its buckets in chunk order: every
+//! liquid particle receives its reactions in membrane order, as a serial scatter would add
+//! them, so the result is the same, bit for bit, on any number of threads (chunks and blocks
+//! are fixed by the data, never by the thread count).
 
 use super::CoupledState;
 use crate::CosineContact;
@@ -21,6 +25,44 @@ use std::sync::PoisonError;
 
 /// Membrane particles per contact work unit (each fills its own pair buffer).
 const CHUNK: usize = 64;
+/// Liquid particles per block of the reaction scatter.
+const BLOCK: usize = 1024;
+
+/// One chunk's contact pairs (liquid particle, force on the membrane particle), bucketed by
+/// liquid block: `pairs[starts[b]..starts[b + 1]]` are those of block b, in the order found.
+#[derive(Debug, Default)]
+pub struct ChunkPairs<const D: usize> {
+    found: Vec<(u32, Vector<D>)>,
+    pairs: Vec<(u32, Vector<D>)>,
+    starts: Vec<u32>,
+    cursor: Vec<u32>,
+}
+
+impl<const D: usize> ChunkPairs<D> {
+    /// Buckets `found` by liquid block (`blocks` of them), stable.
+    fn bucket(&mut self, blocks: usize) {
+        self.starts.clear();
+        self.starts.resize(blocks + 1, 0);
+        for &(i, _) in &self.found {
+            self.starts[i as usize / BLOCK + 1] += 1;
+        }
+        for b in 0..blocks {
+            self.starts[b + 1] += self.starts[b];
+        }
+        self.pairs.clear();
+        self.pairs.resize(self.found.len(), (0, Vector::<D>::zeros()));
+        self.cursor.clone_from(&self.starts);
+        for &(i, f) in &self.found {
+            let b = i as usize / BLOCK;
+            self.pairs[self.cursor[b] as usize] = (i, f);
+            self.cursor[b] += 1;
+        }
+    }
+
+    fn block(&self, b: usize) -> &[(u32, Vector<D>)] {
+        &self.pairs[self.starts[b] as usize..self.starts[b + 1] as usize]
+    }
+}
 
 /// The fluid–membrane contact. Reads the liquid cell list of the [`CoupledState`] (built at
 /// `law.cutoff`); does nothing without it.
@@ -47,9 +89,10 @@ impl<const D: usize> ForceTerm<D, CoupledState<'_, D>> for FluidMembraneContact 
         let cutoff2 = contact.cutoff * contact.cutoff;
         let (fluid_acc, wall) = accelerations.split_at_mut(state.membrane_offset());
         let mut pairs = state.scratch.contact_pairs.lock().unwrap_or_else(PoisonError::into_inner);
-        pairs.resize_with(wall.len().div_ceil(CHUNK), Vec::new);
+        pairs.resize_with(wall.len().div_ceil(CHUNK), ChunkPairs::default);
+        let blocks = fluid_acc.len().div_ceil(BLOCK);
         wall.par_chunks_mut(CHUNK).zip(pairs.par_iter_mut()).enumerate().for_each(|(c, (chunk, mine))| {
-            mine.clear();
+            mine.found.clear();
             for (k, a) in chunk.iter_mut().enumerate() {
                 let p = c * CHUNK + k;
                 near.for_each(&m.positions[p], cutoff2, |i, d, r2| {
@@ -57,14 +100,21 @@ impl<const D: usize> ForceTerm<D, CoupledState<'_, D>> for FluidMembraneContact 
                         let r = r2.sqrt();
                         let force = d * (contact.force(r) / r);
                         *a += force / m.masses[p];
-                        mine.push((i, force));
+                        mine.found.push((i, force));
                     }
                 });
             }
+            mine.bucket(blocks);
         });
         let masses = &fluid.masses;
-        for (i, force) in pairs.iter().flatten() {
-            fluid_acc[*i as usize] -= force / (masses[*i as usize] * factor);
-        }
+        let pairs = &*pairs;
+        fluid_acc.par_chunks_mut(BLOCK).enumerate().for_each(|(b, block)| {
+            for chunk in pairs {
+                for (i, force) in chunk.block(b) {
+                    let i = *i as usize;
+                    block[i - b * BLOCK] -= force / (masses[i] * factor);
+                }
+            }
+        });
     }
 }

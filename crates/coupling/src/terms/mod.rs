@@ -74,11 +74,11 @@ mod repulsion;
 mod sealed;
 
 pub use anchor::AxialAnchor;
-pub use contact::FluidMembraneContact;
+pub use contact::{ChunkPairs, FluidMembraneContact};
 pub use repulsion::MembraneRepulsion;
 pub use sealed::SealedWallContact;
 
-use peristalsis_core::{Domain, Vector};
+use peristalsis_core::Domain;
 use peristalsis_lsm::Membrane;
 use peristalsis_sph::neighbour::CellList;
 use peristalsis_sph::Particles;
@@ -94,8 +94,8 @@ pub struct ContactScratch<const D: usize> {
     /// Membrane binned at the repulsion cutoff (`None` without repulsion).
     pub membrane_cells: Option<CellList<D>>,
     /// Contact pairs (liquid particle, force on the membrane particle) of each chunk of
-    /// membrane particles, reused between steps.
-    pub contact_pairs: Mutex<Vec<Vec<(u32, Vector<D>)>>>,
+    /// membrane particles, bucketed by liquid block, reused between steps.
+    pub contact_pairs: Mutex<Vec<ChunkPairs<D>>>,
 }
 
 /// Both bodies of the coupled world, borrowed for one force evaluation, with the scratch the

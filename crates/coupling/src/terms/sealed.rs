@@ -10,7 +10,7 @@
 //! serially in particle order: bit-identical for any thread count.
 
 use super::CoupledState;
-use crate::surface::{SurfaceContact, SurfaceState, WallSurface};
+use crate::surface::{SurfaceContact, SurfaceHit, SurfaceState, WallSurface};
 use peristalsis_core::{ForceTerm, Vector};
 use peristalsis_sph::ParticleKind;
 
@@ -48,10 +48,19 @@ impl<const D: usize> ForceTerm<D, CoupledState<'_, D>> for SealedWallContact<D> 
     }
 
     fn add_accelerations(&self, state: &CoupledState<'_, D>, accelerations: &mut [Vector<D>]) {
+        self.apply(&self.contact.hits(&self.surface_state(state)), state, accelerations);
+    }
+}
+
+impl<const D: usize> SealedWallContact<D> {
+    /// Adds the accelerations of `hits` (of this contact, at `state`'s positions) into the
+    /// liquid-then-membrane `accelerations`, serially in particle order (a fixed order: the
+    /// result does not depend on the thread count).
+    pub(crate) fn apply(&self, hits: &[SurfaceHit<D>], state: &CoupledState<'_, D>, accelerations: &mut [Vector<D>]) {
         let factor = if D == 2 { self.depth } else { 1.0 };
         let (fluid, m) = (state.fluid, state.membrane);
         let (liquid, wall) = accelerations.split_at_mut(state.membrane_offset());
-        for h in self.contact.hits(&self.surface_state(state)) {
+        for h in hits {
             if fluid.kinds[h.particle] != ParticleKind::Fluid {
                 continue;
             }
