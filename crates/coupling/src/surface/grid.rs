@@ -3,6 +3,7 @@
 //! one cell, ascending, each once.
 
 use peristalsis_core::{Domain, Vector};
+use rayon::prelude::*;
 
 /// Most cells along one axis (the cell grows instead), so a runaway membrane cannot make
 /// the grid unbounded.
@@ -89,6 +90,17 @@ impl<const D: usize> ElementGrid<D> {
         self.offsets = counts;
         self.fill = fill;
         self.items = items;
+    }
+
+    /// Whether the grid lists each of `count` elements wherever its box `bounds(e)` reaches:
+    /// each box lies inside the one the grid was built with (so in the cells listing it).
+    pub(crate) fn covers(&self, count: usize, bounds: impl Fn(usize) -> (Vector<D>, Vector<D>) + Sync) -> bool {
+        count == self.boxes.len()
+            && count > 0
+            && self.boxes.par_iter().enumerate().all(|(e, (lo, hi))| {
+                let (l, h) = bounds(e);
+                (0..D).all(|a| l[a] >= lo[a] && h[a] <= hi[a])
+            })
     }
 
     /// The cells a box overlaps along axis `a`: `(first, count)`, the cells `first, first + 1,

@@ -11,7 +11,10 @@
 //! candidate then passes its own search's test exactly as the separate searches test it:
 //! the contact's box test and nearest point in the end frame of the element, the crossing
 //! test on the swept corners. Per element, the corners, normals and boxes are computed once
-//! per step instead of once per (particle, candidate) pair.
+//! per step instead of once per (particle, candidate) pair. The grid's boxes are grown by a
+//! skin and the grid is kept between steps while every element's box of the step still lies
+//! inside the one it was listed with (checked each step, element by element), so it lists
+//! a superset of each cell's candidates without being rebuilt every step.
 //!
 //! The results are those of the two separate searches, bit for bit: the hits in particle
 //! order (ties to the lowest element, as the candidates ascend), the crossings sorted by
@@ -62,6 +65,8 @@ pub(crate) struct SurfacePass<const D: usize> {
     elements: Vec<Element<D>>,
     grid: ElementGrid<D>,
     chunks: Vec<(Vec<SurfaceHit<D>>, Vec<Crossing>)>,
+    /// Grid builds so far (the grid is kept between passes while it covers the boxes).
+    pub(crate) grid_builds: u64,
     /// The contact hits of the last pass, particle order.
     pub(crate) hits: Vec<SurfaceHit<D>>,
     /// The crossings of the last pass, sorted by (particle, element).
@@ -105,7 +110,7 @@ impl<const D: usize> SurfacePass<D> {
             }
         });
         let elements = &self.elements;
-        self.grid.rebuild(surface.len(), domain, range.max(reach), |e| {
+        let grid_box = |e: usize| {
             let el = &elements[e];
             match (contact, sweep) {
                 (_, None) => el.contact_box,
@@ -121,7 +126,18 @@ impl<const D: usize> SurfacePass<D> {
                     (lo.inf(&clo).add_scalar(-1e-9), hi.sup(&chi).add_scalar(1e-9))
                 }
             }
-        });
+        };
+        // The grid is kept while it still lists every element in every cell its box now
+        // touches (each box inside the one it was built with, grown by the skin).
+        let min_cell = range.max(reach);
+        if !self.grid.covers(surface.len(), grid_box) {
+            let skin = GRID_SKIN * min_cell;
+            self.grid.rebuild(surface.len(), domain, min_cell, |e| {
+                let (lo, hi) = grid_box(e);
+                (lo.add_scalar(-skin), hi.add_scalar(skin))
+            });
+            self.grid_builds += 1;
+        }
         let grid = &self.grid;
         let law = contact.map(|c| c.law);
         self.chunks.resize_with(liquid.len().div_ceil(CHUNK), Default::default);
@@ -175,6 +191,11 @@ impl<const D: usize> SurfacePass<D> {
         }
     }
 }
+
+/// The grid's boxes are grown by this fraction of the larger of the contact range and the
+/// step's reach, so the grid lasts while the wall moves less than that (a quarter: the paper
+/// tube's range is 3.1 mm, its wall moves ≲ 0.4 mm per 1e-3 s step).
+const GRID_SKIN: f64 = 0.25;
 
 /// What the swept box adds to the largest displacement, m (a crossing within round-off of
 /// the box's edge is still tested).
