@@ -192,6 +192,71 @@ fn the_guard_stops_on_a_forced_crossing() {
     }
 }
 
+/// The step's swept check runs inside the sealed contact's pass over the liquid: its
+/// crossings equal, bit for bit, those of `swept_crossings` on the step's start and end
+/// positions (liquid particles only). Twelve particles of the bath are shot through the wall
+/// (count-only guard) so that there are crossings to compare, both ways through it.
+#[test]
+fn the_fused_swept_check_finds_the_standalone_crossings() {
+    use peristalsis_coupling::surface::swept_crossings;
+    use peristalsis_sph::ParticleKind;
+    let (mut w, _) = sealed_at(&coarse(24), Liquid::Bath, 0.6);
+    w.params.crossing_guard.sealed = false;
+    w.params.guard.max_speed = 1e3;
+    let r0 = w.params.surface.unwrap().range;
+    let (dl, radius) = (w.membrane.layout.axial_pitch, w.membrane.reference_radius);
+    let fluid: Vec<usize> = (0..w.fluid.len()).filter(|&i| w.fluid.kinds[i] == ParticleKind::Fluid).collect();
+    for k in 0..12 {
+        let angle = 2.0 * std::f64::consts::PI * (k as f64 + 0.37) / 12.0;
+        let dir = Vector::<3>::new(0.0, angle.cos(), angle.sin());
+        let (side, i) = if k % 2 == 0 { (1.2, fluid[k]) } else { (-1.2, fluid[fluid.len() - k]) };
+        w.fluid.positions[i] = Vector::<3>::new((3.3 + k as f64) * dl, 0.0, 0.0) + dir * (radius + side * r0);
+        w.fluid.velocities[i] = -dir * (side * 2.0 * r0 / w.params.time_step);
+    }
+    w.step().unwrap();
+    let mut total = w.crossings().len();
+    for _ in 0..3 {
+        let (liquid, membrane) = (w.fluid.positions.clone(), w.membrane.positions.clone());
+        let stats = w.step().unwrap();
+        let surface = w.wall_surface().unwrap();
+        let mut expected = swept_crossings(surface, &w.sph.domain, &liquid, &w.fluid.positions, &membrane, &w.membrane.positions);
+        expected.retain(|c| w.fluid.kinds[c.particle] == ParticleKind::Fluid);
+        assert_eq!(w.crossings(), &expected[..]);
+        assert_eq!(stats.crossings, expected.len());
+        total += expected.len();
+    }
+    println!("{total} crossings compared");
+    assert!(total > 0, "the shots must cross");
+    let first = {
+        let (liquid, membrane) = (w.fluid.positions.clone(), w.membrane.positions.clone());
+        w.step().unwrap();
+        swept_crossings(w.wall_surface().unwrap(), &w.sph.domain, &liquid, &w.fluid.positions, &membrane, &w.membrane.positions)
+    };
+    assert_eq!(w.crossings(), &first[..]);
+}
+
+/// The sealed world on 1, 2 and 3 threads: bit-identical state and crossings (the surface
+/// pass works in fixed chunks of liquid particles, the reactions are added in particle order).
+#[test]
+fn sealed_results_do_not_depend_on_the_thread_count() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut p = coarse(24);
+            p.actuator.wave_speed = 0.1;
+            let (mut w, _) = sealed_at(&p, Liquid::Bath, 0.6);
+            let mut crossings = 0;
+            for _ in 0..20 {
+                crossings += w.step().unwrap().crossings;
+            }
+            (w.fluid.positions.clone(), w.fluid.velocities.clone(), w.fluid.densities.clone(), w.membrane.positions.clone(), crossings)
+        })
+    };
+    let one = run(1);
+    assert!(one == run(2), "1 and 2 threads differ");
+    assert!(one == run(3), "1 and 3 threads differ");
+}
+
 /// The bounded occlusion (docs/decisions.md "Rings that reopen (issue #16, session 3)"):
 /// off in the paper's actuator (and not serialised), set by `seal` to the statics rule
 /// searched from the lattice rule `(r_min + r0)/R` (0.5118 on the coarse tube of 12 per
@@ -234,6 +299,52 @@ fn the_bounded_occlusion_stops_the_push_at_the_occlusion_radius() {
     // Out of range is an error naming the field.
     let bad = SealOptions { occlusion_fraction: Some(1.0), ..SealOptions::default() };
     assert!(seal(tube(&coarse(24), Liquid::LumenOnly).unwrap(), &bad).is_err());
+}
+
+/// The statics search is computed once per distinct tube: a second call with the same
+/// inputs returns the held depth bit for bit without searching again, a fresh cache's search
+/// gives the same bits (the search is deterministic), the wave speed (not read by the held
+/// section) still hits, and a changed input misses: the search's lower end, a spring
+/// stiffness, one membrane coordinate. `seal` goes through the process's cache.
+#[test]
+fn the_statics_search_is_cached_per_tube() {
+    use peristalsis_coupling::sealed::{occlusion_fraction, OcclusionCache, STATICS_BEHIND as B, STATICS_TOLERANCE as T};
+    let (mut w, _) = sealed_at(&coarse(24), Liquid::LumenOnly, 0.6);
+    let m = &w.membrane;
+    let lower = occlusion_fraction(0.25, 0.5 * m.layout.axial_pitch, m.reference_radius);
+    let cache = OcclusionCache::new();
+    let first = cache.statics_occlusion_fraction(&w, B, T, lower).unwrap();
+    assert_eq!((cache.searches(), cache.len()), (1, 1));
+    assert_eq!(cache.statics_occlusion_fraction(&w, B, T, lower).unwrap().to_bits(), first.to_bits());
+    assert_eq!(cache.searches(), 1, "a hit does not search");
+    assert_eq!(OcclusionCache::new().statics_occlusion_fraction(&w, B, T, lower).unwrap().to_bits(), first.to_bits());
+    w.actuator.wave_speed = 0.1;
+    assert_eq!(cache.statics_occlusion_fraction(&w, B, T, lower).unwrap().to_bits(), first.to_bits());
+    assert_eq!(cache.searches(), 1, "the wave speed is not an input");
+    let key = OcclusionCache::key(&w, B, T, lower).unwrap();
+    assert!(cache.contains(key));
+    // Changed inputs: each a new digest and a new search.
+    cache.statics_occlusion_fraction(&w, B, T, lower + 0.01).unwrap();
+    assert_eq!(cache.searches(), 2);
+    w.springs.law.stiffness *= 1.0 + 1e-12;
+    assert_ne!(OcclusionCache::key(&w, B, T, lower).unwrap(), key);
+    cache.statics_occlusion_fraction(&w, B, T, lower).unwrap();
+    assert_eq!(cache.searches(), 3);
+    w.springs.law.stiffness /= 1.0 + 1e-12;
+    let y = w.membrane.positions[7][1];
+    w.membrane.positions[7][1] = f64::from_bits(y.to_bits() + 1);
+    assert_ne!(OcclusionCache::key(&w, B, T, lower).unwrap(), key);
+    w.membrane.positions[7][1] = y;
+    if OcclusionCache::key(&w, B, T, lower).unwrap() == key {
+        // The stiffness round trip restored the bits: the original entry hits again.
+        cache.statics_occlusion_fraction(&w, B, T, lower).unwrap();
+        assert_eq!(cache.searches(), 3);
+    }
+    // A world sealed by the statics rule leaves its depth in the process's cache.
+    let (sealed_world, _) = sealed(&coarse(24), Liquid::LumenOnly);
+    let key = OcclusionCache::key(&sealed_world, B, T, lower).unwrap();
+    assert!(OcclusionCache::shared().contains(key));
+    assert_eq!(sealed_world.actuator.occlusion_fraction.map(f64::to_bits), Some(first.to_bits()));
 }
 
 /// Rings behind a moving contraction in the coupled sealed tube (bounded occlusion on): the
