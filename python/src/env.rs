@@ -25,6 +25,7 @@
 //! normalises.
 
 use crate::errors::{anyhow_to_py, guarded, to_py, value_error, Kind};
+use numpy::{PyArray1, PyArray2};
 use peristalsis_coupling::Simulation;
 use peristalsis_rl::seed::{stream_seed, Stream};
 use peristalsis_rl::{run_episode, ActionSelection, BoxError, Environment as _, EnvironmentFactory as _, Policy, Step};
@@ -32,7 +33,6 @@ use peristalsis_scenarios::control::{Perception, Sensors};
 use peristalsis_scenarios::environment::{InitialSpeed, PeristalsisEnvironment, PeristalsisFactory, Viscosity};
 use peristalsis_scenarios::scenario::{InflammationSpec, SceneKind};
 use peristalsis_studies::train::{training_factory, training_scenario, TrainConfig};
-use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -436,9 +436,10 @@ impl PyEnvironment {
     fn with_state<T: Send>(&self, py: Python<'_>, what: &str, f: impl FnOnce(&mut State) -> PyResult<T> + Send) -> PyResult<T> {
         py.detach(|| {
             guarded(what, || {
-                let mut state = self.state.lock().map_err(|_| {
-                    PyRuntimeError::new_err("this environment failed with an internal error earlier; make a new one")
-                })?;
+                let mut state = self
+                    .state
+                    .lock()
+                    .map_err(|_| PyRuntimeError::new_err("this environment failed with an internal error earlier; make a new one"))?;
                 f(&mut state)
             })
         })
@@ -502,7 +503,9 @@ impl PyEnvironment {
         }
         let (step, guard, telemetry) = self.with_state(py, "step", |state| {
             if !state.running {
-                return Err(PyRuntimeError::new_err("no episode is running: call reset() first (an episode ends when terminated or truncated)"));
+                return Err(PyRuntimeError::new_err(
+                    "no episode is running: call reset() first (an episode ends when terminated or truncated)",
+                ));
             }
             let step = state.backend.step(action as usize).map_err(|e| {
                 state.running = false;

@@ -69,8 +69,9 @@ impl PyPolicy {
     /// Glorot-initialised from the seed, with the perception's input normalisation.
     #[staticmethod]
     fn initial(py: Python<'_>, scenario: &str, perception: &str, seed: u64) -> PyResult<Self> {
-        let perception: Perception = serde_json::from_value(serde_json::Value::String(perception.to_string()))
-            .map_err(|_| value_error(format!("perception = {perception:?}: expected \"stretch\", \"omniscient\" or \"omniscient-motion\"")))?;
+        let perception: Perception = serde_json::from_value(serde_json::Value::String(perception.to_string())).map_err(|_| {
+            value_error(format!("perception = {perception:?}: expected \"stretch\", \"omniscient\" or \"omniscient-motion\""))
+        })?;
         let cfg = TrainConfig { scenario: scenario.to_string(), perception, seed, ..TrainConfig::default() };
         let network = py.detach(|| {
             guarded("initial_policy", || {
@@ -139,6 +140,12 @@ impl PyPolicy {
 
     fn __repr__(&self) -> String {
         let c = self.network.config();
-        format!("Policy(perception={:?}, inputs={}, hidden={:?}, parameters={})", self.perception(), c.inputs, c.hidden, self.network.num_parameters())
+        format!(
+            "Policy(perception={:?}, inputs={}, hidden={:?}, parameters={})",
+            self.perception(),
+            c.inputs,
+            c.hidden,
+            self.network.num_parameters()
+        )
     }
 }
