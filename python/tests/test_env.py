@@ -1,6 +1,8 @@
 """The Gymnasium environment: the checker, reproducibility, the Rust environment's rewards,
 and errors that name the option."""
 
+from pathlib import Path
+
 import gymnasium
 import numpy as np
 import pytest
@@ -157,3 +159,27 @@ def test_inflammation_scales_the_perception():
     assert [s[1] for s in h] == [s[1] for s in i]
     np.testing.assert_allclose(i[-1][0], 2 * h[-1][0], rtol=1e-12)
     assert i[-1][4]["strain"] == h[-1][4]["strain"]
+
+
+def test_a_guard_trip_terminates(tmp_path):
+    """The channel with a 1 N contraction (1000x the paper's): the wall runs away within the
+    first decision and the guard trips. Gymnasium's reading: terminated, not truncated."""
+    preset = Path(__file__).parents[2] / "crates" / "scenarios" / "presets" / "training-fast.toml"
+    text = preset.read_text().replace("force = 1e-3", "force = 1.0")
+    assert "force = 1.0" in text
+    scenario = tmp_path / "runaway.toml"
+    scenario.write_text(text)
+    options = dict(viscosity=7.85e-2, settle=0.0, episode_duration=1.0, decision_interval=0.02, initial_speed=0.05)
+    env = peristalsis.make_env(str(scenario), **options)
+    env.reset(seed=0)
+    obs, reward, terminated, truncated, info = env.step(0)
+    assert terminated and not truncated
+    assert "guard limit" in info["guard_trip"]
+    assert np.isfinite(reward)
+    np.testing.assert_array_equal(obs, np.zeros(20))
+    rust = env.reference_episode(0, [0, 0])
+    assert rust["truncated"] == [True] and rust["terminated"] == [False]
+    assert rust["guard_trip"] == info["guard_trip"]
+    assert list(rust["rewards"]) == [reward]
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(0)
