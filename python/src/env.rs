@@ -526,7 +526,10 @@ impl PyEnvironment {
 
     /// The episode of `seed` under `actions` through the Rust environment alone (tests).
     fn reference_episode<'py>(&self, py: Python<'py>, seed: u64, actions: Vec<i64>) -> PyResult<Bound<'py, PyDict>> {
-        let actions: Vec<usize> = actions.iter().map(|&a| a.clamp(0, 2) as usize).collect();
+        if let Some(a) = actions.iter().find(|a| !(0..3).contains(*a)) {
+            return Err(value_error(format!("action = {a}: must be 0 (increase), 1 (keep) or 2 (decrease)")));
+        }
+        let actions: Vec<usize> = actions.iter().map(|&a| a as usize).collect();
         let r = self.with_state(py, "reference_episode", |state| {
             state.backend.reference_episode(seed, &actions).map_err(|e| to_py(e.as_ref(), Kind::Runtime))
         })?;
