@@ -43,6 +43,8 @@ pub struct NeighbourList {
     lens: Vec<u32>,
     second: Vec<u32>,
     pairs: usize,
+    /// Candidate pairs the last build's distance scan looked at.
+    candidates: usize,
     blocks: Vec<PairBlock>,
     transpose: std::sync::OnceLock<Transpose>,
     cutoff: f64,
@@ -205,6 +207,7 @@ impl NeighbourList {
         chunks.par_iter_mut().enumerate().for_each(|(chunk, out)| {
             out.lens.clear();
             out.rows.clear();
+            out.candidates = 0;
             for r in chunk * CHUNK..((chunk + 1) * CHUNK).min(n) {
                 let before = out.rows.len();
                 let xi = sorted_position(r);
@@ -240,6 +243,7 @@ impl NeighbourList {
     /// finds the blocks' partner windows, in parallel over blocks.
     fn assemble(&mut self, chunks: &[RowChunk]) {
         let n = self.order.len();
+        self.candidates = chunks.iter().map(|c| c.candidates).sum();
         self.transpose = std::sync::OnceLock::new();
         self.lens.clear();
         for chunk in chunks {
@@ -413,6 +417,12 @@ impl NeighbourList {
     /// Number of pairs.
     pub fn pair_count(&self) -> usize {
         self.pairs
+    }
+
+    /// Candidate pairs the last build's half-stencil distance scan looked at (0 when the build
+    /// took the full-stencil path): what a build's cost is divided by in docs/performance.md.
+    pub fn candidates(&self) -> usize {
+        self.candidates
     }
 
     /// Number of pair slots (pairs and row padding): the size of a per-pair buffer.

@@ -98,6 +98,7 @@ impl<const D: usize> WithLanes for ChunkScan<'_, D> {
         {
             out.lens.clear();
             out.rows.clear();
+            out.candidates = 0;
             let mut pieces = Vec::new();
             let mut coords = [0usize; D];
             for c in chunk * CELLS_PER_CHUNK..((chunk + 1) * CELLS_PER_CHUNK).min(total) {
@@ -115,7 +116,9 @@ impl<const D: usize> WithLanes for ChunkScan<'_, D> {
                     let before = out.rows.len();
                     let xi = Vector::<D>::from_fn(|a, _| axis(a)[r]);
                     scan::<L, D>(&mut out.rows, r + 1, &xi, std::array::from_fn(|a| &axis(a)[r + 1..hi]), cutoff2);
+                    out.candidates += hi - r - 1;
                     for &(lo2, hi2, shift) in &pieces {
+                        out.candidates += hi2 - lo2;
                         // The image of a member of the piece nearest to xᵢ is xⱼ + shift.
                         scan::<L, D>(&mut out.rows, lo2, &(xi - shift), std::array::from_fn(|a| &axis(a)[lo2..hi2]), cutoff2);
                     }
@@ -135,6 +138,8 @@ const CELLS_PER_CHUNK: usize = 64;
 pub(super) struct RowChunk {
     pub(super) lens: Vec<u32>,
     pub(super) rows: Vec<u32>,
+    /// Candidates the task's scans looked at.
+    pub(super) candidates: usize,
 }
 
 /// The forward half of the cell stencil as runs along the last axis: for each offset of the
