@@ -248,7 +248,7 @@ fn paper(args: &BenchOptions, sound_speed: f64, preset: &str) -> Result<Value> {
               "neighbour_builds": world.sph.neighbour_rebuilds() - builds_before,
               "listed_pairs_per_step": pairs as f64 / steps as f64,
               "pair_slots": world.sph.neighbour_list().pair_slots(),
-              "window_slots": world.sph.neighbour_list().blocks().iter().map(|b| b.window_len()).sum::<usize>(),
+              "halo_slots": (0..world.sph.neighbour_list().blocks().len()).map(|b| world.sph.neighbour_list().halo(b).len()).sum::<usize>(),
               "pair_blocks": world.sph.neighbour_list().blocks().len(),
               "candidates_per_build": candidates as f64 / (world.sph.neighbour_rebuilds() - builds_before).max(1) as f64,
               "neighbour_skin": world.sph.cutoff() / world.sph.kernel_support() - 1.0, "leaks_at_end": leaks}))

@@ -24,11 +24,12 @@ use rayon::prelude::*;
 /// of that padded storage (`upper(r)` gives the real pairs only).
 ///
 /// **Blocks.** The rows are grouped in blocks of [`PAIR_BLOCK`] consecutive ranks, a
-/// function of the data alone (never of the thread count). [`PairBlock`] gives each block's
-/// partner window: the ranks its rows name lie in `start..forward_end` or in `back`, the
-/// earlier ranks reached across a periodic boundary. A block can so sum its partner
-/// contributions into a private window and the windows be merged in block order
-/// ([`PairBlock::merge`]), with the same result on any number of threads.
+/// function of the data alone (never of the thread count). Each block has a *halo*, the
+/// sorted distinct partner ranks its rows name ([`NeighbourList::halo`]), and each pair slot
+/// the index of its partner in its block's halo ([`NeighbourList::padded_slots`]; the
+/// padding gets the index one past the halo). A block can so sum its partner contributions
+/// into a private window of its halo's length and the windows be merged in block order
+/// ([`NeighbourList::merge_windows`]), with the same result on any number of threads.
 ///
 /// **Transpose.** For each rank the pairs in which it is the second member (ascending pair
 /// number), built on first use after each build (`lower_pairs`, `for_each_neighbour`,
@@ -46,6 +47,10 @@ pub struct NeighbourList {
     /// Candidate pairs the last build's distance scan looked at.
     candidates: usize,
     blocks: Vec<PairBlock>,
+    /// Each block's halo: its sorted distinct partner ranks.
+    halos: Vec<Vec<u32>>,
+    /// Per pair slot (the layout of `second`): the partner's index in its block's halo.
+    slots: Vec<u32>,
     transpose: std::sync::OnceLock<Transpose>,
     cutoff: f64,
     /// Which [`Lanes`](crate::lanes::Lanes) the distance scan of a build uses (every path
@@ -63,62 +68,13 @@ pub const LANES: usize = 4;
 /// Ranks per block of the pair kernel's accumulation (see [`NeighbourList`], "Blocks").
 pub const PAIR_BLOCK: usize = 256;
 
-/// One block of [`PAIR_BLOCK`] rows and the window of ranks its partners lie in.
+/// One block of [`PAIR_BLOCK`] consecutive rows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct PairBlock {
     /// First rank of the block.
     pub start: u32,
     /// One past the last rank of the block.
     pub end: u32,
-    /// One past the last partner rank at or after `start` (at least `end`).
-    pub forward_end: u32,
-    /// The partners before `start` (reached across a periodic boundary): `back.0..back.1`
-    /// (empty when there are none).
-    pub back: (u32, u32),
-}
-
-impl PairBlock {
-    /// Length of the window: the forward part, the back part, then one slot for the
-    /// sentinel partner of the row padding (never merged).
-    #[inline]
-    pub fn window_len(&self) -> usize {
-        (self.forward_end - self.start + self.back.1 - self.back.0) as usize + 1
-    }
-
-    /// Window slot of partner rank `l`: `l − start` forward, after the forward part behind,
-    /// the last slot for any other rank (the sentinel).
-    #[inline(always)]
-    pub fn slot(&self, l: u32) -> usize {
-        let forward = self.forward_end - self.start;
-        let f = l.wrapping_sub(self.start);
-        if f < forward {
-            return f as usize;
-        }
-        let back = self.back.1 - self.back.0;
-        let b = l.wrapping_sub(self.back.0);
-        (forward + if b < back { b } else { back }) as usize
-    }
-
-    /// Adds the windows of `blocks` (in block order) into `out` (indexed by rank, from rank
-    /// `first`): for each rank the windows that cover it, ascending block, so the sums do
-    /// not depend on how the caller splits `out` between threads.
-    pub fn merge<const W: usize>(blocks: &[PairBlock], windows: &[Vec<[f64; W]>], first: usize, out: &mut [[f64; W]]) {
-        let (lo, hi) = (first, first + out.len());
-        for (block, window) in blocks.iter().zip(windows) {
-            let forward = (block.forward_end - block.start) as usize;
-            let parts = [(block.start as usize, block.forward_end as usize, 0), (block.back.0 as usize, block.back.1 as usize, forward)];
-            for (a, b, at) in parts {
-                let (a2, b2) = (a.max(lo), b.min(hi));
-                for r in a2..b2 {
-                    let w = &window[at + r - a];
-                    let o = &mut out[r - lo];
-                    for c in 0..W {
-                        o[c] += w[c];
-                    }
-                }
-            }
-        }
-    }
 }
 
 /// The transposed index of a [`NeighbourList`] (see there).
@@ -240,7 +196,7 @@ impl NeighbourList {
 
 
     /// Lays the rows out padded (the chunks are in rank order), in parallel over chunks, and
-    /// finds the blocks' partner windows, in parallel over blocks.
+    /// finds the blocks' halos and the pairs' halo indices, in parallel over blocks.
     fn assemble(&mut self, chunks: &[RowChunk]) {
         let n = self.order.len();
         self.candidates = chunks.iter().map(|c| c.candidates).sum();
@@ -285,28 +241,61 @@ impl NeighbourList {
                 write += padded;
             }
         });
+        self.blocks.clear();
+        self.blocks.extend(
+            (0..n.div_ceil(PAIR_BLOCK)).map(|b| PairBlock { start: (b * PAIR_BLOCK) as u32, end: ((b + 1) * PAIR_BLOCK).min(n) as u32 }),
+        );
+        self.halos.resize_with(self.blocks.len(), Vec::new);
+        self.slots.resize(at, 0);
         let offsets = &self.offsets;
         let second = &self.second;
-        self.blocks.clear();
-        self.blocks.extend((0..n.div_ceil(PAIR_BLOCK)).map(|b| PairBlock {
-            start: (b * PAIR_BLOCK) as u32,
-            end: ((b + 1) * PAIR_BLOCK).min(n) as u32,
-            forward_end: 0,
-            back: (0, 0),
-        }));
-        self.blocks.par_iter_mut().for_each(|block| {
-            let (mut forward_end, mut back_lo, mut back_hi) = (block.end, u32::MAX, 0u32);
-            for &l in &second[offsets[block.start as usize]..offsets[block.end as usize]] {
-                if l >= block.start {
-                    forward_end = forward_end.max(l + 1);
-                } else {
-                    back_lo = back_lo.min(l);
-                    back_hi = back_hi.max(l + 1);
+        let mut jobs = Vec::with_capacity(self.blocks.len());
+        let mut rest = self.slots.as_mut_slice();
+        for block in &self.blocks {
+            let (mine, tail) = rest.split_at_mut(offsets[block.end as usize] - offsets[block.start as usize]);
+            jobs.push((*block, mine));
+            rest = tail;
+        }
+        jobs.into_par_iter().zip(self.halos.par_iter_mut()).for_each(|((block, slots), halo)| {
+            let rows = &second[offsets[block.start as usize]..offsets[block.end as usize]];
+            halo.clear();
+            halo.extend(rows.iter().copied().filter(|&l| l != sentinel));
+            halo.sort_unstable();
+            halo.dedup();
+            let padding = halo.len() as u32;
+            for (slot, &l) in slots.iter_mut().zip(rows) {
+                *slot = if l == sentinel { padding } else { halo.binary_search(&l).expect("every partner is in its block's halo") as u32 };
+            }
+        });
+    }
+
+    /// The halo of block `b` (see [`NeighbourList`], "Blocks").
+    #[inline]
+    pub fn halo(&self, b: usize) -> &[u32] {
+        &self.halos[b]
+    }
+
+    /// The halo indices of the partners of rank `r`'s padded row ([`NeighbourList::padded_row`]).
+    #[inline]
+    pub fn padded_slots(&self, r: usize) -> &[u32] {
+        &self.slots[self.offsets[r]..self.offsets[r + 1]]
+    }
+
+    /// Adds the blocks' windows (`windows[b][j]`: the contribution to rank `halo(b)[j]`) into
+    /// `out`, which holds ranks `first..first + out.len()`: for each rank the windows of the
+    /// blocks whose halo holds it, in ascending block order, so the sums do not depend on how
+    /// the caller splits `out` between threads.
+    pub fn merge_windows<const W: usize>(&self, windows: &[Vec<[f64; W]>], first: usize, out: &mut [[f64; W]]) {
+        let (lo, hi) = (first as u32, (first + out.len()) as u32);
+        for (halo, window) in self.halos.iter().zip(windows) {
+            let (j0, j1) = (halo.partition_point(|&l| l < lo), halo.partition_point(|&l| l < hi));
+            for (&l, w) in halo[j0..j1].iter().zip(&window[j0..j1]) {
+                let o = &mut out[(l - lo) as usize];
+                for c in 0..W {
+                    o[c] += w[c];
                 }
             }
-            block.forward_end = forward_end;
-            block.back = if back_hi > 0 { (back_lo, back_hi) } else { (0, 0) };
-        });
+        }
     }
 
     /// The transposed index, built on first use after a build.
@@ -371,7 +360,7 @@ impl NeighbourList {
         &self.second[self.offsets[r]..self.offsets[r + 1]]
     }
 
-    /// The blocks of the pair kernel's accumulation and their partner windows.
+    /// The blocks of the pair kernel's accumulation (see [`NeighbourList`], "Blocks").
     #[inline]
     pub fn blocks(&self) -> &[PairBlock] {
         &self.blocks

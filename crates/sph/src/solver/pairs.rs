@@ -18,7 +18,8 @@
 //!
 //! **Blocks.** The rows are summed in the neighbour list's [`PairBlock`]s, fixed by the data:
 //! a block writes its rows' own sums and adds its partner contributions into a private
-//! window; the windows are then added into the sums in block order ([`PairBlock::merge`]).
+//! window over its halo (its distinct partners); the windows are then added into the sums in
+//! block order ([`NeighbourList::merge_windows`]).
 //! No pair buffer is stored, no two threads write the same memory, and the result is the
 //! same for any number of threads.
 //!
@@ -166,14 +167,15 @@ fn evaluate<const D: usize, const MIRROR: bool, K: Kernel, V: Viscosity>(
     }
     assert_eq!(pass.inputs.len(), (n + 1) * stride(D), "one pair-pass record per listed particle and the sentinel");
     let terms = Terms { images: pass.images, kernel, viscosity, support: kernel.support_radius(), sound_speed: pass.sound_speed };
-    sums[..n].par_chunks_mut(PAIR_BLOCK).zip(windows.par_iter_mut()).zip(blocks.par_iter()).for_each(|((out, window), block)| {
+    sums[..n].par_chunks_mut(PAIR_BLOCK).zip(windows.par_iter_mut()).zip(blocks.par_iter().enumerate()).for_each(|((out, window), (b, block))| {
         window.clear();
-        window.resize(block.window_len(), [0.0; 4]);
+        // One slot per halo partner, and one for the padding's sentinel (never merged).
+        window.resize(pass.list.halo(b).len() + 1, [0.0; 4]);
         let job = BlockJob::<D, MIRROR, K, V> { terms: &terms, inputs: pass.inputs, list: pass.list, block, out, window };
         lanes::run(pass.path, job);
     });
     let windows = &*windows;
-    sums[..n].par_chunks_mut(MERGE_CHUNK).enumerate().for_each(|(c, out)| PairBlock::merge(blocks, windows, c * MERGE_CHUNK, out));
+    sums[..n].par_chunks_mut(MERGE_CHUNK).enumerate().for_each(|(c, out)| pass.list.merge_windows(windows, c * MERGE_CHUNK, out));
 }
 
 /// The models and constants of one pass, resolved to concrete types.
@@ -193,7 +195,7 @@ struct BlockJob<'a, const D: usize, const MIRROR: bool, K, V> {
     block: &'a PairBlock,
     /// The block's own-row sums (`out[r − start]`).
     out: &'a mut [PairSums],
-    /// The partner contributions, zeroed, of the block's window length.
+    /// The partner contributions by halo index, zeroed (one more slot for the padding).
     window: &'a mut [PairSums],
 }
 
@@ -215,7 +217,7 @@ impl<const D: usize, const MIRROR: bool, K: Kernel, V: Viscosity> WithLanes for 
             let a = &inputs[r * stride..(r + 1) * stride];
             let ma = a[fields.mass];
             let mut sums = [zero; 4];
-            for group in list.padded_row(r).chunks_exact(LANES) {
+            for (group, slots) in list.padded_row(r).chunks_exact(LANES).zip(list.padded_slots(r).chunks_exact(LANES)) {
                 let group: &[u32; LANES] = group.try_into().expect("rows are padded to whole groups");
                 let xb: [L; D] = L::gather(&positions, group);
                 let vb: [L; D] = L::gather(&velocities, group);
@@ -267,7 +269,7 @@ impl<const D: usize, const MIRROR: bool, K: Kernel, V: Viscosity> WithLanes for 
                     sums[x] = sums[x] + t[x] * mass_b;
                 }
                 sums[RATE] = sums[RATE] + t[RATE] * mass_b;
-                let slots = [block.slot(group[0]), block.slot(group[1]), block.slot(group[2]), block.slot(group[3])];
+                let slots = [slots[0] as usize, slots[1] as usize, slots[2] as usize, slots[3] as usize];
                 L::scatter_add(window, slots, t, [-ma, -ma, -ma, ma]);
             }
             let o = &mut out[r - start];
