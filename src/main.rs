@@ -9,6 +9,7 @@
 //! `study` (`stability`, `speed-accuracy`). See the README.
 
 mod bench_cmd;
+mod calibrate_cmd;
 mod lammps_cmd;
 mod reproduce_cmd;
 mod scenario_cmd;
@@ -36,6 +37,8 @@ enum Command {
     Reproduce(reproduce_cmd::Args),
     /// Run validation cases against analytic solutions.
     Validate(validate_cmd::Args),
+    /// Fit the reduced-order training environment to paper-scene runs and qualify it.
+    Calibrate(calibrate_cmd::CalibrateArgs),
     /// Measure the speed of a solver.
     Bench(bench_cmd::Args),
     /// List the shipped scenario presets, or print one (`presets show NAME`).
@@ -59,6 +62,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Reproduce(args) => reproduce_cmd::reproduce_cmd(&args),
         Command::Validate(args) => validate_cmd::validate_cmd(&args),
+        Command::Calibrate(args) => calibrate_cmd::calibrate_cmd(&args),
         Command::Bench(args) => bench_cmd::bench_cmd(&args).map(|()| true),
         Command::Presets(args) => scenario_cmd::presets_cmd(&args).map(|()| true),
         Command::Run(args) => scenario_cmd::run_cmd(&args),

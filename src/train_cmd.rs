@@ -16,15 +16,42 @@ fn scene_parser() -> impl clap::builder::TypedValueParser<Value = SceneKind> {
         .map(|name| SceneKind::ALL.into_iter().find(|k| k.name() == name).expect("a possible value"))
 }
 
+/// A training scene: a physics scene, or the calibrated reduced-order environment.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum TrainScene {
+    Physics(SceneKind),
+    Calibrated,
+}
+
+/// `train --scene`: the scene names of scenario files, or `calibrated`.
+fn train_scene_parser() -> impl clap::builder::TypedValueParser<Value = TrainScene> {
+    PossibleValuesParser::new(SceneKind::ALL.map(SceneKind::name).into_iter().chain(["calibrated"]))
+        .map(|name| SceneKind::ALL.into_iter().find(|k| k.name() == name).map_or(TrainScene::Calibrated, TrainScene::Physics))
+}
+
 /// Arguments of `peristalsis train`.
 #[derive(clap::Args)]
 pub struct TrainArgs {
     /// Training configuration (TOML; fields of `TrainConfig`).
     #[arg(long)]
     config: Option<PathBuf>,
-    /// Scene: channel-2d, coarse-3d, lumen-3d, paper-3d.
-    #[arg(long, value_parser = scene_parser())]
-    scene: Option<SceneKind>,
+    /// Scene: channel-2d, coarse-3d, lumen-3d, paper-3d, or calibrated (the reduced-order
+    /// environment of --calibration).
+    #[arg(long, value_parser = train_scene_parser())]
+    scene: Option<TrainScene>,
+    /// Calibration file of `--scene calibrated` (written by `peristalsis calibrate`).
+    #[arg(long)]
+    calibration: Option<PathBuf>,
+    /// Greedy evaluation at the three viscosities every N iterations; the kept policy is the
+    /// best of them (0: never, keep the last).
+    #[arg(long)]
+    evaluate_every: Option<usize>,
+    /// Episodes of each greedy evaluation.
+    #[arg(long)]
+    evaluation_episodes: Option<usize>,
+    /// Checkpoint and learning curve every N iterations.
+    #[arg(long)]
+    checkpoint_every: Option<usize>,
     /// Total iterations (with --resume: continue up to this total).
     #[arg(long)]
     iterations: Option<usize>,
@@ -67,7 +94,24 @@ pub struct TrainArgs {
 /// options' overrides.
 fn train_config(args: &TrainArgs) -> Result<TrainConfig> {
     let mut cfg = args.config.as_deref().map_or_else(|| Ok(TrainConfig::default()), TrainConfig::from_file)?;
-    cfg.scene = args.scene.or(cfg.scene);
+    match args.scene {
+        Some(TrainScene::Physics(kind)) => cfg.scene = Some(kind),
+        Some(TrainScene::Calibrated) => {
+            if args.calibration.is_none() && cfg.calibration.is_none() {
+                bail!("--scene calibrated needs --calibration FILE (or `calibration` in the training config)");
+            }
+        }
+        None => {}
+    }
+    if let Some(path) = &args.calibration {
+        if matches!(args.scene, Some(TrainScene::Physics(_))) {
+            bail!("--calibration trains on the calibrated environment: give --scene calibrated (or no --scene)");
+        }
+        cfg.calibration = Some(path.clone());
+    }
+    cfg.evaluate_every = args.evaluate_every.unwrap_or(cfg.evaluate_every);
+    cfg.evaluation_episodes = args.evaluation_episodes.unwrap_or(cfg.evaluation_episodes);
+    cfg.checkpoint_every = args.checkpoint_every.unwrap_or(cfg.checkpoint_every);
     cfg.iterations = args.iterations.unwrap_or(cfg.iterations);
     cfg.episodes = args.episodes.unwrap_or(cfg.episodes);
     cfg.episode_duration = args.episode_duration.unwrap_or(cfg.episode_duration);

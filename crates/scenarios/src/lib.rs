@@ -2,6 +2,7 @@
 //! outputs people look at.
 #![warn(missing_docs)]
 
+pub mod calibrated;
 pub mod control;
 pub mod environment;
 pub mod execute;

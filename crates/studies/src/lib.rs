@@ -26,6 +26,7 @@
 #![warn(missing_docs)]
 
 pub mod bench;
+pub mod calibrate;
 #[cfg(feature = "mpi")]
 pub mod distributed;
 mod errors;

@@ -9,9 +9,14 @@
 use crate::load_scenario;
 use anyhow::{bail, Context, Result};
 use peristalsis_enteric_nn::{AdamParams, FitOptions, Network, NetworkConfig};
-use peristalsis_rl::{CemConfig, CemTrainer, EntericPolicy, Episode, LocalExecutor, PlateauStop, RlError, RolloutBatch, RolloutExecutor};
+use peristalsis_rl::{
+    ActionSelection, CemConfig, CemTrainer, EntericPolicy, EnvironmentFactory, Episode, EvaluationConfig, LocalExecutor, PlateauStop,
+    RlError, RolloutBatch, RolloutExecutor,
+};
+use peristalsis_scenarios::calibrated::environment::CalibratedSettings;
+use peristalsis_scenarios::calibrated::{CalibratedFactory, Calibration};
 use peristalsis_scenarios::control::{Perception, Sensors};
-use peristalsis_scenarios::environment::{EpisodeSettings, InitialSpeed, PeristalsisFactory, WorldBuilder};
+use peristalsis_scenarios::environment::{EpisodeSettings, InitialSpeed, PeristalsisFactory, Viscosity, WorldBuilder};
 use peristalsis_scenarios::execute::{execute, ExecuteOptions};
 use peristalsis_scenarios::output::plot::{line_chart, Chart, Series, SeriesStyle};
 use peristalsis_scenarios::output::{read_csv, write_atomic};
@@ -64,6 +69,21 @@ pub struct TrainConfig {
     pub initial_speed: InitialSpeed,
     /// Stop after this many iterations without improvement of the mean reward (0 = never).
     pub patience: usize,
+    /// Train on the calibrated reduced-order environment of this calibration file (written by
+    /// `peristalsis calibrate`) instead of the physics; the scenario then gives only the speed
+    /// range. Default none.
+    pub calibration: Option<PathBuf>,
+    /// Every this many iterations, evaluate the policy greedily at each of the three
+    /// viscosities of the paper (fixed seeds) on the training environment; the kept policy
+    /// (`policy.json`) is the one with the best mean of those evaluations. 0 = never (then
+    /// `policy.json` is the last iteration's). Default 0.
+    pub evaluate_every: usize,
+    /// Episodes of each greedy evaluation (reset seeds 0, 1, …: with random initial speeds,
+    /// the same starts every time). Default 3; range ≥ 1.
+    pub evaluation_episodes: usize,
+    /// Write the checkpoint, the learning curve and the input ranges every this many
+    /// iterations (and at the end). Default 1; range ≥ 1.
+    pub checkpoint_every: usize,
 }
 
 impl Default for TrainConfig {
@@ -82,6 +102,10 @@ impl Default for TrainConfig {
             delta_v: 1e-3,
             initial_speed: InitialSpeed::Fixed(0.0),
             patience: 0,
+            calibration: None,
+            evaluate_every: 0,
+            evaluation_episodes: 3,
+            checkpoint_every: 1,
         }
     }
 }
@@ -107,6 +131,13 @@ impl TrainConfig {
         }
         if !(self.delta_v.is_finite() && self.delta_v > 0.0 && self.delta_v <= 1.0) {
             bail!("training config: delta_v = {} m/s: must lie in (0, 1] m/s", self.delta_v);
+        }
+        if self.evaluation_episodes == 0 || self.checkpoint_every == 0 {
+            bail!(
+                "training config: evaluation_episodes = {} and checkpoint_every = {}: both must be at least 1",
+                self.evaluation_episodes,
+                self.checkpoint_every
+            );
         }
         if self.iterations == 0 || self.episodes < 2 {
             bail!("training config: need iterations ≥ 1 and episodes ≥ 2 (found {} and {})", self.iterations, self.episodes);
@@ -198,6 +229,8 @@ pub struct TrainOutcome {
     pub last_mean_reward: f64,
     /// Best mean episode reward of any iteration, m/s.
     pub best_mean_reward: f64,
+    /// The best greedy evaluation (the kept policy's), when there were any.
+    pub best_greedy: Option<GreedyRecord>,
     /// The policy file.
     pub policy: PathBuf,
 }
@@ -208,8 +241,49 @@ const INPUT_RANGES_FILE: &str = "input_ranges.json";
 
 /// Trains (or resumes) a policy into `out`: checkpoint after every iteration, learning
 /// curve CSV and plot, `policy.json`, and the policy map over the inputs the episodes saw.
+/// With `calibration` set in the config, on the calibrated environment ([`calibrated_factory`]).
 pub fn train(cfg: &TrainConfig, out: &Path, resume: bool, progress: bool) -> Result<TrainOutcome> {
+    if cfg.calibration.is_some() {
+        let (factory, scenario) = calibrated_factory(cfg)?;
+        let sensors = factory.settings.sensors;
+        return train_loop(cfg, &factory, || new_trainer_for(cfg, &scenario, sensors), out, resume, progress, &mut LocalExecutor);
+    }
     train_with(cfg, &training_setup(cfg)?, out, resume, progress, &mut LocalExecutor)
+}
+
+/// The calibrated environment of a training config with `calibration` set: the model of the
+/// calibration file, the config's episode settings (its decision interval must be the
+/// calibration's), the scenario's speed range, the paper's viscosity range. Also returns the
+/// episode scenario.
+pub fn calibrated_factory(cfg: &TrainConfig) -> Result<(CalibratedFactory, Scenario)> {
+    let path = cfg.calibration.as_deref().context("training config: calibration is not set")?;
+    let calibration = Calibration::load(path, None)?;
+    if (cfg.decision_interval - calibration.model.decision_interval).abs() > 1e-12 {
+        bail!(
+            "training config: decision_interval = {} s, but calibration {} was fitted at {} s",
+            cfg.decision_interval,
+            path.display(),
+            calibration.model.decision_interval
+        );
+    }
+    if cfg.perception != Perception::Stretch {
+        bail!("training config: perception = {:?}: the calibrated environment models the stretch sensors only", cfg.perception);
+    }
+    let scenario = training_scenario(cfg)?;
+    let Some(rule) = scenario.wave.rule() else {
+        bail!("scenario `{}` is not a policy scenario (wave.control must be \"policy\")", scenario.name)
+    };
+    cfg.initial_speed.validate("initial_speed", rule.speed_min, rule.speed_max).map_err(|e| anyhow::anyhow!("training config: {e}"))?;
+    let settings =
+        CalibratedSettings { duration: cfg.episode_duration, initial_speed: cfg.initial_speed, rule, sensors: calibration.sensors };
+    let factory = CalibratedFactory {
+        model: Arc::new(calibration.model),
+        settings,
+        viscosity_range: peristalsis_core::paper::TRAINING_VISCOSITY_RANGE,
+    };
+    // Fails here, not in the first episode, if the duration does not fit the model.
+    factory.create(&Viscosity(peristalsis_core::paper::VISCOSITIES[0])).map_err(|e| anyhow::anyhow!("training config: {e}"))?;
+    Ok((factory, scenario))
 }
 
 /// [`train`] from a set-up made by [`training_setup`], with the rollouts of every iteration
@@ -225,10 +299,77 @@ pub fn train_with<X>(
 where
     X: RolloutExecutor<EntericPolicy, PeristalsisFactory>,
 {
+    train_loop(cfg, &setup.factory, || new_trainer(cfg, &setup.scenario), out, resume, progress, executor)
+}
+
+/// The files of the greedy evaluations (in the training directory).
+const GREEDY_FILE: &str = "greedy_curve.json";
+
+/// One greedy evaluation during training: the mean return (v_COM, m/s) at each of
+/// [`peristalsis_core::paper::VISCOSITIES`] and their mean.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GreedyRecord {
+    /// Iterations completed when it was taken.
+    pub iteration: usize,
+    /// Mean greedy return at each viscosity, m/s.
+    pub returns: Vec<f64>,
+    /// Their mean, m/s.
+    pub mean: f64,
+}
+
+/// The greedy evaluation of `policy` at the paper's three viscosities (fixed seeds).
+pub fn greedy_evaluation<F>(policy: &EntericPolicy, factory: &F, cfg: &TrainConfig, iteration: usize) -> Result<GreedyRecord>
+where
+    F: EnvironmentFactory<Context = Viscosity>,
+{
+    let config = EvaluationConfig {
+        episodes: cfg.evaluation_episodes,
+        seed: 0,
+        selection: ActionSelection::Greedy,
+        max_steps: ((cfg.episode_duration / cfg.decision_interval).round() as usize).max(1) + 1,
+    };
+    let returns = peristalsis_core::paper::VISCOSITIES
+        .iter()
+        .map(|&mu| Ok(peristalsis_rl::evaluate(policy, factory, &Viscosity(mu), &config)?.mean()))
+        .collect::<Result<Vec<f64>>>()?;
+    let mean = returns.iter().sum::<f64>() / returns.len() as f64;
+    Ok(GreedyRecord { iteration, returns, mean })
+}
+
+/// The greedy records as CSV (m/s).
+fn greedy_csv(records: &[GreedyRecord]) -> String {
+    let mut table = peristalsis_core::table::Table::new(["iteration", "greedy_low", "greedy_mid", "greedy_high", "greedy_mean"]);
+    for r in records {
+        let mut row = vec![r.iteration.to_string()];
+        row.extend(r.returns.iter().map(f64::to_string));
+        row.push(r.mean.to_string());
+        table.push(row);
+    }
+    table.to_csv()
+}
+
+/// The training loop of any environment whose context is the viscosity: iterations through
+/// `executor`, checkpoints, the learning curve, the greedy evaluations and the kept policy.
+#[allow(clippy::too_many_lines)]
+fn train_loop<F, X>(
+    cfg: &TrainConfig,
+    factory: &F,
+    fresh: impl FnOnce() -> Result<CemTrainer<EntericPolicy>>,
+    out: &Path,
+    resume: bool,
+    progress: bool,
+    executor: &mut X,
+) -> Result<TrainOutcome>
+where
+    F: EnvironmentFactory<Context = Viscosity>,
+    X: RolloutExecutor<EntericPolicy, F>,
+{
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let checkpoint = out.join("checkpoint.json");
     let ranges_path = out.join(INPUT_RANGES_FILE);
+    let greedy_path = out.join(GREEDY_FILE);
     let mut ranges = InputRanges::default();
+    let mut greedy: Vec<GreedyRecord> = Vec::new();
     let mut trainer = if resume {
         let mut t: CemTrainer<EntericPolicy> =
             CemTrainer::resume(&checkpoint).with_context(|| format!("resuming from {}", checkpoint.display()))?;
@@ -236,9 +377,13 @@ where
         if let Ok(text) = std::fs::read_to_string(&ranges_path) {
             ranges = serde_json::from_str(&text).with_context(|| format!("parsing {}", ranges_path.display()))?;
         }
+        if let Ok(text) = std::fs::read_to_string(&greedy_path) {
+            greedy = serde_json::from_str(&text).with_context(|| format!("parsing {}", greedy_path.display()))?;
+            greedy.retain(|r| r.iteration <= t.completed_iterations());
+        }
         t
     } else {
-        new_trainer(cfg, &setup.scenario)?
+        fresh()?
     };
     let perception = Perception::of_network(&trainer.policy().network);
     let bar = crate::progress::bar(
@@ -247,47 +392,101 @@ where
         "train [{bar:40}] iteration {pos}/{len}  {msg}  elapsed {elapsed}  ETA {eta}",
     );
     bar.set_position(trainer.completed_iterations() as u64);
+    let save = |trainer: &CemTrainer<EntericPolicy>, ranges: &InputRanges, greedy: &[GreedyRecord]| -> Result<()> {
+        trainer.save_checkpoint(&checkpoint)?;
+        write_atomic(&ranges_path, serde_json::to_string_pretty(ranges)?.as_bytes())?;
+        write_atomic(&greedy_path, serde_json::to_string(greedy)?.as_bytes())?;
+        write_atomic(out.join("greedy_curve.csv"), greedy_csv(greedy).as_bytes())?;
+        trainer.write_curve_csv(out.join("learning_curve.csv"))?;
+        Ok(())
+    };
+    let best_mean = |greedy: &[GreedyRecord]| greedy.iter().map(|r| r.mean).fold(f64::NEG_INFINITY, f64::max);
+    if cfg.evaluate_every > 0 && greedy.is_empty() {
+        // The untrained start is a candidate too.
+        let record = greedy_evaluation(trainer.policy(), factory, cfg, trainer.completed_iterations())?;
+        trainer.policy().network.save(out.join("policy.json"))?;
+        greedy.push(record);
+    }
     while trainer.completed_iterations() < cfg.iterations && trainer.stop_reason().is_none() {
         let mut recording = Recording { inner: &mut *executor, ranges: &mut ranges, perception };
-        let rec = trainer.run_iteration_with(&setup.factory, &mut recording)?.clone();
-        trainer.save_checkpoint(&checkpoint)?;
-        write_atomic(&ranges_path, serde_json::to_string_pretty(&ranges)?.as_bytes())?;
-        trainer.write_curve_csv(out.join("learning_curve.csv"))?;
-        bar.set_position(trainer.completed_iterations() as u64);
+        let rec = trainer.run_iteration_with(factory, &mut recording)?.clone();
+        let done = trainer.completed_iterations();
+        if cfg.evaluate_every > 0 && done % cfg.evaluate_every == 0 {
+            let record = greedy_evaluation(trainer.policy(), factory, cfg, done)?;
+            if record.mean > best_mean(&greedy) {
+                trainer.policy().network.save(out.join("policy.json"))?;
+            }
+            greedy.push(record);
+        }
+        if done % cfg.checkpoint_every == 0 || done >= cfg.iterations {
+            save(&trainer, &ranges, &greedy)?;
+        }
+        bar.set_position(done as u64);
         bar.set_message(format!(
-            "reward {:.3} cm/s (max {:.3}), {} trips, μ = {}",
+            "reward {:.3} cm/s (max {:.3}), {} trips, μ = {}{}",
             100.0 * rec.reward_mean,
             100.0 * rec.reward_max,
             rec.guard_trips,
-            rec.context
+            rec.context,
+            greedy.last().map_or(String::new(), |g| format!(", greedy {:.3} cm/s", 100.0 * g.mean))
         ));
     }
     bar.finish_and_clear();
-    trainer.policy().network.save(out.join("policy.json"))?;
+    save(&trainer, &ranges, &greedy)?;
+    trainer.policy().network.save(out.join("policy_last.json"))?;
+    if cfg.evaluate_every == 0 {
+        trainer.policy().network.save(out.join("policy.json"))?;
+    }
+    let kept = Network::load(out.join("policy.json")).with_context(|| format!("reading {}/policy.json", out.display()))?;
     if !ranges.ranges.is_empty() {
-        write_policy_map(&trainer.policy().network, perception, &ranges, out)?;
+        write_policy_map(&kept, perception, &ranges, out)?;
     }
     let curve = trainer.curve();
-    let pts = |f: fn(&peristalsis_rl::IterationRecord) -> f64| curve.iter().map(|r| (r.iteration as f64, 100.0 * f(r))).collect::<Vec<_>>();
+    let pts =
+        |f: fn(&peristalsis_rl::IterationRecord) -> f64| curve.iter().map(|r| (r.iteration as f64 + 1.0, 100.0 * f(r))).collect::<Vec<_>>();
+    let mut series = vec![
+        Series { name: "mean".into(), points: pts(|r| r.reward_mean), style: SeriesStyle::Line },
+        Series { name: "max".into(), points: pts(|r| r.reward_max), style: SeriesStyle::Line },
+        Series { name: "elite bound".into(), points: pts(|r| r.elite_bound), style: SeriesStyle::Line },
+    ];
+    for (i, tag) in ["greedy, low μ", "greedy, mid μ", "greedy, high μ"].into_iter().enumerate() {
+        if !greedy.is_empty() {
+            let points = greedy.iter().map(|r| (r.iteration as f64, 100.0 * r.returns[i])).collect();
+            series.push(Series { name: tag.into(), points, style: SeriesStyle::Line });
+        }
+    }
     line_chart(
         out.join("learning_curve"),
         &Chart {
             title: "cross-entropy training".into(),
             x_label: "iteration".into(),
             y_label: "episode v_COM [cm/s]".into(),
-            series: vec![
-                Series { name: "mean".into(), points: pts(|r| r.reward_mean), style: SeriesStyle::Line },
-                Series { name: "max".into(), points: pts(|r| r.reward_max), style: SeriesStyle::Line },
-                Series { name: "elite bound".into(), points: pts(|r| r.elite_bound), style: SeriesStyle::Line },
-            ],
+            series,
             ..Chart::default()
         },
     )?;
+    let draws: Vec<(f64, f64)> = curve
+        .iter()
+        .filter_map(|r| r.context.split_whitespace().next()?.parse::<f64>().ok().map(|mu| (r.iteration as f64 + 1.0, mu.log10())))
+        .collect();
+    if !draws.is_empty() {
+        line_chart(
+            out.join("viscosity_draws"),
+            &Chart {
+                title: "each iteration's viscosity (log-uniform in [7.8e-3, 7.8e-1] Pa·s)".into(),
+                x_label: "iteration".into(),
+                y_label: "log10 μ [Pa·s]".into(),
+                series: vec![Series { name: "drawn".into(), points: draws, style: SeriesStyle::Points }],
+                ..Chart::default()
+            },
+        )?;
+    }
     Ok(TrainOutcome {
         iterations: trainer.completed_iterations(),
         stop: trainer.stop_reason().map_or("iteration limit".to_string(), |r| r.to_string()),
         last_mean_reward: curve.last().map_or(f64::NAN, |r| r.reward_mean),
         best_mean_reward: curve.iter().map(|r| r.reward_mean).fold(f64::NEG_INFINITY, f64::max),
+        best_greedy: greedy.iter().max_by(|a, b| a.mean.total_cmp(&b.mean)).cloned(),
         policy: out.join("policy.json"),
     })
 }
@@ -299,7 +498,12 @@ where
 pub fn new_trainer(cfg: &TrainConfig, scenario: &Scenario) -> Result<CemTrainer<EntericPolicy>> {
     let mut probe = Vec::new();
     scenario.build()?.receiving_strains(&mut probe);
-    let inputs = cfg.perception.inputs(probe.len());
+    new_trainer_for(cfg, scenario, probe.len())
+}
+
+/// [`new_trainer`] for a scene whose receiving segment has `sensors` stretch sensors.
+pub fn new_trainer_for(cfg: &TrainConfig, _scenario: &Scenario, sensors: usize) -> Result<CemTrainer<EntericPolicy>> {
+    let inputs = cfg.perception.inputs(sensors);
     let shape = match cfg.perception {
         Perception::Stretch => NetworkConfig::ens(inputs),
         Perception::Omniscient | Perception::OmniscientMotion => NetworkConfig::omniscient(inputs),
@@ -381,12 +585,12 @@ struct Recording<'a, X> {
     perception: Perception,
 }
 
-impl<X: RolloutExecutor<EntericPolicy, PeristalsisFactory>> RolloutExecutor<EntericPolicy, PeristalsisFactory> for Recording<'_, X> {
+impl<F: EnvironmentFactory, X: RolloutExecutor<EntericPolicy, F>> RolloutExecutor<EntericPolicy, F> for Recording<'_, X> {
     fn run(
         &mut self,
         policy: &EntericPolicy,
-        factory: &PeristalsisFactory,
-        context: &<PeristalsisFactory as peristalsis_rl::EnvironmentFactory>::Context,
+        factory: &F,
+        context: &F::Context,
         batch: &RolloutBatch,
     ) -> std::result::Result<Vec<Episode>, RlError> {
         let episodes = self.inner.run(policy, factory, context, batch)?;

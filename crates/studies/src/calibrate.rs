@@ -1,0 +1,367 @@
+//! Calibrating the reduced-order training environment against the paper's scene: the runs it
+//! is fitted on and qualified against ([`plan`], recorded by [`record`] and cached), the fit and
+//! the qualification table ([`calibrate`]).
+//!
+//! A recorded run is an episode of the training scenario (`training` for the paper's wall,
+//! `training-sealed` for the sealed wall) at one of the three viscosities of
+//! [`paper::VISCOSITIES`], 10 s after settling, whose actions are all "keep" (a fixed wave)
+//! or a random sequence ([`peristalsis_scenarios::calibrated::random_actions`]); one sample
+//! per decision interval (0.1 s): the mean receiving-segment strain, the luminal centre of
+//! mass, the wave's speed and position.
+
+use crate::train::{training_setup, TrainConfig};
+use anyhow::{bail, Context, Result};
+use peristalsis_core::paper;
+use peristalsis_core::table::Table;
+use peristalsis_rl::Environment;
+use peristalsis_scenarios::calibrated::file::{HeldOutRow, OptimumRow, Qualification};
+use peristalsis_scenarios::calibrated::{fit, ActionPlan, Calibration, ModelForm, ReducedModel, RunPlan, Trace};
+use peristalsis_scenarios::environment::{InitialSpeed, PeristalsisEnvironment};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The wall model a calibration is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WallModel {
+    /// The paper's wall (`training`).
+    Paper,
+    /// The sealed wall (`training-sealed`).
+    Sealed,
+}
+
+impl WallModel {
+    /// The name on the command line and in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            WallModel::Paper => "paper",
+            WallModel::Sealed => "sealed",
+        }
+    }
+
+    /// The training scenario (preset) of this wall.
+    pub fn training_scenario(self) -> &'static str {
+        match self {
+            WallModel::Paper => "training",
+            WallModel::Sealed => "training-sealed",
+        }
+    }
+}
+
+impl std::str::FromStr for WallModel {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "paper" => Ok(WallModel::Paper),
+            "sealed" => Ok(WallModel::Sealed),
+            other => Err(format!("`{other}`: the wall model is `paper` or `sealed`")),
+        }
+    }
+}
+
+/// Duration of every recorded run, s (the qualification asks for ≥ 10 s held-out runs).
+pub const RUN_DURATION: f64 = 10.0;
+
+/// The runs of a calibration, the same for both walls. Per viscosity, fitted on: two random
+/// action sequences (from rest and from 3 cm/s) and fixed waves at 3 and 6 cm/s (at the high
+/// viscosity 3 cm/s only); held out: three random sequences with other seeds (from rest, 2 and
+/// 5 cm/s). 10 s each: 26 runs, about 4 CPU-hours of the paper scene with the paper's wall on
+/// a shared machine (docs/learning.md).
+pub fn plan() -> Vec<RunPlan> {
+    let mut runs = Vec::new();
+    let tags = ["low", "mid", "high"];
+    for (held_out, starts, seed0) in [(false, &[0.0, 0.03][..], 1000), (true, &[0.0, 0.02, 0.05][..], 2000)] {
+        for (i, &viscosity) in paper::VISCOSITIES.iter().enumerate() {
+            if !held_out {
+                let fixed: &[f64] = if i < 2 { &[0.03, 0.06] } else { &[0.03] };
+                for &v in fixed {
+                    runs.push(RunPlan {
+                        name: format!("fixed-{}-{:.0}cm", tags[i], 100.0 * v),
+                        viscosity,
+                        duration: RUN_DURATION,
+                        initial_speed: v,
+                        actions: ActionPlan::Fixed,
+                        held_out,
+                    });
+                }
+            }
+            for (j, &v0) in starts.iter().enumerate() {
+                let seed = seed0 + 10 * i as u64 + j as u64;
+                runs.push(RunPlan {
+                    name: format!("{}-{}-{seed}", if held_out { "held" } else { "fit" }, tags[i]),
+                    viscosity,
+                    duration: RUN_DURATION,
+                    initial_speed: v0,
+                    actions: ActionPlan::Random { seed },
+                    held_out,
+                });
+            }
+        }
+    }
+    runs
+}
+
+/// The cache file of a run: `<data>/<wall>/<name>.json`.
+pub fn trace_path(data: &Path, wall: WallModel, run: &RunPlan) -> PathBuf {
+    data.join(wall.name()).join(format!("{}.json", run.name))
+}
+
+/// The format tag of a cached trace.
+const TRACE_FORMAT: &str = "peristalsis-calibration-trace";
+
+/// Reads the cached trace of `run`, if there is one recorded for this very plan.
+pub fn cached(data: &Path, wall: WallModel, run: &RunPlan) -> Option<Trace> {
+    let trace: Trace = peristalsis_enteric_nn::file::read_versioned_json(&trace_path(data, wall, run), TRACE_FORMAT, 1).ok()?;
+    (trace.plan == *run).then_some(trace)
+}
+
+/// Records `run` on the paper scene with `wall` (or returns its cached trace) and caches it.
+pub fn record(data: &Path, wall: WallModel, run: &RunPlan, progress: bool) -> Result<Trace> {
+    if let Some(trace) = cached(data, wall, run) {
+        return Ok(trace);
+    }
+    let cfg = TrainConfig { scenario: wall.training_scenario().into(), episode_duration: run.duration, ..TrainConfig::default() };
+    let setup = training_setup(&cfg)?;
+    let mut settings = setup.factory.settings.clone();
+    settings.initial_speed = InitialSpeed::Fixed(run.initial_speed);
+    let decisions = (run.duration / settings.decision_interval).round() as usize;
+    let actions = run.action_sequence(decisions);
+    let started = Instant::now();
+    let mut env = PeristalsisEnvironment::new(setup.factory.builder.clone(), run.viscosity, settings.clone());
+    let mean = |obs: &[f64]| obs.iter().sum::<f64>() / obs.len().max(1) as f64;
+    let obs = env.reset(0)?;
+    let sensors = obs.len();
+    let sim = env.simulation().context("the environment has a world after reset")?;
+    let axial_pitch = sim.axial_pitch();
+    let mut trace = Trace {
+        plan: run.clone(),
+        decision_interval: settings.decision_interval,
+        axial_pitch,
+        sensors,
+        actions: Vec::with_capacity(decisions),
+        wave_speed: Vec::with_capacity(decisions),
+        wave_position: vec![sim.actuator().position],
+        strain: vec![mean(&obs)],
+        com: vec![sim.luminal_com()],
+        wall_seconds: 0.0,
+    };
+    for (k, &action) in actions.iter().enumerate() {
+        let step = env.step(action)?;
+        if let Some(trip) = env.guard_trip() {
+            bail!("run {} ({} wall): the guard tripped at decision {k}: {trip}", run.name, wall.name());
+        }
+        let sim = env.simulation().context("the environment has a world")?;
+        trace.actions.push(action);
+        trace.wave_speed.push(sim.actuator().wave_speed);
+        trace.wave_position.push(sim.actuator().position);
+        trace.strain.push(mean(&step.obs));
+        trace.com.push(sim.luminal_com());
+        if progress && (k + 1) % 10 == 0 {
+            eprintln!(
+                "{} [{}]: t = {:.1} s, v_WAVE = {:.1} cm/s, ε = {:.1}%, wall {:.0} s",
+                run.name,
+                wall.name(),
+                (k + 1) as f64 * settings.decision_interval,
+                100.0 * sim.actuator().wave_speed,
+                100.0 * mean(&step.obs),
+                started.elapsed().as_secs_f64()
+            );
+        }
+        if step.terminated {
+            break;
+        }
+    }
+    trace.wall_seconds = started.elapsed().as_secs_f64();
+    let path = trace_path(data, wall, run);
+    std::fs::create_dir_all(path.parent().expect("a cache file has a directory"))
+        .with_context(|| format!("creating {}", path.display()))?;
+    peristalsis_enteric_nn::file::write_versioned_json(&path, TRACE_FORMAT, 1, &trace)?;
+    Ok(trace)
+}
+
+/// The model form `calibrate` fits (docs/decisions.md, "The calibrated environment's model
+/// form"): two lags of ε and v_COM, three of the speed's hat basis on 0, 1, …, 10 cm/s,
+/// coefficients quadratic in log viscosity (the three recorded viscosities), one ripple
+/// harmonic and five onset terms.
+pub fn default_form() -> ModelForm {
+    ModelForm {
+        output_lags: 2,
+        input_lags: 3,
+        speed_knots: (0..=10).map(|i| f64::from(i) * 0.01).collect(),
+        viscosity_reference: paper::VISCOSITIES[1],
+        viscosity_degree: 2,
+        ripple_harmonics: 1,
+        onset_terms: 5,
+    }
+}
+
+/// The ridge λ `calibrate` fits with (relative to the scaled columns, fit module docs).
+pub const DEFAULT_RIDGE: f64 = 1e-6;
+
+/// Decisions per 0.5-s window of the qualification.
+const WINDOW: usize = 5;
+/// ε tolerance of the held-out runs: RMS of the 0.5-s means, percentage points.
+pub const STRAIN_TOLERANCE_PP: f64 = 2.0;
+/// v_COM tolerance of the held-out runs and of the transfer: relative part.
+pub const VELOCITY_TOLERANCE: f64 = 0.2;
+/// v_COM tolerance: the absolute floor, m/s (0.1 cm/s).
+pub const VELOCITY_FLOOR: f64 = 1e-3;
+
+/// Means over consecutive windows of `n` values (a last partial window is dropped).
+pub fn window_means(values: &[f64], n: usize) -> Vec<f64> {
+    values.chunks_exact(n).map(|c| c.iter().sum::<f64>() / n as f64).collect()
+}
+
+fn rms(values: impl Iterator<Item = f64>) -> f64 {
+    let (sum, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v * v, n + 1));
+    (sum / n.max(1) as f64).sqrt()
+}
+
+/// The model's run under a recorded run's wave speeds against the recording: the 0.5-s
+/// means of ε (samples after each interval) and of v_COM.
+pub fn held_out_row(model: &ReducedModel, trace: &Trace) -> HeldOutRow {
+    let (strain, velocity) = model.simulate(trace.plan.viscosity, &trace.wave_speed);
+    let paper_w = trace.com_velocity();
+    let (me, pe) = (window_means(&strain[1..], WINDOW), window_means(&trace.strain[1..], WINDOW));
+    let (mw, pw) = (window_means(&velocity, WINDOW), window_means(&paper_w, WINDOW));
+    let strain_rms_pp = 100.0 * rms(me.iter().zip(&pe).map(|(a, b)| a - b));
+    let velocity_rms = rms(mw.iter().zip(&pw).map(|(a, b)| a - b));
+    let tolerance = (VELOCITY_TOLERANCE * rms(pw.iter().copied())).max(VELOCITY_FLOOR);
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    HeldOutRow {
+        run: trace.plan.name.clone(),
+        viscosity: trace.plan.viscosity,
+        duration: trace.intervals() as f64 * trace.decision_interval,
+        strain_rms_pp,
+        velocity_rms: 100.0 * velocity_rms,
+        velocity_tolerance: 100.0 * tolerance,
+        paper_velocity: 100.0 * mean(&paper_w),
+        model_velocity: 100.0 * mean(&velocity),
+        passed: strain_rms_pp <= STRAIN_TOLERANCE_PP && velocity_rms <= tolerance,
+    }
+}
+
+/// The fixed-wave sweep's v* on the paper scene, m/s, at [`paper::VISCOSITIES`]: 10-s runs
+/// at 1, 2, …, 10 cm/s, plateau = the last 3 s (docs/replicability.md: 5, 3, 3 cm/s for the
+/// paper's wall; docs/speed-accuracy.md: the top of the range, 10 cm/s, at every viscosity
+/// for the sealed wall).
+pub fn paper_scene_optima(wall: WallModel) -> [f64; 3] {
+    match wall {
+        WallModel::Paper => [0.05, 0.03, 0.03],
+        WallModel::Sealed => [0.10, 0.10, 0.10],
+    }
+}
+
+/// The model's fixed-wave sweep at each viscosity, as the paper scene's (10 s, plateau over
+/// the last 3 s, 1–10 cm/s), against the paper scene's v*.
+pub fn optimum_rows(model: &ReducedModel, wall: WallModel) -> Vec<OptimumRow> {
+    let steps = (RUN_DURATION / model.decision_interval).round() as usize;
+    let plateau = (3.0 / model.decision_interval).round() as usize;
+    paper::VISCOSITIES
+        .iter()
+        .zip(paper_scene_optima(wall))
+        .map(|(&viscosity, paper_optimum)| {
+            let curve: Vec<f64> = (1..=10)
+                .map(|i| {
+                    let (_, w) = model.simulate(viscosity, &vec![f64::from(i) * 0.01; steps]);
+                    w[steps - plateau..].iter().sum::<f64>() / plateau as f64
+                })
+                .collect();
+            let best = (0..curve.len()).max_by(|&a, &b| curve[a].total_cmp(&curve[b])).expect("ten speeds");
+            let model_optimum = (best + 1) as f64;
+            OptimumRow {
+                viscosity,
+                paper_optimum: 100.0 * paper_optimum,
+                model_optimum,
+                model_curve: curve.iter().map(|w| 100.0 * w).collect(),
+                passed: (model_optimum - 100.0 * paper_optimum).abs() < 0.5,
+            }
+        })
+        .collect()
+}
+
+/// Fits the model to the recorded runs of `plan` that are not held out and qualifies it on
+/// those that are.
+pub fn fit_and_qualify(wall: WallModel, traces: &[Trace], form: &ModelForm, ridge: f64) -> Result<Calibration> {
+    let fitted: Vec<&Trace> = traces.iter().filter(|t| !t.plan.held_out).collect();
+    let held: Vec<&Trace> = traces.iter().filter(|t| t.plan.held_out).collect();
+    let model = fit(form, &fitted, ridge)?;
+    let qualification = Qualification {
+        held_out: held.iter().map(|t| held_out_row(&model, t)).collect(),
+        optima: optimum_rows(&model, wall),
+        transfer: Vec::new(),
+    };
+    Ok(Calibration {
+        wall: wall.name().into(),
+        scenario: wall.training_scenario().into(),
+        sensors: traces.first().map_or(0, |t| t.sensors),
+        ridge,
+        fitted_on: fitted.iter().map(|t| t.plan.name.clone()).collect(),
+        held_out: held.iter().map(|t| t.plan.name.clone()).collect(),
+        model,
+        qualification,
+    })
+}
+
+/// The qualification as tables (Markdown): held-out runs, fixed-wave optima, transfer.
+pub fn qualification_tables(q: &Qualification) -> String {
+    let mut held = Table::new([
+        "run",
+        "μ [Pa·s]",
+        "duration [s]",
+        "ε RMS [pp] (≤ 2)",
+        "v_COM RMS [cm/s]",
+        "tolerance [cm/s]",
+        "paper-scene mean v_COM [cm/s]",
+        "model mean v_COM [cm/s]",
+        "passed",
+    ]);
+    for r in &q.held_out {
+        held.push([
+            r.run.clone(),
+            format!("{:.3e}", r.viscosity),
+            format!("{:.1}", r.duration),
+            format!("{:.2}", r.strain_rms_pp),
+            format!("{:.3}", r.velocity_rms),
+            format!("{:.3}", r.velocity_tolerance),
+            format!("{:.3}", r.paper_velocity),
+            format!("{:.3}", r.model_velocity),
+            yes_no(r.passed),
+        ]);
+    }
+    let mut optima =
+        Table::new(["μ [Pa·s]", "paper-scene v* [cm/s]", "model v* [cm/s]", "model plateau v_COM at 1..10 cm/s [cm/s]", "passed"]);
+    for r in &q.optima {
+        optima.push([
+            format!("{:.3e}", r.viscosity),
+            format!("{:.0}", r.paper_optimum),
+            format!("{:.0}", r.model_optimum),
+            r.model_curve.iter().map(|w| format!("{w:.2}")).collect::<Vec<_>>().join(" "),
+            yes_no(r.passed),
+        ]);
+    }
+    let mut out = format!("held-out runs\n\n{}\nfixed-wave optima\n\n{}", held.to_markdown(), optima.to_markdown());
+    if !q.transfer.is_empty() {
+        let mut transfer =
+            Table::new(["policy", "μ [Pa·s]", "duration [s]", "predicted v_COM [cm/s]", "paper-scene v_COM [cm/s]", "passed"]);
+        for r in &q.transfer {
+            transfer.push([
+                r.policy.clone(),
+                format!("{:.3e}", r.viscosity),
+                format!("{:.1}", r.duration),
+                format!("{:.3}", r.predicted),
+                format!("{:.3}", r.measured),
+                yes_no(r.passed),
+            ]);
+        }
+        out.push_str(&format!("\ntransfer\n\n{}", transfer.to_markdown()));
+    }
+    out.push_str(&format!("\nqualified: {}\n", yes_no(q.passed())));
+    out
+}
+
+fn yes_no(b: bool) -> String {
+    if b { "yes" } else { "NO" }.to_string()
+}
