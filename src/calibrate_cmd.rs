@@ -3,7 +3,11 @@
 //! qualification (library: `peristalsis_studies::calibrate`).
 
 use anyhow::{Context, Result};
-use peristalsis_studies::calibrate::{cached, default_form, fit_and_qualify, plan, qualification_tables, record, WallModel, DEFAULT_RIDGE};
+use peristalsis_scenarios::calibrated::Calibration;
+use peristalsis_studies::calibrate::{
+    cached, default_form, fit_and_qualify, plan, qualification_tables, record, record_on, save_trace, transfer_rows, WallModel,
+    DEFAULT_RIDGE,
+};
 use std::path::PathBuf;
 
 /// Arguments of `peristalsis calibrate`.
@@ -30,6 +34,19 @@ pub struct CalibrateArgs {
     /// Also hold these fitting runs out of the fit (comma-separated names; cross-validation).
     #[arg(long, value_delimiter = ',')]
     hold_out: Vec<String>,
+    /// Evaluate these trained policies (comma-separated files) greedily on the paper scene and
+    /// on the model of the calibration --out (5 s from rest at the three viscosities) and store
+    /// the transfer rows in it; nothing is refitted.
+    #[arg(long, value_delimiter = ',')]
+    transfer: Vec<PathBuf>,
+    /// Initial wave speed of the transfer episodes, m/s.
+    #[arg(long, default_value_t = 0.0)]
+    transfer_initial_speed: f64,
+    /// Record the runs named by --only with this training scenario (file or preset) into
+    /// `<data>/<scenario>/` instead (e.g. `training-fast`, the 2D channel: the deliberately
+    /// wrong environment of the qualification test); nothing is fitted.
+    #[arg(long)]
+    record_scenario: Option<String>,
     /// Ridge λ of the fit.
     #[arg(long, default_value_t = DEFAULT_RIDGE)]
     ridge: f64,
@@ -37,6 +54,30 @@ pub struct CalibrateArgs {
 
 /// Records, fits and qualifies.
 pub fn calibrate_cmd(args: &CalibrateArgs) -> Result<bool> {
+    if !args.transfer.is_empty() {
+        let out = args.out.as_ref().context("--transfer needs --out: the calibration file to check and update")?;
+        let mut calibration = Calibration::load(out, Some(args.model.name()))?;
+        for policy in &args.transfer {
+            let rows = transfer_rows(&calibration, policy, 5.0, args.transfer_initial_speed)?;
+            let tag = format!("{} (from {} cm/s)", policy.display(), 100.0 * args.transfer_initial_speed);
+            calibration.qualification.transfer.retain(|r| r.policy != tag);
+            calibration.qualification.transfer.extend(rows);
+        }
+        println!("{}", qualification_tables(&calibration.qualification));
+        calibration.save(out)?;
+        println!("wrote {}", out.display());
+        return Ok(calibration.qualification.passed());
+    }
+    if let Some(scenario) = &args.record_scenario {
+        for run in plan().iter().filter(|r| args.only.contains(&r.name)) {
+            let trace = record_on(scenario, run, true)?;
+            let path = args.data.join(scenario).join(format!("{}.json", run.name));
+            std::fs::create_dir_all(args.data.join(scenario))?;
+            save_trace(&path, &trace)?;
+            eprintln!("{}: {} decisions, {:.0} s wall -> {}", run.name, trace.intervals(), trace.wall_seconds, path.display());
+        }
+        return Ok(true);
+    }
     let mut traces = Vec::new();
     for run in plan().iter().filter(|r| args.only.is_empty() || args.only.contains(&r.name)) {
         let trace = if args.cached_only {
@@ -65,7 +106,14 @@ pub fn calibrate_cmd(args: &CalibrateArgs) -> Result<bool> {
         calibration.held_out.join(", ")
     );
     println!("{}", qualification_tables(&calibration.qualification));
+    let mut calibration = calibration;
     if let Some(out) = &args.out {
+        // A refit of the same model keeps the transfer rows measured for it.
+        if let Ok(previous) = Calibration::load(out, Some(args.model.name())) {
+            if previous.model == calibration.model {
+                calibration.qualification.transfer = previous.qualification.transfer;
+            }
+        }
         calibration.save(out).with_context(|| format!("writing {}", out.display()))?;
         println!("wrote {}", out.display());
     }

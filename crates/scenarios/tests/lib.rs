@@ -1,5 +1,6 @@
 //! Integration tests of the scenarios crate (one test binary).
 
+mod calibrated;
 mod environment;
 mod lammps;
 mod output;

@@ -13,12 +13,19 @@ use crate::train::{training_setup, TrainConfig};
 use anyhow::{bail, Context, Result};
 use peristalsis_core::paper;
 use peristalsis_core::table::Table;
+use peristalsis_enteric_nn::{AdamParams, Network};
 use peristalsis_rl::Environment;
-use peristalsis_scenarios::calibrated::file::{HeldOutRow, OptimumRow, Qualification};
+use peristalsis_rl::{ActionSelection, EntericPolicy, EvaluationConfig};
+use peristalsis_scenarios::calibrated::environment::CalibratedSettings;
+use peristalsis_scenarios::calibrated::file::{HeldOutRow, OptimumRow, Qualification, TransferRow};
+use peristalsis_scenarios::calibrated::CalibratedFactory;
 use peristalsis_scenarios::calibrated::{fit, ActionPlan, Calibration, ModelForm, ReducedModel, RunPlan, Trace};
+use peristalsis_scenarios::environment::Viscosity;
 use peristalsis_scenarios::environment::{InitialSpeed, PeristalsisEnvironment};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// The wall model a calibration is for.
@@ -122,7 +129,27 @@ pub fn record(data: &Path, wall: WallModel, run: &RunPlan, progress: bool) -> Re
     if let Some(trace) = cached(data, wall, run) {
         return Ok(trace);
     }
-    let cfg = TrainConfig { scenario: wall.training_scenario().into(), episode_duration: run.duration, ..TrainConfig::default() };
+    let trace = record_on(wall.training_scenario(), run, progress)?;
+    let path = trace_path(data, wall, run);
+    std::fs::create_dir_all(path.parent().expect("a cache file has a directory"))
+        .with_context(|| format!("creating {}", path.display()))?;
+    peristalsis_enteric_nn::file::write_versioned_json(&path, TRACE_FORMAT, 1, &trace)?;
+    Ok(trace)
+}
+
+/// Writes a trace as a cache file would hold it.
+pub fn save_trace(path: &Path, trace: &Trace) -> Result<()> {
+    Ok(peristalsis_enteric_nn::file::write_versioned_json(path, TRACE_FORMAT, 1, trace)?)
+}
+
+/// Reads a trace written by [`save_trace`] or [`record`].
+pub fn load_trace(path: &Path) -> Result<Trace> {
+    Ok(peristalsis_enteric_nn::file::read_versioned_json(path, TRACE_FORMAT, 1)?)
+}
+
+/// Records `run` with the training scenario (file or preset) `scenario`, uncached.
+pub fn record_on(scenario: &str, run: &RunPlan, progress: bool) -> Result<Trace> {
+    let cfg = TrainConfig { scenario: scenario.into(), episode_duration: run.duration, ..TrainConfig::default() };
     let setup = training_setup(&cfg)?;
     let mut settings = setup.factory.settings.clone();
     settings.initial_speed = InitialSpeed::Fixed(run.initial_speed);
@@ -150,7 +177,7 @@ pub fn record(data: &Path, wall: WallModel, run: &RunPlan, progress: bool) -> Re
     for (k, &action) in actions.iter().enumerate() {
         let step = env.step(action)?;
         if let Some(trip) = env.guard_trip() {
-            bail!("run {} ({} wall): the guard tripped at decision {k}: {trip}", run.name, wall.name());
+            bail!("run {} ({scenario}): the guard tripped at decision {k}: {trip}", run.name);
         }
         let sim = env.simulation().context("the environment has a world")?;
         trace.actions.push(action);
@@ -162,7 +189,7 @@ pub fn record(data: &Path, wall: WallModel, run: &RunPlan, progress: bool) -> Re
             eprintln!(
                 "{} [{}]: t = {:.1} s, v_WAVE = {:.1} cm/s, ε = {:.1}%, wall {:.0} s",
                 run.name,
-                wall.name(),
+                scenario,
                 (k + 1) as f64 * settings.decision_interval,
                 100.0 * sim.actuator().wave_speed,
                 100.0 * mean(&step.obs),
@@ -174,17 +201,13 @@ pub fn record(data: &Path, wall: WallModel, run: &RunPlan, progress: bool) -> Re
         }
     }
     trace.wall_seconds = started.elapsed().as_secs_f64();
-    let path = trace_path(data, wall, run);
-    std::fs::create_dir_all(path.parent().expect("a cache file has a directory"))
-        .with_context(|| format!("creating {}", path.display()))?;
-    peristalsis_enteric_nn::file::write_versioned_json(&path, TRACE_FORMAT, 1, &trace)?;
     Ok(trace)
 }
 
 /// The model form `calibrate` fits (docs/decisions.md, "The calibrated environment's model
 /// form"): two lags of ε and v_COM, three of the speed's hat basis on 0, 1, …, 10 cm/s,
-/// coefficients quadratic in log viscosity (the three recorded viscosities), one ripple
-/// harmonic and five onset terms.
+/// the travelled distance's hat basis on 0, 0.1, 0.2, 0.3, 0.4, 0.6 m, coefficients quadratic
+/// in log viscosity (the three recorded viscosities), one ripple harmonic and five onset terms.
 pub fn default_form() -> ModelForm {
     ModelForm {
         output_lags: 2,
@@ -192,13 +215,14 @@ pub fn default_form() -> ModelForm {
         speed_knots: (0..=10).map(|i| f64::from(i) * 0.01).collect(),
         viscosity_reference: paper::VISCOSITIES[1],
         viscosity_degree: 2,
+        distance_knots: vec![0.0, 0.1, 0.2, 0.3, 0.4, 0.6],
         ripple_harmonics: 1,
         onset_terms: 5,
     }
 }
 
 /// The ridge λ `calibrate` fits with (relative to the scaled columns, fit module docs).
-pub const DEFAULT_RIDGE: f64 = 1e-6;
+pub const DEFAULT_RIDGE: f64 = 1e-5;
 
 /// Decisions per 0.5-s window of the qualification.
 const WINDOW: usize = 5;
@@ -364,4 +388,54 @@ pub fn qualification_tables(q: &Qualification) -> String {
 
 fn yes_no(b: bool) -> String {
     if b { "yes" } else { "NO" }.to_string()
+}
+
+/// The transfer check of a calibration: the greedy `policy` for `duration` s from
+/// `initial_speed` at each of [`paper::VISCOSITIES`], on the model (the prediction) and on the
+/// paper scene with the calibration's wall (the measurement). Paper-scene episodes run in
+/// parallel (one per viscosity).
+pub fn transfer_rows(calibration: &Calibration, policy_path: &Path, duration: f64, initial_speed: f64) -> Result<Vec<TransferRow>> {
+    let network = Network::load(policy_path).with_context(|| format!("loading policy {}", policy_path.display()))?;
+    let policy = EntericPolicy::from_network(network, AdamParams::default())?;
+    let cfg = TrainConfig {
+        scenario: calibration.scenario.clone(),
+        episode_duration: duration,
+        initial_speed: InitialSpeed::Fixed(initial_speed),
+        ..TrainConfig::default()
+    };
+    let eval = EvaluationConfig {
+        episodes: 1,
+        seed: 0,
+        selection: ActionSelection::Greedy,
+        max_steps: (duration / cfg.decision_interval).round() as usize + 1,
+    };
+    let setup = training_setup(&cfg)?;
+    let rule = setup.factory.settings.rule;
+    let model = CalibratedFactory {
+        model: Arc::new(calibration.model.clone()),
+        settings: CalibratedSettings { duration, initial_speed: cfg.initial_speed, rule, sensors: calibration.sensors },
+        viscosity_range: paper::TRAINING_VISCOSITY_RANGE,
+    };
+    let measured: Vec<Result<f64>> = paper::VISCOSITIES
+        .par_iter()
+        .map(|&mu| Ok(peristalsis_rl::evaluate(&policy, &setup.factory, &Viscosity(mu), &eval)?.mean()))
+        .collect();
+    let name = format!("{} (from {} cm/s)", policy_path.display(), 100.0 * initial_speed);
+    paper::VISCOSITIES
+        .iter()
+        .zip(measured)
+        .map(|(&mu, measured)| {
+            let measured = measured?;
+            let predicted = peristalsis_rl::evaluate(&policy, &model, &Viscosity(mu), &eval)?.mean();
+            let tolerance = (VELOCITY_TOLERANCE * predicted.abs()).max(VELOCITY_FLOOR);
+            Ok(TransferRow {
+                policy: name.clone(),
+                viscosity: mu,
+                duration,
+                predicted: 100.0 * predicted,
+                measured: 100.0 * measured,
+                passed: (measured - predicted).abs() <= tolerance,
+            })
+        })
+        .collect()
 }

@@ -58,6 +58,7 @@ pub fn rows(form: &ModelForm, trace: &Trace) -> Vec<(Vec<f64>, f64, f64)> {
     let speed_at = |i: isize| if i < 0 { 0.0 } else { trace.wave_speed[i as usize] };
     let mut out = Vec::with_capacity(trace.intervals());
     let (mut strains, mut velocities, mut speeds) = (vec![0.0; p], vec![0.0; p], vec![0.0; q]);
+    let mut distance = 0.0;
     for k in 0..trace.intervals() {
         let k = k as isize;
         for j in 0..p {
@@ -67,8 +68,19 @@ pub fn rows(form: &ModelForm, trace: &Trace) -> Vec<(Vec<f64>, f64, f64)> {
         for j in 0..q {
             speeds[j] = speed_at(k - j as isize);
         }
+        distance += trace.wave_speed[k as usize] * trace.decision_interval;
         let mut r = Vec::new();
-        form.regressors(s, k as usize, &strains, &velocities, &speeds, trace.wave_position[k as usize + 1], trace.axial_pitch, &mut r);
+        form.regressors(
+            s,
+            k as usize,
+            &strains,
+            &velocities,
+            &speeds,
+            distance,
+            trace.wave_position[k as usize + 1],
+            trace.axial_pitch,
+            &mut r,
+        );
         out.push((r, trace.strain[k as usize + 1], w[k as usize]));
     }
     out

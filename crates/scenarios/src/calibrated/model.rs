@@ -11,11 +11,15 @@
 //!
 //! ```text
 //! r_k = [ε_k … ε_{k−p+1},  w_{k−1} … w_{k−p},  φ_1(u_{k−j}) … φ_{K−1}(u_{k−j}) (j = 0 … q−1),
-//!        cos 2πm·x_{k+1}/h, sin 2πm·x_{k+1}/h (m = 1 … M),  δ_{k,0} … δ_{k,N−1},  1]
+//!        ψ_1(d_k) … ψ_{J−1}(d_k),  cos 2πm·x_{k+1}/h, sin 2πm·x_{k+1}/h (m = 1 … M),  δ_{k,0} … δ_{k,N−1},  1]
 //! ```
 //!
 //! (p output lags, q input lags, φ_i the piecewise-linear "hat" functions on the speed knots
-//! t_0 < … < t_{K−1}, of which φ_0 is left out because Σφ_i = 1 duplicates the constant; h the
+//! t_0 < … < t_{K−1}, of which φ_0 is left out because Σφ_i = 1 duplicates the constant; ψ_i
+//! the hat functions on the distance knots of d_k = Σ_{i≤k} u_i·Δt, the distance the wave has
+//! travelled since the clock started: the paper's wall does not reopen a ring it closed
+//! (docs/model.md §1.4), so how far the wave has gone stands for how much of the tube it has
+//! left collapsed, the slow loss of transport of a fast wave that no short lag carries; h the
 //! axial pitch, so the cos/sin terms are the actuator's ring-step ripple: its section advances
 //! by whole rings; δ_{k,i} = 1 at interval i of the run and 0 elsewhere, the onset terms: when
 //! the actuator's force switches on after settling, the content jumps back by several
@@ -53,6 +57,8 @@ pub struct ModelForm {
     pub viscosity_reference: f64,
     /// Degree D of the coefficients' polynomial in s.
     pub viscosity_degree: usize,
+    /// Knots of the travelled distance's hat basis, m, increasing (empty: no distance terms).
+    pub distance_knots: Vec<f64>,
     /// Harmonics M of the ring-step ripple (0 = none).
     pub ripple_harmonics: usize,
     /// Onset terms N: one indicator for each of the first N intervals of a run (0 = none).
@@ -62,7 +68,17 @@ pub struct ModelForm {
 impl ModelForm {
     /// Regressors per viscosity term.
     pub fn regressors_per_term(&self) -> usize {
-        2 * self.output_lags + self.input_lags * (self.speed_knots.len() - 1) + 2 * self.ripple_harmonics + self.onset_terms + 1
+        2 * self.output_lags
+            + self.input_lags * (self.speed_knots.len() - 1)
+            + self.distance_terms()
+            + 2 * self.ripple_harmonics
+            + self.onset_terms
+            + 1
+    }
+
+    /// Distance terms J − 1 (0 without distance knots).
+    pub fn distance_terms(&self) -> usize {
+        self.distance_knots.len().saturating_sub(1)
     }
 
     /// Coefficients of one output: regressors per term × (D + 1).
@@ -81,6 +97,12 @@ impl ModelForm {
         {
             return Err(format!("speed_knots = {:?}: need at least two finite, increasing speeds (m/s)", self.speed_knots));
         }
+        if self.distance_knots.len() == 1
+            || self.distance_knots.windows(2).any(|w| !(w[1] > w[0]))
+            || self.distance_knots.iter().any(|v| !v.is_finite())
+        {
+            return Err(format!("distance_knots = {:?}: need none, or at least two finite, increasing distances (m)", self.distance_knots));
+        }
         if !(self.viscosity_reference.is_finite() && self.viscosity_reference > 0.0) {
             return Err(format!("viscosity_reference = {}: must be a positive viscosity (Pa·s)", self.viscosity_reference));
         }
@@ -92,9 +114,8 @@ impl ModelForm {
         (viscosity / self.viscosity_reference).log10()
     }
 
-    /// Writes the hat basis φ_1 … φ_{K−1} of speed `u` (clamped to the knots' range) to `out`.
-    fn hats(&self, u: f64, out: &mut [f64]) {
-        let t = &self.speed_knots;
+    /// Writes the hat basis φ_1 … φ_{K−1} on knots `t` of `u` (clamped to the knots' range) to `out`.
+    fn hats(t: &[f64], u: f64, out: &mut [f64]) {
         out.fill(0.0);
         let u = u.clamp(t[0], t[t.len() - 1]);
         let i = t.windows(2).position(|w| u <= w[1]).unwrap_or(t.len() - 2);
@@ -106,8 +127,8 @@ impl ModelForm {
     }
 
     /// The regressors of one step (module docs): `strains[0]` = ε_k, `strains[1]` = ε_{k−1}, …;
-    /// `velocities[0]` = w_{k−1}, …; `speeds[0]` = u_k, …; `position` = x_{k+1}; `pitch` = h;
-    /// `step` = k. The whole vector, with every viscosity term, is written to `out`.
+    /// `velocities[0]` = w_{k−1}, …; `speeds[0]` = u_k, …; `distance` = d_k; `position` =
+    /// x_{k+1}; `pitch` = h; `step` = k. The whole vector, with every viscosity term, is written to `out`.
     #[allow(clippy::too_many_arguments)]
     pub fn regressors(
         &self,
@@ -116,6 +137,7 @@ impl ModelForm {
         strains: &[f64],
         velocities: &[f64],
         speeds: &[f64],
+        distance: f64,
         position: f64,
         pitch: f64,
         out: &mut Vec<f64>,
@@ -128,9 +150,14 @@ impl ModelForm {
         out[p..2 * p].copy_from_slice(&velocities[..p]);
         for j in 0..q {
             let at = 2 * p + j * k;
-            self.hats(speeds[j], &mut out[at..at + k]);
+            Self::hats(&self.speed_knots, speeds[j], &mut out[at..at + k]);
         }
-        let at = 2 * p + q * k;
+        let mut at = 2 * p + q * k;
+        let jd = self.distance_terms();
+        if jd > 0 {
+            Self::hats(&self.distance_knots, distance, &mut out[at..at + jd]);
+            at += jd;
+        }
         for m in 0..self.ripple_harmonics {
             let phase = std::f64::consts::TAU * (m + 1) as f64 * position / pitch;
             out[at + 2 * m] = phase.cos();
@@ -180,6 +207,7 @@ pub struct ModelState {
     velocities: Vec<f64>,
     speeds: Vec<f64>,
     position: f64,
+    distance: f64,
     step: usize,
     regressors: Vec<f64>,
 }
@@ -223,6 +251,7 @@ impl ReducedModel {
             velocities: vec![0.0; p],
             speeds: vec![0.0; self.form.input_lags],
             position: 0.0,
+            distance: 0.0,
             step: 0,
             regressors: Vec::with_capacity(self.form.coefficients()),
         }
@@ -233,6 +262,7 @@ impl ReducedModel {
     pub fn advance(&self, state: &mut ModelState, speed: f64) -> f64 {
         push_front(&mut state.speeds, speed);
         let next_position = state.position + speed * self.decision_interval;
+        state.distance += speed * self.decision_interval;
         let mut r = std::mem::take(&mut state.regressors);
         self.form.regressors(
             state.s,
@@ -240,6 +270,7 @@ impl ReducedModel {
             &state.strains,
             &state.velocities,
             &state.speeds,
+            state.distance,
             next_position,
             self.axial_pitch,
             &mut r,
