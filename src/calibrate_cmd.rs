@@ -97,7 +97,15 @@ pub fn calibrate_cmd(args: &CalibrateArgs) -> Result<bool> {
     if args.record_only {
         return Ok(true);
     }
-    let calibration = fit_and_qualify(args.model, &traces, &default_form(), args.ridge)?;
+    let mut calibration = fit_and_qualify(args.model, &traces, &default_form(), args.ridge)?;
+    if let Some(out) = &args.out {
+        // A refit of the same model keeps the transfer rows measured for it.
+        if let Ok(previous) = Calibration::load(out, Some(args.model.name())) {
+            if previous.model == calibration.model {
+                calibration.qualification.transfer = previous.qualification.transfer;
+            }
+        }
+    }
     println!(
         "fitted on {} runs ({}), held out {} ({})",
         calibration.fitted_on.len(),
@@ -106,14 +114,7 @@ pub fn calibrate_cmd(args: &CalibrateArgs) -> Result<bool> {
         calibration.held_out.join(", ")
     );
     println!("{}", qualification_tables(&calibration.qualification));
-    let mut calibration = calibration;
     if let Some(out) = &args.out {
-        // A refit of the same model keeps the transfer rows measured for it.
-        if let Ok(previous) = Calibration::load(out, Some(args.model.name())) {
-            if previous.model == calibration.model {
-                calibration.qualification.transfer = previous.qualification.transfer;
-            }
-        }
         calibration.save(out).with_context(|| format!("writing {}", out.display()))?;
         println!("wrote {}", out.display());
     }

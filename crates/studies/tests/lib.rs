@@ -1,4 +1,5 @@
 //! Integration tests of the studies crate (one test binary).
 
+mod calibrate;
 mod speed_accuracy;
 mod stability;
