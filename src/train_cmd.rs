@@ -96,12 +96,10 @@ fn train_config(args: &TrainArgs) -> Result<TrainConfig> {
     let mut cfg = args.config.as_deref().map_or_else(|| Ok(TrainConfig::default()), TrainConfig::from_file)?;
     match args.scene {
         Some(TrainScene::Physics(kind)) => cfg.scene = Some(kind),
-        Some(TrainScene::Calibrated) => {
-            if args.calibration.is_none() && cfg.calibration.is_none() {
-                bail!("--scene calibrated needs --calibration FILE (or `calibration` in the training config)");
-            }
+        Some(TrainScene::Calibrated) if args.calibration.is_none() && cfg.calibration.is_none() => {
+            bail!("--scene calibrated needs --calibration FILE (or `calibration` in the training config)");
         }
-        None => {}
+        Some(TrainScene::Calibrated) | None => {}
     }
     if let Some(path) = &args.calibration {
         if matches!(args.scene, Some(TrainScene::Physics(_))) {

@@ -92,13 +92,13 @@ impl ModelForm {
             return Err(format!("output_lags = {}, input_lags = {}: both must be at least 1", self.output_lags, self.input_lags));
         }
         if self.speed_knots.len() < 2
-            || self.speed_knots.windows(2).any(|w| !(w[1] > w[0]))
+            || self.speed_knots.windows(2).any(|w| w[1] <= w[0])
             || self.speed_knots.iter().any(|v| !v.is_finite())
         {
             return Err(format!("speed_knots = {:?}: need at least two finite, increasing speeds (m/s)", self.speed_knots));
         }
         if self.distance_knots.len() == 1
-            || self.distance_knots.windows(2).any(|w| !(w[1] > w[0]))
+            || self.distance_knots.windows(2).any(|w| w[1] <= w[0])
             || self.distance_knots.iter().any(|v| !v.is_finite())
         {
             return Err(format!("distance_knots = {:?}: need none, or at least two finite, increasing distances (m)", self.distance_knots));
