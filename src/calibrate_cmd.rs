@@ -117,7 +117,7 @@ pub fn calibrate_cmd(args: &CalibrateArgs) -> Result<bool> {
     // The cost of a decision of the model (no network): 100,000 decisions at a wandering speed.
     let speeds: Vec<f64> = (0..100_000).map(|k| 0.05 + 0.04 * (k as f64 * 0.01).sin()).collect();
     let started = std::time::Instant::now();
-    let (_, w) = calibration.model.simulate(peristalsis_core_viscosity(), &speeds);
+    let (_, w) = calibration.model.simulate(COST_VISCOSITY, &speeds);
     let per = started.elapsed().as_secs_f64() / speeds.len() as f64;
     println!("model: {:.2} µs per decision (100,000 decisions; checksum {:.3e})", 1e6 * per, w.iter().sum::<f64>());
     if let Some(out) = &args.out {
@@ -128,6 +128,4 @@ pub fn calibrate_cmd(args: &CalibrateArgs) -> Result<bool> {
 }
 
 /// The viscosity of the cost measurement: the paper's intermediate one, Pa·s.
-fn peristalsis_core_viscosity() -> f64 {
-    7.85e-2
-}
+const COST_VISCOSITY: f64 = 7.85e-2;

@@ -247,6 +247,15 @@ impl Environment for PeristalsisEnvironment {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Viscosity(pub f64);
 
+impl Viscosity {
+    /// A draw log-uniform in `range` = (lo, hi) Pa·s: ln μ uniform in [ln lo, ln hi].
+    pub fn log_uniform(range: (f64, f64), rng: &mut StdRng) -> Self {
+        let (lo, hi) = range;
+        let u: f64 = rng.random();
+        Viscosity((lo.ln() + u * (hi.ln() - lo.ln())).exp())
+    }
+}
+
 impl fmt::Display for Viscosity {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{:.4e} Pa·s", self.0)
@@ -269,9 +278,7 @@ impl EnvironmentFactory for PeristalsisFactory {
     type Context = Viscosity;
 
     fn context(&self, _iteration: usize, rng: &mut StdRng) -> Viscosity {
-        let (lo, hi) = self.viscosity_range;
-        let u: f64 = rng.random();
-        Viscosity((lo.ln() + u * (hi.ln() - lo.ln())).exp())
+        Viscosity::log_uniform(self.viscosity_range, rng)
     }
 
     fn create(&self, context: &Viscosity) -> Result<PeristalsisEnvironment, EnvironmentError> {

@@ -16,7 +16,6 @@ use crate::control::SpeedRule;
 use crate::environment::{InitialSpeed, Viscosity};
 use peristalsis_rl::{Environment, EnvironmentFactory, Observation, Step};
 use rand::rngs::StdRng;
-use rand::Rng;
 use std::sync::Arc;
 
 /// Why a calibrated episode failed.
@@ -128,9 +127,7 @@ impl EnvironmentFactory for CalibratedFactory {
     type Context = Viscosity;
 
     fn context(&self, _iteration: usize, rng: &mut StdRng) -> Viscosity {
-        let (lo, hi) = self.viscosity_range;
-        let u: f64 = rng.random();
-        Viscosity((lo.ln() + u * (hi.ln() - lo.ln())).exp())
+        Viscosity::log_uniform(self.viscosity_range, rng)
     }
 
     fn create(&self, context: &Viscosity) -> Result<CalibratedEnvironment, CalibratedError> {
