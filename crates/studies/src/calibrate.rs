@@ -74,7 +74,7 @@ pub const RUN_DURATION: f64 = 10.0;
 /// The runs of a calibration, the same for both walls. Per viscosity, fitted on: two random
 /// action sequences (from rest and from 3 cm/s) and fixed waves at 3 and 6 cm/s (at the high
 /// viscosity 3 cm/s only); held out: three random sequences with other seeds (from rest, 2 and
-/// 5 cm/s). 10 s each: 26 runs, about 4 CPU-hours of the paper scene with the paper's wall on
+/// 5 cm/s). 10 s each: 20 runs, about 3 CPU-hours of the paper scene with the paper's wall on
 /// a shared machine (docs/learning.md).
 pub fn plan() -> Vec<RunPlan> {
     let mut runs = Vec::new();
