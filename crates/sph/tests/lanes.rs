@@ -25,8 +25,19 @@ impl WithLanes for AllOps {
             for (j, &b) in EDGES.iter().enumerate() {
                 let x = L::from_array([a, b, EDGES[(i + j) % 12], EDGES[(i * 7 + j) % 12]]);
                 let y = L::from_array([b, a, EDGES[(i + 2 * j) % 12], EDGES[(5 * i + j) % 12]]);
-                let results =
-                    [x + y, x - y, x * y, x / y, -x, x.sqrt(), x.max(y), x.min(y), x.select_gt(y, x * y, x - y), x.select_lt(y, x + y, y), L::splat(a)];
+                let results = [
+                    x + y,
+                    x - y,
+                    x * y,
+                    x / y,
+                    -x,
+                    x.sqrt(),
+                    x.max(y),
+                    x.min(y),
+                    x.select_gt(y, x * y, x - y),
+                    x.select_lt(y, x + y, y),
+                    L::splat(a),
+                ];
                 for r in results {
                     out.extend(r.to_array().map(f64::to_bits));
                 }
@@ -39,7 +50,12 @@ impl WithLanes for AllOps {
             }
         }
         let mut window = vec![[0.25f64; 4]; 6];
-        let t = [L::from_array([1.0, 2.0, 3.0, 4.0]), L::from_array([-1.0, 0.5, 1e-300, 7.0]), L::splat(3.0), L::from_array([EDGES[8], 0.0, -0.0, 2.0])];
+        let t = [
+            L::from_array([1.0, 2.0, 3.0, 4.0]),
+            L::from_array([-1.0, 0.5, 1e-300, 7.0]),
+            L::splat(3.0),
+            L::from_array([EDGES[8], 0.0, -0.0, 2.0]),
+        ];
         L::scatter_add(&mut window, [5, 0, 5, 2], t, [-2.0, -2.0, -2.0, 2.0]);
         out.extend(window.iter().flatten().map(|x| x.to_bits()));
         out
@@ -52,7 +68,14 @@ fn every_operation_gives_the_same_bits_on_both_paths() {
     let detected = lanes::run(LanePath::Detect, AllOps);
     assert_eq!(portable.len(), detected.len());
     let differing: Vec<usize> = (0..portable.len()).filter(|&k| portable[k] != detected[k]).collect();
-    assert!(differing.is_empty(), "{} of {} values differ (first at {}); AVX2 detected: {}", differing.len(), portable.len(), differing[0], lanes::wide_available());
+    assert!(
+        differing.is_empty(),
+        "{} of {} values differ (first at {}); AVX2 detected: {}",
+        differing.len(),
+        portable.len(),
+        differing[0],
+        lanes::wide_available()
+    );
     // The portable reference itself: maxpd semantics (second operand unless greater).
     let p = Portable([0.0, f64::NAN, 1.0, -0.0]).max(Portable([-0.0, 1.0, f64::NAN, 0.0]));
     assert_eq!(p.0.map(f64::to_bits), [(-0.0f64).to_bits(), 1.0f64.to_bits(), f64::NAN.to_bits(), 0.0f64.to_bits()]);

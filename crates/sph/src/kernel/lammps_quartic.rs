@@ -5,8 +5,8 @@
 //!
 //! Reference: LAMMPS `src/SPH/pair_sph_rhosum.cpp`.
 
-use crate::lanes::Lanes;
 use super::{check, Kernel};
+use crate::lanes::Lanes;
 use crate::SphError;
 use std::f64::consts::PI;
 

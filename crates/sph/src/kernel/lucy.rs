@@ -6,8 +6,8 @@
 //!
 //! Reference: L. B. Lucy, Astron. J. 82 (1977) 1013; LAMMPS `src/SPH/pair_sph_taitwater.cpp`.
 
-use crate::lanes::Lanes;
 use super::{check, Kernel};
+use crate::lanes::Lanes;
 use crate::SphError;
 use std::f64::consts::PI;
 

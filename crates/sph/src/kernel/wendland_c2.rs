@@ -6,8 +6,8 @@
 //! References: H. Wendland, Adv. Comput. Math. 4 (1995) 389; W. Dehnen & H. Aly,
 //! MNRAS 425 (2012) 1068, table 1.
 
-use crate::lanes::Lanes;
 use super::{check, Kernel};
+use crate::lanes::Lanes;
 use crate::SphError;
 use std::f64::consts::PI;
 

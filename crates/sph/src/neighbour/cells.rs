@@ -268,4 +268,3 @@ impl<const D: usize> CellList<D> {
         }
     }
 }
-

@@ -6,7 +6,6 @@ use crate::SphError;
 use peristalsis_core::{Domain, Vector};
 use rayon::prelude::*;
 
-
 /// A half neighbour list in cell order: every pair with |rᵢⱼ| < cutoff (minimum image) once.
 ///
 /// **Ranks.** At each build the particles are numbered in the cell order of the build's cell
@@ -194,7 +193,6 @@ impl NeighbourList {
         });
     }
 
-
     /// Lays the rows out padded (the chunks are in rank order), in parallel over chunks, and
     /// finds the blocks' halos and the pairs' halo indices, in parallel over blocks.
     fn assemble(&mut self, chunks: &[RowChunk]) {
@@ -256,17 +254,42 @@ impl NeighbourList {
             jobs.push((*block, mine));
             rest = tail;
         }
-        jobs.into_par_iter().zip(self.halos.par_iter_mut()).for_each(|((block, slots), halo)| {
-            let rows = &second[offsets[block.start as usize]..offsets[block.end as usize]];
-            halo.clear();
-            halo.extend(rows.iter().copied().filter(|&l| l != sentinel));
-            halo.sort_unstable();
-            halo.dedup();
-            let padding = halo.len() as u32;
-            for (slot, &l) in slots.iter_mut().zip(rows) {
-                *slot = if l == sentinel { padding } else { halo.binary_search(&l).expect("every partner is in its block's halo") as u32 };
-            }
-        });
+        // Each task marks the partners it has seen (stamped with the block's number, so the
+        // marks of earlier blocks never match), numbers them in order of appearance, then
+        // sorts the halo and renumbers the slots.
+        jobs.into_par_iter().zip(self.halos.par_iter_mut()).enumerate().with_min_len(4).for_each_init(
+            || (vec![(u32::MAX, 0u32); n], Vec::new(), Vec::new()),
+            |(seen, order, renumber), (b, ((block, slots), halo))| {
+                let rows = &second[offsets[block.start as usize]..offsets[block.end as usize]];
+                let stamp = b as u32;
+                halo.clear();
+                for (slot, &l) in slots.iter_mut().zip(rows) {
+                    if l == sentinel {
+                        *slot = u32::MAX;
+                        continue;
+                    }
+                    let mark = &mut seen[l as usize];
+                    if mark.0 != stamp {
+                        *mark = (stamp, halo.len() as u32);
+                        halo.push(l);
+                    }
+                    *slot = mark.1;
+                }
+                order.clear();
+                order.extend(0..halo.len() as u32);
+                order.sort_unstable_by_key(|&k| halo[k as usize]);
+                renumber.clear();
+                renumber.resize(halo.len(), 0u32);
+                for (new, &old) in order.iter().enumerate() {
+                    renumber[old as usize] = new as u32;
+                }
+                halo.sort_unstable();
+                let padding = halo.len() as u32;
+                for slot in slots.iter_mut() {
+                    *slot = if *slot == u32::MAX { padding } else { renumber[*slot as usize] };
+                }
+            },
+        );
     }
 
     /// The halo of block `b` (see [`NeighbourList`], "Blocks").
@@ -514,4 +537,3 @@ impl NeighbourList {
 
 /// Ranks per task of [`NeighbourList::symmetric_sum`]'s evaluation.
 const SUM_BLOCK: usize = 256;
-

@@ -19,7 +19,6 @@
 //!
 //! Reference: M. P. Allen & D. J. Tildesley, *Computer Simulation of Liquids* (1987), §5.3.2.
 
-
 use peristalsis_core::{Domain, Vector};
 
 mod cells;
@@ -43,4 +42,3 @@ pub fn brute_force_pairs<const D: usize>(domain: &Domain<D>, positions: &[Vector
     }
     out
 }
-

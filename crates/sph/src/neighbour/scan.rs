@@ -1,8 +1,8 @@
 //! The half-stencil distance scan of a neighbour-list build.
 
 use super::CellList;
-use peristalsis_core::Vector;
 use crate::lanes::{self, LanePath, Lanes, WithLanes, WIDTH};
+use peristalsis_core::Vector;
 use rayon::prelude::*;
 
 impl<const D: usize> CellList<D> {

@@ -31,11 +31,11 @@
 
 use crate::eos::Tait;
 use crate::kernel::Kernel;
+use crate::lanes::LanePath;
 use crate::neighbour::{CellList, NeighbourList};
 use crate::particles::{ParticleKind, Particles};
 use crate::timestep::TimeStepLimits;
 use crate::viscosity::Viscosity;
-use crate::lanes::LanePath;
 use pairs::{Fields, PairPass, PairSums, PeriodicImages};
 
 mod pairs;

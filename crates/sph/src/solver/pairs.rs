@@ -111,7 +111,13 @@ pub(super) struct PairPass<'a, const D: usize> {
 impl<const D: usize> PairPass<'_, D> {
     /// Evaluates the pass: `sums[r]` (by rank) gets rank r's pair sums; `windows` is scratch
     /// kept between calls.
-    pub(super) fn run<K: Kernel, V: Viscosity>(&self, kernel: &K, viscosity: &V, sums: &mut Vec<PairSums>, windows: &mut Vec<Vec<PairSums>>) {
+    pub(super) fn run<K: Kernel, V: Viscosity>(
+        &self,
+        kernel: &K,
+        viscosity: &V,
+        sums: &mut Vec<PairSums>,
+        windows: &mut Vec<Vec<PairSums>>,
+    ) {
         kernel.visit(WithKernel { pass: self, viscosity, sums, windows });
     }
 }
@@ -167,13 +173,15 @@ fn evaluate<const D: usize, const MIRROR: bool, K: Kernel, V: Viscosity>(
     }
     assert_eq!(pass.inputs.len(), (n + 1) * stride(D), "one pair-pass record per listed particle and the sentinel");
     let terms = Terms { images: pass.images, kernel, viscosity, support: kernel.support_radius(), sound_speed: pass.sound_speed };
-    sums[..n].par_chunks_mut(PAIR_BLOCK).zip(windows.par_iter_mut()).zip(blocks.par_iter().enumerate()).for_each(|((out, window), (b, block))| {
-        window.clear();
-        // One slot per halo partner, and one for the padding's sentinel (never merged).
-        window.resize(pass.list.halo(b).len() + 1, [0.0; 4]);
-        let job = BlockJob::<D, MIRROR, K, V> { terms: &terms, inputs: pass.inputs, list: pass.list, block, out, window };
-        lanes::run(pass.path, job);
-    });
+    sums[..n].par_chunks_mut(PAIR_BLOCK).zip(windows.par_iter_mut()).zip(blocks.par_iter().enumerate()).for_each(
+        |((out, window), (b, block))| {
+            window.clear();
+            // One slot per halo partner, and one for the padding's sentinel (never merged).
+            window.resize(pass.list.halo(b).len() + 1, [0.0; 4]);
+            let job = BlockJob::<D, MIRROR, K, V> { terms: &terms, inputs: pass.inputs, list: pass.list, block, out, window };
+            lanes::run(pass.path, job);
+        },
+    );
     let windows = &*windows;
     sums[..n].par_chunks_mut(MERGE_CHUNK).enumerate().for_each(|(c, out)| pass.list.merge_windows(windows, c * MERGE_CHUNK, out));
 }
