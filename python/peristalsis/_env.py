@@ -86,8 +86,10 @@ def make_env(scene: str = "channel-2d", **options: Any) -> PeristalsisEnv:
 
     ``scene``: ``"channel-2d"`` (the 2D channel, preset ``training-fast``), ``"paper-3d"``
     (the paper's scene, preset ``training``), ``"lumen-3d"``, ``"coarse-3d"`` (the channel's
-    set-up on those tubes, as ``peristalsis train --scene``), or any policy scenario (preset
-    name or file).
+    set-up on those tubes, as ``peristalsis train --scene``), ``"calibrated"`` (the
+    reduced-order model of the paper's scene fitted by ``peristalsis calibrate``, as
+    ``peristalsis train --scene calibrated``; needs ``calibration``), or any policy scenario
+    (preset name or file).
 
     Options (defaults: the paper's training protocol):
 
@@ -101,6 +103,9 @@ def make_env(scene: str = "channel-2d", **options: Any) -> PeristalsisEnv:
       in (0, episode_duration]), ``delta_v`` m/s (default 1e-3, in (0, 1]);
     * ``perception``: ``"stretch"`` (default), ``"omniscient"`` or ``"omniscient-motion"``;
     * ``settle``: s of settling before each episode's clock starts (default the scenario's, 0.5).
+    * ``calibration``: path of a calibration file (``peristalsis calibrate --out FILE``); the
+      ``calibrated`` scene only, which also needs ``decision_interval`` equal to the file's
+      (0.1 s) and has no ``inflammation``, ``settle`` or perception but stretch.
 
     A bad option raises ``ValueError`` naming it and its valid range.
     """

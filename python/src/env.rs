@@ -28,23 +28,34 @@ use crate::errors::{anyhow_to_py, guarded, to_py, value_error, Kind};
 use numpy::{PyArray1, PyArray2};
 use peristalsis_coupling::Simulation;
 use peristalsis_rl::seed::{stream_seed, Stream};
-use peristalsis_rl::{run_episode, ActionSelection, BoxError, Environment as _, EnvironmentFactory as _, Policy, Step};
+use peristalsis_rl::{run_episode, ActionSelection, BoxError, Environment, EnvironmentFactory as _, Policy, Step};
+use peristalsis_scenarios::calibrated::{CalibratedEnvironment, CalibratedFactory};
 use peristalsis_scenarios::control::{Perception, Sensors};
 use peristalsis_scenarios::environment::{InitialSpeed, PeristalsisEnvironment, PeristalsisFactory, Viscosity};
 use peristalsis_scenarios::scenario::{InflammationSpec, SceneKind};
-use peristalsis_studies::train::{training_factory, training_scenario, TrainConfig};
+use peristalsis_studies::train::{calibrated_factory, training_factory, training_scenario, TrainConfig};
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rand::rngs::StdRng;
 use rand::SeedableRng;
 use serde_json::Value;
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 /// The options `make_env` accepts (docs/python.md gives each with its unit and range).
-pub const OPTIONS: [&str; 8] =
-    ["viscosity", "initial_speed", "inflammation", "episode_duration", "decision_interval", "delta_v", "perception", "settle"];
+pub const OPTIONS: [&str; 9] = [
+    "viscosity",
+    "initial_speed",
+    "inflammation",
+    "episode_duration",
+    "decision_interval",
+    "delta_v",
+    "perception",
+    "settle",
+    "calibration",
+];
 
 /// The viscosity of each episode.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -75,6 +86,9 @@ pub struct EnvOptions {
     pub perception: Perception,
     /// s; default the scenario's (0.5).
     pub settle: Option<f64>,
+    /// The calibration file of the `calibrated` scene (written by `peristalsis calibrate`);
+    /// required there, refused elsewhere.
+    pub calibration: Option<PathBuf>,
 }
 
 impl Default for EnvOptions {
@@ -90,6 +104,7 @@ impl Default for EnvOptions {
             delta_v: cfg.delta_v,
             perception: cfg.perception,
             settle: None,
+            calibration: None,
         }
     }
 }
@@ -144,6 +159,10 @@ impl EnvOptions {
                 "decision_interval" => options.decision_interval = number(value).map_err(bad)?,
                 "delta_v" => options.delta_v = number(value).map_err(bad)?,
                 "settle" => options.settle = Some(number(value).map_err(bad)?),
+                "calibration" => {
+                    options.calibration =
+                        Some(PathBuf::from(value.as_str().ok_or_else(|| bad("expected the path of a calibration file".into()))?))
+                }
                 "perception" => {
                     options.perception = serde_json::from_value(value.clone())
                         .map_err(|_| bad("expected \"stretch\", \"omniscient\" or \"omniscient-motion\"".into()))?
@@ -365,33 +384,164 @@ impl Backend for ParticleBackend {
     }
 
     fn reference_episode(&self, seed: u64, actions: &[usize]) -> Result<ReferenceEpisode, BoxError> {
-        let (mut env, _) = self.setup.environment(seed)?;
-        let mut reference = ReferenceEpisode {
-            rewards: Vec::new(),
-            observations: vec![env.reset(seed)?],
-            terminated: Vec::new(),
-            truncated: Vec::new(),
-            guard_trip: None,
-            episode_return: 0.0,
-            episode_len: 0,
+        reference_episode(|| Ok(self.setup.environment(seed)?.0), PeristalsisEnvironment::guard_trip, seed, actions)
+    }
+}
+
+/// The episode of `seed` under `actions` through the Rust API alone: stepped by hand, and
+/// again as the trainer runs it (`run_episode` with a policy playing the sequence), each on a
+/// fresh environment from `make`.
+fn reference_episode<E: Environment>(
+    make: impl Fn() -> Result<E, BoxError>,
+    guard_trip: impl Fn(&E) -> Option<String>,
+    seed: u64,
+    actions: &[usize],
+) -> Result<ReferenceEpisode, BoxError> {
+    let mut env = make()?;
+    let mut reference = ReferenceEpisode {
+        rewards: Vec::new(),
+        observations: vec![env.reset(seed)?],
+        terminated: Vec::new(),
+        truncated: Vec::new(),
+        guard_trip: None,
+        episode_return: 0.0,
+        episode_len: 0,
+    };
+    for &action in actions {
+        let step = env.step(action)?;
+        reference.rewards.push(step.reward);
+        reference.observations.push(step.obs);
+        reference.terminated.push(step.terminated);
+        reference.truncated.push(step.truncated);
+        if step.terminated || step.truncated {
+            reference.guard_trip = guard_trip(&env);
+            break;
+        }
+    }
+    let mut env = make()?;
+    let policy = Scripted { actions: actions.to_vec(), next: AtomicUsize::new(0) };
+    let episode = run_episode(&mut env, &policy, seed, 0, ActionSelection::Greedy, actions.len())?;
+    reference.episode_return = episode.total_reward;
+    reference.episode_len = episode.len();
+    Ok(reference)
+}
+
+/// The calibrated reduced-order environment (`peristalsis train --scene calibrated`): the
+/// paper scene's response as fitted by `peristalsis calibrate`, microseconds a decision.
+pub struct CalibratedBackend {
+    factory: CalibratedFactory,
+    viscosity: ViscosityChoice,
+    env: Option<CalibratedEnvironment>,
+    episode_viscosity: f64,
+    decisions: usize,
+}
+
+impl CalibratedBackend {
+    /// The environment `peristalsis train` builds from the calibration file `options.calibration`
+    /// with the episode options; options the model does not have (inflammation, settling, a
+    /// perception other than stretch) are refused, naming the option.
+    pub fn new(options: &EnvOptions) -> anyhow::Result<Self> {
+        let Some(path) = options.calibration.clone() else {
+            anyhow::bail!("make_env option calibration: required by the `calibrated` scene (a file written by `peristalsis calibrate`)");
         };
-        for &action in actions {
-            let step = env.step(action)?;
-            reference.rewards.push(step.reward);
-            reference.observations.push(step.obs);
-            reference.terminated.push(step.terminated);
-            reference.truncated.push(step.truncated);
-            if step.terminated || step.truncated {
-                reference.guard_trip = env.guard_trip();
-                break;
+        if options.inflammation.is_some() {
+            anyhow::bail!("make_env option inflammation: the `calibrated` scene models the healthy tube only");
+        }
+        if options.settle.is_some() {
+            anyhow::bail!("make_env option settle: the `calibrated` scene starts from the calibration's settled state (no settling)");
+        }
+        if options.perception != Perception::Stretch {
+            anyhow::bail!("make_env option perception = {:?}: the `calibrated` scene models the stretch sensors only", options.perception);
+        }
+        let cfg = TrainConfig {
+            scenario: "training".to_string(),
+            episode_duration: options.episode_duration,
+            decision_interval: options.decision_interval,
+            delta_v: options.delta_v,
+            initial_speed: options.initial_speed,
+            calibration: Some(path),
+            ..TrainConfig::default()
+        };
+        let (mut factory, _) = calibrated_factory(&cfg)?;
+        let range = match options.viscosity {
+            ViscosityChoice::Fixed(v) => (v, v),
+            ViscosityChoice::LogUniform(lo, hi) => (lo, hi),
+        };
+        // The model's viscosity input is log μ; it is fitted over the paper's training range.
+        let (lo, hi) = peristalsis_core::paper::TRAINING_VISCOSITY_RANGE;
+        for v in [range.0, range.1] {
+            if !(v.is_finite() && (lo..=hi).contains(&v)) {
+                anyhow::bail!("make_env option viscosity = {v} Pa·s: the calibration covers [{lo}, {hi}] Pa·s");
             }
         }
-        let (mut env, _) = self.setup.environment(seed)?;
-        let policy = Scripted { actions: actions.to_vec(), next: AtomicUsize::new(0) };
-        let episode = run_episode(&mut env, &policy, seed, 0, ActionSelection::Greedy, actions.len())?;
-        reference.episode_return = episode.total_reward;
-        reference.episode_len = episode.len();
-        Ok(reference)
+        factory.viscosity_range = range;
+        Ok(Self { factory, viscosity: options.viscosity, env: None, episode_viscosity: f64::NAN, decisions: 0 })
+    }
+
+    /// The viscosity of the episode reset with `seed` (as [`ParticleSetup::viscosity`]).
+    fn viscosity(&self, seed: u64) -> f64 {
+        match self.viscosity {
+            ViscosityChoice::Fixed(v) => v,
+            ViscosityChoice::LogUniform(..) => {
+                let mut rng = StdRng::seed_from_u64(stream_seed(Stream::Context, seed, &[]));
+                self.factory.context(0, &mut rng).0
+            }
+        }
+    }
+
+    fn environment(&self, seed: u64) -> Result<(CalibratedEnvironment, f64), BoxError> {
+        let viscosity = self.viscosity(seed);
+        Ok((self.factory.create(&Viscosity(viscosity))?, viscosity))
+    }
+}
+
+impl Backend for CalibratedBackend {
+    fn observation_size(&self) -> usize {
+        self.factory.settings.sensors
+    }
+
+    fn normalisation(&self) -> Vec<(f64, f64)> {
+        let n = Perception::Stretch.normalisation();
+        vec![(n.offset[0], n.scale[0]); self.factory.settings.sensors]
+    }
+
+    fn timing(&self) -> (f64, f64) {
+        (self.factory.settings.duration, self.factory.model.decision_interval)
+    }
+
+    fn reset(&mut self, seed: u64) -> Result<Vec<f64>, BoxError> {
+        self.env = None;
+        let (mut env, viscosity) = self.environment(seed)?;
+        let obs = env.reset(seed)?;
+        self.env = Some(env);
+        self.episode_viscosity = viscosity;
+        self.decisions = 0;
+        Ok(obs)
+    }
+
+    fn step(&mut self, action: usize) -> Result<Step, BoxError> {
+        let env = self.env.as_mut().ok_or("step called before reset")?;
+        let step = env.step(action)?;
+        self.decisions += 1;
+        Ok(step)
+    }
+
+    fn guard_trip(&self) -> Option<String> {
+        None
+    }
+
+    fn telemetry(&self) -> Telemetry {
+        let strain = self.env.as_ref().and_then(CalibratedEnvironment::state).map_or(f64::NAN, |s| s.strain());
+        Telemetry {
+            time: self.decisions as f64 * self.factory.model.decision_interval,
+            strain,
+            wave_speed: self.env.as_ref().map_or(f64::NAN, CalibratedEnvironment::wave_speed),
+            viscosity: self.episode_viscosity,
+        }
+    }
+
+    fn reference_episode(&self, seed: u64, actions: &[usize]) -> Result<ReferenceEpisode, BoxError> {
+        reference_episode(|| Ok(self.environment(seed)?.0), |_| None, seed, actions)
     }
 }
 
@@ -401,13 +551,21 @@ pub fn backend(scene: &str, options: &EnvOptions) -> anyhow::Result<Box<dyn Back
     let particles = |base: &str, kind: Option<SceneKind>| -> anyhow::Result<Box<dyn Backend>> {
         Ok(Box::new(ParticleBackend::new(ParticleSetup::new(base, kind, options)?)))
     };
+    if scene != "calibrated" {
+        if let Some(path) = &options.calibration {
+            anyhow::bail!("make_env option calibration = {}: only the `calibrated` scene reads a calibration file", path.display());
+        }
+    }
     match scene {
+        "calibrated" => Ok(Box::new(CalibratedBackend::new(options)?)),
         "channel-2d" => particles("training-fast", None),
         "paper-3d" => particles("training", None),
         "lumen-3d" => particles("training-fast", Some(SceneKind::Lumen3d)),
         "coarse-3d" => particles("training-fast", Some(SceneKind::Coarse3d)),
         scenario => particles(scenario, None).map_err(|e| {
-            e.context(format!("scene `{scenario}`: not one of channel-2d, paper-3d, lumen-3d, coarse-3d, so read as a policy scenario"))
+            e.context(format!(
+                "scene `{scenario}`: not one of calibrated, channel-2d, paper-3d, lumen-3d, coarse-3d, so read as a policy scenario"
+            ))
         }),
     }
 }

@@ -13,6 +13,9 @@ import peristalsis
 
 SCENES = ["channel-2d", "paper-3d", "lumen-3d", "coarse-3d"]
 
+#: The paper wall's calibration (``peristalsis calibrate``), kept with the learning figures.
+CALIBRATION = Path(__file__).parents[2] / "docs" / "figures" / "learning" / "calibration-paper.json"
+
 
 @pytest.mark.parametrize("scene", SCENES)
 def test_check_env(scene):
@@ -22,6 +25,58 @@ def test_check_env(scene):
     sensors = {"channel-2d": 20, "paper-3d": 250, "lumen-3d": 250, "coarse-3d": 120}[scene]
     assert env.observation_space.shape == (sensors,)
     check_env(env, skip_render_check=True)
+
+
+def test_check_env_calibrated():
+    env = peristalsis.make_env("calibrated", calibration=str(CALIBRATION))
+    assert env.observation_space.shape == (250,)
+    # The paper's protocol: 5 s episodes, a decision every 0.1 s.
+    assert (env.episode_duration, env.decision_interval) == (5.0, 0.1)
+    check_env(env, skip_render_check=True)
+
+
+def test_calibrated_rewards_are_the_rust_environments():
+    env = peristalsis.make_env("calibrated", calibration=str(CALIBRATION), viscosity=7.85e-2, initial_speed=(0.0, 0.05))
+    actions = [0] * 30 + [1] * 10 + [2] * 5 + [0] * 5
+    python = trajectory(env, 5, actions)
+    rust = env.reference_episode(5, actions)
+    rewards = [step[1] for step in python[1:]]
+    # Bit for bit, and the trainer's sum of them (the same additions in the same order).
+    assert rewards == list(rust["rewards"])
+    assert sum(rewards) == rust["episode_return"]
+    # 5 s at 0.1 s a decision: the 50th decision ends the episode by its time (truncated).
+    assert len(rewards) == rust["episode_len"] == 50
+    assert python[-1][3] and not python[-1][2]
+    offset, scale = env.normalisation
+    for (obs, *_), raw in zip(python, rust["observations"]):
+        np.testing.assert_array_equal(obs, (raw - offset) / scale)
+    # Every sensor reports the model's mean strain, which the info dict gives unscaled.
+    obs, info = python[-1][0], python[-1][4]
+    np.testing.assert_allclose(obs * scale + offset, info["strain"], rtol=1e-12)
+    assert info["time"] == pytest.approx(5.0, abs=1e-9)
+    assert info["guard_trip"] is None
+
+
+@pytest.mark.parametrize(
+    "options, field",
+    [
+        (dict(), "calibration"),
+        (dict(calibration="/no/such/calibration.json"), "calibration"),
+        (dict(calibration=str(CALIBRATION), inflammation=50.0), "inflammation"),
+        (dict(calibration=str(CALIBRATION), settle=0.1), "settle"),
+        (dict(calibration=str(CALIBRATION), perception="omniscient"), "perception"),
+        (dict(calibration=str(CALIBRATION), decision_interval=0.05), "decision_interval"),
+        (dict(calibration=str(CALIBRATION), viscosity=5.0), "viscosity"),
+    ],
+)
+def test_calibrated_bad_options_name_the_field(options, field):
+    with pytest.raises((ValueError, OSError), match=field):
+        peristalsis.make_env("calibrated", **options)
+
+
+def test_calibration_only_for_the_calibrated_scene():
+    with pytest.raises(ValueError, match="calibration"):
+        peristalsis.make_env("channel-2d", calibration=str(CALIBRATION))
 
 
 def test_gymnasium_make():
