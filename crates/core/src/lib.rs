@@ -111,11 +111,14 @@ impl<const D: usize> Domain<D> {
                 if x[axis] >= self.upper[axis] || x[axis] < self.lower[axis] {
                     // One floor, not a loop: a runaway particle must not hang the run (a
                     // non-finite coordinate is left for the caller's finiteness check).
-                    let n = ((x[axis] - self.lower[axis]) / l).floor();
+                    let mut n = ((x[axis] - self.lower[axis]) / l).floor();
                     x[axis] -= n * l;
-                    // Rounding can land exactly on the upper bound.
+                    // Rounding can land exactly on the upper bound (a coordinate a hair below
+                    // the lower one: x + l rounds to the upper bound); one more box length
+                    // back, and one more crossing counted, so the unwrapped position stays.
                     if x[axis] >= self.upper[axis] {
                         x[axis] -= l;
+                        n += 1.0;
                     }
                     image[axis] = image[axis].saturating_add(n as i32);
                 }
@@ -217,6 +220,25 @@ mod tests {
         assert_eq!(img, [2, -1, 0]);
         assert!((x - Vector::<3>::new(0.5, 1.5, 7.0)).norm() < 1e-12);
         assert!((d.unwrap(&x, &img) - original).norm() < 1e-12);
+    }
+
+    /// A coordinate a hair below the lower bound, where `x + L` rounds to the upper bound:
+    /// the wrapped coordinate is the lower bound and the unwrapped one stays where it was
+    /// (within one rounding of the box length, 2.2e-16·L; a lost crossing would put it a
+    /// whole box length away).
+    #[test]
+    fn wrap_just_below_the_lower_bound_keeps_the_unwrapped_position() {
+        let d = Domain::<3>::new(Vector::<3>::zeros(), Vector::<3>::new(0.6283185307179586, 0.3, 1.0), [true, true, false]).unwrap();
+        for below in [-1e-18, -1e-17, -5e-17] {
+            let mut x = Vector::<3>::new(below, 0.1, 0.5);
+            assert_eq!(x[0] + 0.6283185307179586, 0.6283185307179586, "the case under test: x + L rounds to L");
+            let original = x;
+            let mut img = [0; 3];
+            d.wrap(&mut x, &mut img);
+            assert_eq!(img, [0, 0, 0], "no crossing is counted for a position the wrap leaves in place");
+            assert!(x[0] >= 0.0 && x[0] < 0.6283185307179586);
+            assert!((d.unwrap(&x, &img) - original).norm() < 1e-15);
+        }
     }
 
     #[test]
