@@ -238,3 +238,17 @@ def test_a_guard_trip_terminates(tmp_path):
     assert list(rust["rewards"]) == [reward]
     with pytest.raises(RuntimeError, match="reset"):
         env.step(0)
+
+
+@pytest.mark.parametrize("scene", ["lumen-3d", "coarse-3d"])
+def test_no_centre_of_mass_jump_at_the_onset(scene):
+    """The wave at rest, force on from the first step, no settle: the content barely moves.
+    A periodic wrap that loses a crossing shows here as a jump of a box length over the
+    particle count (millimetres) in the first decision; the physical motion at rest is
+    ~1e-16 m a decision, so 1 µm is a bound a lost crossing cannot pass under."""
+    env = peristalsis.make_env(scene, viscosity=7.85e-2, settle=0.0, episode_duration=0.04, decision_interval=0.02)
+    env.reset(seed=0)
+    for _ in range(2):
+        _, _, terminated, truncated, info = env.step(1)
+        assert abs(info["v_com"] * env.decision_interval) < 1e-6, info
+    assert truncated and not terminated

@@ -72,18 +72,17 @@ impl std::str::FromStr for WallModel {
 pub const RUN_DURATION: f64 = 10.0;
 
 /// The runs of a calibration, the same for both walls. Per viscosity, fitted on: two random
-/// action sequences (from rest and from 3 cm/s) and fixed waves at 3 and 6 cm/s (at the high
-/// viscosity 3 cm/s only); held out: three random sequences with other seeds (from rest, 2 and
-/// 5 cm/s). 10 s each: 20 runs, about 3 CPU-hours of the paper scene with the paper's wall on
-/// a shared machine (docs/learning.md).
+/// action sequences (from rest and from 3 cm/s) and fixed waves at 3, 6 and 9 cm/s (below, at
+/// and past the sweep's optima, so the fixed-wave curve is fitted over the range the policy
+/// can reach rather than extrapolated); held out: three random sequences with other seeds
+/// (from rest, 2 and 5 cm/s). 10 s each: 24 runs (docs/learning.md gives their cost).
 pub fn plan() -> Vec<RunPlan> {
     let mut runs = Vec::new();
     let tags = ["low", "mid", "high"];
     for (held_out, starts, seed0) in [(false, &[0.0, 0.03][..], 1000), (true, &[0.0, 0.02, 0.05][..], 2000)] {
         for (i, &viscosity) in paper::VISCOSITIES.iter().enumerate() {
             if !held_out {
-                let fixed: &[f64] = if i < 2 { &[0.03, 0.06] } else { &[0.03] };
-                for &v in fixed {
+                for v in [0.03, 0.06, 0.09] {
                     runs.push(RunPlan {
                         name: format!("fixed-{}-{:.0}cm", tags[i], 100.0 * v),
                         viscosity,
@@ -118,9 +117,16 @@ pub fn trace_path(data: &Path, wall: WallModel, run: &RunPlan) -> PathBuf {
 /// The format tag of a cached trace.
 const TRACE_FORMAT: &str = "peristalsis-calibration-trace";
 
+/// The version of the traces [`record`] writes and [`cached`] reads. Version 2: recorded with
+/// a periodic wrap that counts every crossing. Version-1 traces (still read by [`load_trace`])
+/// hold a luminal centre of mass that lost a box length for every particle whose wrap landed
+/// on the upper bound by rounding: about −1 cm in the first decision after the settle on the
+/// paper scene (docs/learning.md), so a cache of them is recorded again, not reused.
+const TRACE_VERSION: u32 = 2;
+
 /// Reads the cached trace of `run`, if there is one recorded for this very plan.
 pub fn cached(data: &Path, wall: WallModel, run: &RunPlan) -> Option<Trace> {
-    let trace: Trace = peristalsis_enteric_nn::file::read_versioned_json(&trace_path(data, wall, run), TRACE_FORMAT, 1).ok()?;
+    let trace: Trace = peristalsis_enteric_nn::file::read_versioned_json(&trace_path(data, wall, run), TRACE_FORMAT, TRACE_VERSION).ok()?;
     (trace.plan == *run).then_some(trace)
 }
 
@@ -133,18 +139,19 @@ pub fn record(data: &Path, wall: WallModel, run: &RunPlan, progress: bool) -> Re
     let path = trace_path(data, wall, run);
     std::fs::create_dir_all(path.parent().expect("a cache file has a directory"))
         .with_context(|| format!("creating {}", path.display()))?;
-    peristalsis_enteric_nn::file::write_versioned_json(&path, TRACE_FORMAT, 1, &trace)?;
+    peristalsis_enteric_nn::file::write_versioned_json(&path, TRACE_FORMAT, TRACE_VERSION, &trace)?;
     Ok(trace)
 }
 
 /// Writes a trace as a cache file would hold it.
 pub fn save_trace(path: &Path, trace: &Trace) -> Result<()> {
-    Ok(peristalsis_enteric_nn::file::write_versioned_json(path, TRACE_FORMAT, 1, trace)?)
+    Ok(peristalsis_enteric_nn::file::write_versioned_json(path, TRACE_FORMAT, TRACE_VERSION, trace)?)
 }
 
-/// Reads a trace written by [`save_trace`] or [`record`].
+/// Reads a trace written by [`save_trace`] or [`record`], of this version or version 1.
 pub fn load_trace(path: &Path) -> Result<Trace> {
-    Ok(peristalsis_enteric_nn::file::read_versioned_json(path, TRACE_FORMAT, 1)?)
+    use peristalsis_enteric_nn::file::read_versioned_json;
+    read_versioned_json(path, TRACE_FORMAT, TRACE_VERSION).or_else(|e| read_versioned_json(path, TRACE_FORMAT, 1).map_err(|_| e.into()))
 }
 
 /// Records `run` with the training scenario (file or preset) `scenario`, uncached.

@@ -21,10 +21,9 @@
 //! (docs/model.md §1.4), so how far the wave has gone stands for how much of the tube it has
 //! left collapsed, the slow loss of transport of a fast wave that no short lag carries; h the
 //! axial pitch, so the cos/sin terms are the actuator's ring-step ripple: its section advances
-//! by whole rings; δ_{k,i} = 1 at interval i of the run and 0 elsewhere, the onset terms: when
-//! the actuator's force switches on after settling, the content jumps back by several
-//! millimetres within the first decisions, a transient no speed history explains), the model is
-//! linear in its coefficients:
+//! by whole rings; δ_{k,i} = 1 at interval i of the run and 0 elsewhere, the onset terms: the
+//! wall's answer to the actuator's force switching on after settling, a transient no speed
+//! history explains), the model is linear in its coefficients:
 //!
 //! ```text
 //! ε_{k+1} = Σ_d s^d · a_dᵀ r_k,        w_k = Σ_d s^d · b_dᵀ r_k,        d = 0 … D.
