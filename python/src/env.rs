@@ -28,7 +28,7 @@ use crate::errors::{anyhow_to_py, guarded, to_py, value_error, Kind};
 use numpy::{PyArray1, PyArray2};
 use peristalsis_coupling::Simulation;
 use peristalsis_rl::seed::{stream_seed, Stream};
-use peristalsis_rl::{run_episode, ActionSelection, BoxError, Environment, EnvironmentFactory as _, Policy, Step};
+use peristalsis_rl::{run_episode, ActionSelection, BoxError, Environment, EnvironmentFactory, Policy, Step};
 use peristalsis_scenarios::calibrated::{CalibratedEnvironment, CalibratedFactory};
 use peristalsis_scenarios::control::{Perception, Sensors};
 use peristalsis_scenarios::environment::{InitialSpeed, PeristalsisEnvironment, PeristalsisFactory, Viscosity};
@@ -65,6 +65,20 @@ pub enum ViscosityChoice {
     /// Drawn log-uniformly in [lo, hi] Pa·s per episode from its reset seed (as training
     /// draws one per iteration).
     LogUniform(f64, f64),
+}
+
+impl ViscosityChoice {
+    /// The viscosity of the episode reset with `seed`: the fixed one, or a draw by `factory`'s
+    /// own rule (its range set to this one) from a stream seeded by `seed`.
+    fn draw<F: EnvironmentFactory<Context = Viscosity>>(self, factory: &F, seed: u64) -> f64 {
+        match self {
+            ViscosityChoice::Fixed(v) => v,
+            ViscosityChoice::LogUniform(..) => {
+                let mut rng = StdRng::seed_from_u64(stream_seed(Stream::Context, seed, &[]));
+                factory.context(0, &mut rng).0
+            }
+        }
+    }
 }
 
 /// The episode options of `make_env`.
@@ -278,13 +292,7 @@ impl ParticleSetup {
     /// The viscosity of the episode reset with `seed`: the fixed one, or a draw by the
     /// factory's own rule (log-uniform) from a stream seeded by `seed`.
     pub fn viscosity(&self, seed: u64) -> f64 {
-        match self.viscosity {
-            ViscosityChoice::Fixed(v) => v,
-            ViscosityChoice::LogUniform(..) => {
-                let mut rng = StdRng::seed_from_u64(stream_seed(Stream::Context, seed, &[]));
-                self.factory.context(0, &mut rng).0
-            }
-        }
+        self.viscosity.draw(&self.factory, seed)
     }
 
     /// A fresh environment for the episode reset with `seed`, as the trainer creates one.
@@ -478,19 +486,8 @@ impl CalibratedBackend {
         Ok(Self { factory, viscosity: options.viscosity, env: None, episode_viscosity: f64::NAN, decisions: 0 })
     }
 
-    /// The viscosity of the episode reset with `seed` (as [`ParticleSetup::viscosity`]).
-    fn viscosity(&self, seed: u64) -> f64 {
-        match self.viscosity {
-            ViscosityChoice::Fixed(v) => v,
-            ViscosityChoice::LogUniform(..) => {
-                let mut rng = StdRng::seed_from_u64(stream_seed(Stream::Context, seed, &[]));
-                self.factory.context(0, &mut rng).0
-            }
-        }
-    }
-
     fn environment(&self, seed: u64) -> Result<(CalibratedEnvironment, f64), BoxError> {
-        let viscosity = self.viscosity(seed);
+        let viscosity = self.viscosity.draw(&self.factory, seed);
         Ok((self.factory.create(&Viscosity(viscosity))?, viscosity))
     }
 }

@@ -120,8 +120,8 @@ const TRACE_FORMAT: &str = "peristalsis-calibration-trace";
 /// The version of the traces [`record`] writes and [`cached`] reads. Version 2: recorded with
 /// a periodic wrap that counts every crossing. Version-1 traces (still read by [`load_trace`])
 /// hold a luminal centre of mass that lost a box length for every particle whose wrap landed
-/// on the upper bound by rounding: about −1 cm in the first decision after the settle on the
-/// paper scene (docs/learning.md), so a cache of them is recorded again, not reused.
+/// on the upper bound by rounding (measured in docs/learning.md), so a cache of them is
+/// recorded again, not reused.
 const TRACE_VERSION: u32 = 2;
 
 /// Reads the cached trace of `run`, if there is one recorded for this very plan.
