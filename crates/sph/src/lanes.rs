@@ -39,6 +39,11 @@ pub trait Lanes: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = S
     /// Lane k of value f = field `fields[f]` of record `group[k]` (clamped to the last
     /// record) of `records`.
     fn gather<const N: usize>(records: &Records<'_, N>, group: &[u32; WIDTH]) -> [Self; N];
+    /// Lane k of value f = value f of record `group[k]` (clamped to the last record) of
+    /// `records`, for the first `N` values of every record: the values [`Lanes::gather`]
+    /// with fields `0..N` reads, loaded a whole record at a time and transposed (on AVX2,
+    /// `N / 4` loads per partner and two shuffle steps instead of `N` gathers).
+    fn load_records<const N: usize>(records: &Leading<'_, N>, group: &[u32; WIDTH]) -> [Self; N];
     /// `window[slots[k]][c] += t[c]ₖ · scale[c]` for every lane k (in lane order) and
     /// component c.
     fn scatter_add(window: &mut [[f64; WIDTH]], slots: [usize; WIDTH], t: [Self; WIDTH], scale: [f64; WIDTH]);
@@ -72,6 +77,33 @@ impl<'a, const N: usize> Records<'a, N> {
         let records = data.len() / stride;
         assert!(records > 0 && records * stride <= i32::MAX as usize, "the table must hold 1 to 2^31 − 1 values");
         Self { data, records, stride, fields }
+    }
+}
+
+/// A table of records of `stride` values each of which [`Lanes::load_records`] reads the
+/// first `N` (checked once here: `N` a multiple of [`WIDTH`] and at most `stride`).
+#[derive(Debug, Clone, Copy)]
+pub struct Leading<'a, const N: usize> {
+    data: &'a [f64],
+    records: usize,
+    stride: usize,
+}
+
+impl<'a, const N: usize> Leading<'a, N> {
+    /// The whole records of `data` (a trailing partial record is ignored). Panics if there
+    /// are none, `N` is not a multiple of [`WIDTH`] or exceeds `stride`, or the table has
+    /// 2³¹ values or more.
+    pub fn new(data: &'a [f64], stride: usize) -> Self {
+        assert!(N > 0 && N % WIDTH == 0 && N <= stride, "the values read must be whole groups inside a record");
+        let records = data.len() / stride;
+        assert!(records > 0 && records * stride <= i32::MAX as usize, "the table must hold 1 to 2^31 − 1 values");
+        Self { data, records, stride }
+    }
+
+    /// Offset of the first value of record `group[k]` (clamped to the last record).
+    #[inline(always)]
+    fn offsets(&self, group: &[u32; WIDTH]) -> [usize; WIDTH] {
+        std::array::from_fn(|k| (group[k] as usize).min(self.records - 1) * self.stride)
     }
 }
 
@@ -205,6 +237,11 @@ impl Lanes for Portable {
         std::array::from_fn(|f| Portable(std::array::from_fn(|k| records.data[at[k] + records.fields[f]])))
     }
     #[inline(always)]
+    fn load_records<const N: usize>(records: &Leading<'_, N>, group: &[u32; WIDTH]) -> [Self; N] {
+        let at = records.offsets(group);
+        std::array::from_fn(|f| Portable(std::array::from_fn(|k| records.data[at[k] + f])))
+    }
+    #[inline(always)]
     fn scatter_add(window: &mut [[f64; WIDTH]], slots: [usize; WIDTH], t: [Self; WIDTH], scale: [f64; WIDTH]) {
         for k in 0..WIDTH {
             let w = &mut window[slots[k]];
@@ -220,7 +257,7 @@ pub use avx2::Avx2;
 
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::{Lanes, Records, WIDTH};
+    use super::{Lanes, Leading, Records, WIDTH};
     use std::arch::x86_64::*;
     use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -336,6 +373,31 @@ mod avx2 {
                 let mut out = [Avx2(_mm256_setzero_pd()); N];
                 for f in 0..N {
                     out[f] = Avx2(_mm256_i32gather_pd::<8>(base.add(records.fields[f]), at));
+                }
+                out
+            }
+        }
+        #[inline(always)]
+        fn load_records<const N: usize>(records: &Leading<'_, N>, group: &[u32; WIDTH]) -> [Self; N] {
+            let at = records.offsets(group);
+            // SAFETY: as above for AVX2. Each load reads values `at[k] + 4q .. at[k] + 4q + 4`
+            // with 4q + 4 ≤ N ≤ stride (checked by `Leading::new`), and `at[k]` is a clamped
+            // record index times the stride, so every value read is below
+            // `records · stride ≤ data.len()`.
+            unsafe {
+                let base = records.data.as_ptr();
+                let mut out = [Avx2(_mm256_setzero_pd()); N];
+                for q in 0..N / WIDTH {
+                    let r: [__m256d; WIDTH] = std::array::from_fn(|k| _mm256_loadu_pd(base.add(at[k] + WIDTH * q)));
+                    // Transpose: value 4q + c of record k to lane k of out[4q + c].
+                    let lo01 = _mm256_unpacklo_pd(r[0], r[1]); // r0[0] r1[0] r0[2] r1[2]
+                    let hi01 = _mm256_unpackhi_pd(r[0], r[1]); // r0[1] r1[1] r0[3] r1[3]
+                    let lo23 = _mm256_unpacklo_pd(r[2], r[3]);
+                    let hi23 = _mm256_unpackhi_pd(r[2], r[3]);
+                    out[WIDTH * q] = Avx2(_mm256_permute2f128_pd::<0x20>(lo01, lo23));
+                    out[WIDTH * q + 1] = Avx2(_mm256_permute2f128_pd::<0x20>(hi01, hi23));
+                    out[WIDTH * q + 2] = Avx2(_mm256_permute2f128_pd::<0x31>(lo01, lo23));
+                    out[WIDTH * q + 3] = Avx2(_mm256_permute2f128_pd::<0x31>(hi01, hi23));
                 }
                 out
             }

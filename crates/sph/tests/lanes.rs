@@ -3,7 +3,7 @@
 
 use peristalsis_core::Vector;
 use peristalsis_sph::kernel::{AnyKernel, KernelKind};
-use peristalsis_sph::lanes::{self, LanePath, Lanes, Portable, Records, WithLanes};
+use peristalsis_sph::lanes::{self, LanePath, Lanes, Leading, Portable, Records, WithLanes};
 use peristalsis_sph::scenes::paper_fluid_box;
 use peristalsis_sph::viscosity::{AnyViscosity, Monaghan, Morris1997};
 use peristalsis_sph::{Particles, Solver};
@@ -47,6 +47,19 @@ impl WithLanes for AllOps {
         for group in [[0u32, 1, 2, 3], [6, 5, 9, u32::MAX], [3, 3, 0, 6]] {
             for g in L::gather(&records, &group) {
                 out.extend(g.to_array().map(f64::to_bits));
+            }
+        }
+        // Whole-record loads against the gathers of the same fields (the 3D pair pass's
+        // records: 12 values, three groups), clamped past the last record likewise.
+        let wide: Vec<f64> = (0..12 * 5 + 7).map(|i| EDGES[i % 12] * (i as f64 + 1.0)).collect();
+        let leading = Leading::<12>::new(&wide, 12);
+        let every = Records::new(&wide, 12, std::array::from_fn::<usize, 12, _>(|f| f));
+        for group in [[0u32, 1, 2, 3], [4, 2, 9, u32::MAX], [3, 3, 0, 4]] {
+            let loaded = L::load_records(&leading, &group);
+            let gathered = L::gather(&every, &group);
+            for (a, b) in loaded.iter().zip(&gathered) {
+                assert_eq!(a.to_array().map(f64::to_bits), b.to_array().map(f64::to_bits), "record loads differ from gathers");
+                out.extend(a.to_array().map(f64::to_bits));
             }
         }
         let mut window = vec![[0.25f64; 4]; 6];

@@ -402,6 +402,15 @@ impl NeighbourList {
         self.transpose().first[p] as usize
     }
 
+    /// Whether particles `i` and `j` are a pair of the list (particle indices). The pair is
+    /// in the row of whichever of the two ranks the build's scan found it from, so both rows
+    /// are looked at; no transposed index is needed.
+    #[inline]
+    pub fn has_pair(&self, i: usize, j: usize) -> bool {
+        let (ri, rj) = (self.rank[i], self.rank[j]);
+        self.upper(ri as usize).1.contains(&rj) || self.upper(rj as usize).1.contains(&ri)
+    }
+
     /// Calls `f(j)` for every neighbour j of particle `i` (particle indices, not ranks; its
     /// row first, then the pairs in which it is the second member).
     #[inline]

@@ -367,17 +367,14 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
         }
         let cells = &self.cells;
         let list = &self.neighbours;
-        // One row buffer per rayon task, not one allocation per suspect.
-        let missing = suspects.par_iter().map_init(Vec::<u32>::new, |row, &i| {
-            row.clear();
-            list.for_each_neighbour(i, |j| row.push(j as u32));
-            row.sort_unstable();
+        // Each current neighbour is looked up in the two rows that could hold the pair.
+        let missing = suspects.par_iter().map(|&i| {
             let xi = positions[i];
             let mut found = false;
             cells.for_each_adjacent_cell(&xi, |cell| {
                 for &j in cell {
                     if !found && j as usize != i && domain.minimum_image(xi - positions[j as usize]).norm() < support {
-                        found = row.binary_search(&j).is_err();
+                        found = !list.has_pair(i, j as usize);
                     }
                 }
             });

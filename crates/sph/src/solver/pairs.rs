@@ -28,7 +28,7 @@
 //! ([`Viscosity::RADIAL`], [`Viscosity::ALONG_VELOCITY`]) are not computed.
 
 use crate::kernel::{Kernel, KernelVisitor};
-use crate::lanes::{self, LanePath, Lanes, Records, WithLanes};
+use crate::lanes::{self, LanePath, Lanes, Leading, Records, WithLanes};
 use crate::neighbour::{NeighbourList, PairBlock, LANES, PAIR_BLOCK};
 use crate::viscosity::{LanePairs, Viscosity, ViscosityVisitor};
 use peristalsis_core::Domain;
@@ -51,6 +51,10 @@ pub(super) fn stride(dimension: usize) -> usize {
 /// any particle position (and finite, so that every term is a finite value times a zero
 /// kernel factor).
 pub(super) const SENTINEL_POSITION: f64 = 1e30;
+
+/// Values of a 3D record ([`stride`]`(3)`): read by [`Lanes::load_records`] where the records
+/// are this long.
+const WHOLE: usize = 12;
 
 /// Offsets of the fields of a record (see [`stride`]).
 #[derive(Debug, Clone, Copy)]
@@ -219,6 +223,8 @@ impl<const D: usize, const MIRROR: bool, K: Kernel, V: Viscosity> WithLanes for 
         let velocities = Records::new(inputs, stride, std::array::from_fn::<usize, D, _>(|x| fields.velocity + x));
         let viscous = Records::new(inputs, stride, std::array::from_fn::<usize, D, _>(|x| fields.viscous_velocity + x));
         let scalars = Records::new(inputs, stride, [fields.density, fields.pressure_term, fields.mass]);
+        // In 3D a record is three whole groups of four values: loaded record by record.
+        let whole = (stride == WHOLE).then(|| Leading::<WHOLE>::new(inputs, stride));
         let start = block.start as usize;
         let zero = L::splat(0.0);
         for r in start..block.end as usize {
@@ -227,9 +233,23 @@ impl<const D: usize, const MIRROR: bool, K: Kernel, V: Viscosity> WithLanes for 
             let mut sums = [zero; 4];
             for (group, slots) in list.padded_row(r).chunks_exact(LANES).zip(list.padded_slots(r).chunks_exact(LANES)) {
                 let group: &[u32; LANES] = group.try_into().expect("rows are padded to whole groups");
-                let xb: [L; D] = L::gather(&positions, group);
-                let vb: [L; D] = L::gather(&velocities, group);
-                let [rho_b, pressure_b, mass_b] = L::gather(&scalars, group);
+                let (xb, vb, wb, [rho_b, pressure_b, mass_b]): ([L; D], [L; D], [L; D], [L; 3]) = match &whole {
+                    Some(whole) => {
+                        let rec: [L; WHOLE] = L::load_records(whole, group);
+                        (
+                            std::array::from_fn(|x| rec[fields.position + x]),
+                            std::array::from_fn(|x| rec[fields.velocity + x]),
+                            std::array::from_fn(|x| rec[fields.viscous_velocity + x]),
+                            [rec[fields.density], rec[fields.pressure_term], rec[fields.mass]],
+                        )
+                    }
+                    None => (
+                        L::gather(&positions, group),
+                        L::gather(&velocities, group),
+                        if MIRROR { L::gather(&viscous, group) } else { [zero; D] },
+                        L::gather(&scalars, group),
+                    ),
+                };
                 let mut rij = [zero; D];
                 let mut vij = [zero; D];
                 for x in 0..D {
@@ -238,7 +258,6 @@ impl<const D: usize, const MIRROR: bool, K: Kernel, V: Viscosity> WithLanes for 
                 }
                 let mut wij = vij;
                 if MIRROR {
-                    let wb: [L; D] = L::gather(&viscous, group);
                     for x in 0..D {
                         wij[x] = L::splat(a[fields.viscous_velocity + x]) - wb[x];
                     }
