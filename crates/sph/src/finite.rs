@@ -36,9 +36,24 @@ pub fn first_non_finite<const D: usize>(positions: &[Vector<D>], velocities: &[V
             None
         }
     };
-    let particle = (0..positions.len()).into_par_iter().find_first(|&i| quantity(i).is_some())?;
+    // Chunks first, each with a branch-free scan (an OR of "not finite" over its values,
+    // which vectorises), then the first particle of the first bad chunk: the same answer as
+    // a search particle by particle, without a parallel task per particle.
+    let n = positions.len();
+    let chunk = |c: usize| c * CHECK_CHUNK..((c + 1) * CHECK_CHUNK).min(n);
+    let any_bad = |values: &[f64]| values.iter().fold(false, |bad, v| bad | !v.is_finite());
+    let bad = |c: usize| {
+        let r = chunk(c);
+        let vectors = |x: &[Vector<D>]| x[r.clone()].iter().fold(false, |bad, v| bad | v.iter().fold(false, |b, c| b | !c.is_finite()));
+        densities.get(r.clone()).is_some_and(any_bad) || vectors(velocities) || vectors(positions)
+    };
+    let first = (0..n.div_ceil(CHECK_CHUNK)).into_par_iter().find_first(|&c| bad(c))?;
+    let particle = chunk(first).find(|&i| quantity(i).is_some())?;
     quantity(particle).map(|quantity| NonFinite { particle, quantity })
 }
+
+/// Particles per task of [`first_non_finite`]'s scan.
+const CHECK_CHUNK: usize = 2048;
 
 #[cfg(test)]
 mod tests {

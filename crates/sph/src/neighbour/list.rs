@@ -1,6 +1,7 @@
 //! The half neighbour list in cell (rank) order.
 
 use super::scan::RowChunk;
+use super::transpose::Transpose;
 use super::CellList;
 use crate::SphError;
 use peristalsis_core::{Domain, Vector};
@@ -38,11 +39,11 @@ pub struct NeighbourList {
     order: Vec<u32>,
     rank: Vec<u32>,
     /// `offsets[r]..offsets[r + 1]`: rank r's padded row in `second`.
-    offsets: Vec<usize>,
+    pub(super) offsets: Vec<usize>,
     /// Real partners in each row (the rest of the padded row is r itself).
-    lens: Vec<u32>,
-    second: Vec<u32>,
-    pairs: usize,
+    pub(super) lens: Vec<u32>,
+    pub(super) second: Vec<u32>,
+    pub(super) pairs: usize,
     /// Candidate pairs the last build's distance scan looked at.
     candidates: usize,
     blocks: Vec<PairBlock>,
@@ -50,12 +51,13 @@ pub struct NeighbourList {
     halos: Vec<Vec<u32>>,
     /// Per pair slot (the layout of `second`): the partner's index in its block's halo.
     slots: Vec<u32>,
-    transpose: std::sync::OnceLock<Transpose>,
+    pub(super) transpose: std::sync::OnceLock<Transpose>,
     cutoff: f64,
     /// Which [`Lanes`](crate::lanes::Lanes) the distance scan of a build uses (every path
     /// finds the same rows in the same order).
     lane_path: crate::lanes::LanePath,
-    /// Build scratch: coordinates by rank, axis by axis (`axes[a * n + r]`).
+    /// Build scratch: coordinates by rank, axis by axis, each axis followed by the scan's
+    /// `WIDTH` padding values (`axes[a * (n + WIDTH) + r]`).
     axes: Vec<f64>,
     /// Build scratch: each parallel task's rows.
     chunks: Vec<RowChunk>,
@@ -74,15 +76,6 @@ pub struct PairBlock {
     pub start: u32,
     /// One past the last rank of the block.
     pub end: u32,
-}
-
-/// The transposed index of a [`NeighbourList`] (see there).
-#[derive(Debug, Clone, Default)]
-struct Transpose {
-    /// Row (first member) of each pair slot.
-    first: Vec<u32>,
-    in_offsets: Vec<usize>,
-    in_pairs: Vec<u32>,
 }
 
 impl NeighbourList {
@@ -128,6 +121,7 @@ impl NeighbourList {
         self.axes.clear();
         for a in 0..D {
             self.axes.extend(self.order.iter().map(|&i| positions[i as usize][a]));
+            self.axes.extend([0.0; crate::lanes::WIDTH]);
         }
         // The shifted search needs every position inside the box along periodic axes (the
         // integrators keep them wrapped; a user's raw input may not be).
@@ -255,38 +249,32 @@ impl NeighbourList {
             rest = tail;
         }
         // Each task marks the partners it has seen (stamped with the block's number, so the
-        // marks of earlier blocks never match), numbers them in order of appearance, then
-        // sorts the halo and renumbers the slots.
+        // marks of earlier blocks never match) and collects each once, sorts them, writes
+        // each partner's index in the sorted halo into its mark and reads the slots from the
+        // marks.
         jobs.into_par_iter().zip(self.halos.par_iter_mut()).enumerate().with_min_len(4).for_each_init(
-            || (vec![(u32::MAX, 0u32); n], Vec::new(), Vec::new()),
-            |(seen, order, renumber), (b, ((block, slots), halo))| {
+            || vec![(u32::MAX, 0u32); n],
+            |seen, (b, ((block, slots), halo))| {
                 let rows = &second[offsets[block.start as usize]..offsets[block.end as usize]];
                 let stamp = b as u32;
                 halo.clear();
-                for (slot, &l) in slots.iter_mut().zip(rows) {
+                for &l in rows {
                     if l == sentinel {
-                        *slot = u32::MAX;
                         continue;
                     }
                     let mark = &mut seen[l as usize];
                     if mark.0 != stamp {
-                        *mark = (stamp, halo.len() as u32);
+                        mark.0 = stamp;
                         halo.push(l);
                     }
-                    *slot = mark.1;
-                }
-                order.clear();
-                order.extend(0..halo.len() as u32);
-                order.sort_unstable_by_key(|&k| halo[k as usize]);
-                renumber.clear();
-                renumber.resize(halo.len(), 0u32);
-                for (new, &old) in order.iter().enumerate() {
-                    renumber[old as usize] = new as u32;
                 }
                 halo.sort_unstable();
+                for (k, &l) in halo.iter().enumerate() {
+                    seen[l as usize].1 = k as u32;
+                }
                 let padding = halo.len() as u32;
-                for slot in slots.iter_mut() {
-                    *slot = if *slot == u32::MAX { padding } else { renumber[*slot as usize] };
+                for (slot, &l) in slots.iter_mut().zip(rows) {
+                    *slot = if l == sentinel { padding } else { seen[l as usize].1 };
                 }
             },
         );
@@ -319,35 +307,6 @@ impl NeighbourList {
                 }
             }
         }
-    }
-
-    /// The transposed index, built on first use after a build.
-    fn transpose(&self) -> &Transpose {
-        self.transpose.get_or_init(|| {
-            let n = self.len();
-            let mut t = Transpose { first: vec![0; self.second.len()], in_offsets: vec![0; n + 1], in_pairs: vec![0; self.pairs] };
-            for r in 0..n {
-                t.first[self.offsets[r]..self.offsets[r + 1]].fill(r as u32);
-            }
-            for r in 0..n {
-                for &j in self.upper(r).1 {
-                    t.in_offsets[j as usize + 1] += 1;
-                }
-            }
-            for j in 0..n {
-                t.in_offsets[j + 1] += t.in_offsets[j];
-            }
-            // Stable by pair slot: rows in rank order, each row in list order.
-            let mut fill = t.in_offsets.clone();
-            for r in 0..n {
-                let (range, partners) = self.upper(r);
-                for (p, &j) in range.zip(partners) {
-                    t.in_pairs[fill[j as usize]] = p as u32;
-                    fill[j as usize] += 1;
-                }
-            }
-            t
-        })
     }
 
     /// Sets the instruction set of the builds' distance scan (default: detected at run time;
@@ -469,80 +428,4 @@ impl NeighbourList {
         p.sort_unstable();
         p
     }
-
-    /// Evaluates `eval(k, l)` once per pair (ranks: k the row, l the partner; in parallel)
-    /// and sums the contributions per rank deterministically: `out[k] += to_first(value, l)`
-    /// over k's row in order, then `out[l] += to_second(value, k)` over the pairs in which l
-    /// is the second member, in ascending pair order. `out` is indexed by rank; `buffer` is
-    /// scratch reused between calls. Nothing is allocated once `buffer` has grown.
-    pub fn symmetric_sum<T, A>(
-        &self,
-        out: &mut [A],
-        buffer: &mut Vec<T>,
-        eval: impl Fn(usize, usize) -> T + Sync,
-        to_first: impl Fn(&T, usize) -> A + Sync,
-        to_second: impl Fn(&T, usize) -> A + Sync,
-    ) where
-        T: Copy + Default + Send + Sync,
-        A: Copy + Default + std::ops::AddAssign + Send,
-    {
-        let n = self.len();
-        // Every pair slot read below is written first (each pair belongs to exactly one row; the
-        // padding slots are never read), so only a size change needs filling: a serial memset
-        // of the whole buffer every step measurably limited the two-thread speed-up.
-        if buffer.len() != self.pair_slots() {
-            buffer.clear();
-            buffer.resize(self.pair_slots(), T::default());
-        }
-        let evaluate_block = |b: usize, outs: &mut [A], pairs: &mut [T]| {
-            let base_pair = self.offsets[b * SUM_BLOCK];
-            for (k, acc) in outs.iter_mut().enumerate() {
-                let r = b * SUM_BLOCK + k;
-                let mut sum = A::default();
-                let (range, partners) = self.upper(r);
-                for (p, &l) in range.zip(partners) {
-                    let v = eval(r, l as usize);
-                    pairs[p - base_pair] = v;
-                    sum += to_first(&v, l as usize);
-                }
-                *acc = sum;
-            }
-        };
-        self.for_blocks(0, n.div_ceil(SUM_BLOCK), &mut out[..n], buffer.as_mut_slice(), &evaluate_block);
-        let buffer = &*buffer;
-        let t = self.transpose();
-        out[..n].par_iter_mut().enumerate().for_each(|(l, acc)| {
-            let mut sum = *acc;
-            for &p in &t.in_pairs[t.in_offsets[l]..t.in_offsets[l + 1]] {
-                sum += to_second(&buffer[p as usize], t.first[p as usize] as usize);
-            }
-            *acc = sum;
-        });
-    }
-
-    /// Runs `f(block, outs, pairs)` for blocks `b0..b1` of [`SUM_BLOCK`] ranks, `outs` and
-    /// `pairs` the slices of `out` and the pair buffer those ranks own (their rows), split in
-    /// halves by `rayon::join`: disjoint writes without a vector of slices per call.
-    fn for_blocks<T: Send, A: Send>(
-        &self,
-        b0: usize,
-        b1: usize,
-        outs: &mut [A],
-        pairs: &mut [T],
-        f: &(impl Fn(usize, &mut [A], &mut [T]) + Sync),
-    ) {
-        match b1 - b0 {
-            0 => {}
-            1 => f(b0, outs, pairs),
-            _ => {
-                let mid = b0 + (b1 - b0) / 2;
-                let (oa, ob) = outs.split_at_mut((mid - b0) * SUM_BLOCK);
-                let (pa, pb) = pairs.split_at_mut(self.offsets[mid * SUM_BLOCK] - self.offsets[b0 * SUM_BLOCK]);
-                rayon::join(|| self.for_blocks(b0, mid, oa, pa, f), || self.for_blocks(mid, b1, ob, pb, f));
-            }
-        }
-    }
 }
-
-/// Ranks per task of [`NeighbourList::symmetric_sum`]'s evaluation.
-const SUM_BLOCK: usize = 256;

@@ -25,6 +25,7 @@ mod cells;
 mod close;
 mod list;
 mod scan;
+mod transpose;
 pub use cells::CellList;
 pub use close::CloseSearch;
 pub use list::{NeighbourList, PairBlock, LANES, PAIR_BLOCK};

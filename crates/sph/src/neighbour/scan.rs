@@ -64,7 +64,8 @@ impl<const D: usize> CellList<D> {
     /// the later members of its cell and the members of the (3^D − 1)/2 forward cells (offset
     /// o with its first non-zero component +1), so each candidate pair is looked at once. Rows
     /// come out grouped by rank, in chunks of cells, so no sort is needed to number the pairs.
-    /// `axes[a * n + r]` is coordinate a of rank r. The rows are a function of the positions
+    /// `axes[a * (n + WIDTH) + r]` is coordinate a of rank r (each axis padded with [`WIDTH`]
+    /// values, which the scan reads and masks out). The rows are a function of the positions
     /// only (the same on any number of threads).
     pub(super) fn half_stencil_rows(&self, axes: &[f64], cutoff2: f64, chunks: &mut Vec<RowChunk>, path: LanePath) {
         let total: usize = self.counts.iter().product();
@@ -93,7 +94,7 @@ impl<const D: usize> WithLanes for ChunkScan<'_, D> {
     fn run<L: Lanes>(self) {
         let ChunkScan { cells, axes, cutoff2, runs, chunk, out } = self;
         let n = cells.sorted.len();
-        let axis = |a: usize| &axes[a * n..(a + 1) * n];
+        let axis = |a: usize| &axes[a * (n + WIDTH)..(a + 1) * (n + WIDTH)];
         let total: usize = cells.counts.iter().product();
         {
             out.lens.clear();
@@ -115,12 +116,12 @@ impl<const D: usize> WithLanes for ChunkScan<'_, D> {
                 for r in lo..hi {
                     let before = out.rows.len();
                     let xi = Vector::<D>::from_fn(|a, _| axis(a)[r]);
-                    scan::<L, D>(&mut out.rows, r + 1, &xi, std::array::from_fn(|a| &axis(a)[r + 1..hi]), cutoff2);
+                    scan::<L, D>(&mut out.rows, r + 1, hi - r - 1, &xi, std::array::from_fn(|a| &axis(a)[r + 1..]), cutoff2);
                     out.candidates += hi - r - 1;
                     for &(lo2, hi2, shift) in &pieces {
                         out.candidates += hi2 - lo2;
                         // The image of a member of the piece nearest to xᵢ is xⱼ + shift.
-                        scan::<L, D>(&mut out.rows, lo2, &(xi - shift), std::array::from_fn(|a| &axis(a)[lo2..hi2]), cutoff2);
+                        scan::<L, D>(&mut out.rows, lo2, hi2 - lo2, &(xi - shift), std::array::from_fn(|a| &axis(a)[lo2..]), cutoff2);
                     }
                     out.lens.push((out.rows.len() - before) as u32);
                 }
@@ -167,14 +168,14 @@ fn forward_runs<const D: usize>() -> Vec<([i64; D], i64, i64)> {
     runs
 }
 
-/// Appends the rank `base + k` of every candidate k (coordinates `xs[axis][k]`) closer to
-/// `xi` than √`cutoff2`, four candidates at a time in the [`Lanes`] arithmetic: the squared
-/// distances (summed axis by axis), then the partners among them compacted without a branch
-/// (the hits, ~15% of candidates, are where the skin puts them: a branch on them
-/// mispredicts); a scalar tail for the last 0–3 candidates.
+/// Appends the rank `base + k` of every candidate k < `count` (coordinates `xs[axis][k]`)
+/// closer to `xi` than √`cutoff2`, four candidates at a time in the [`Lanes`] arithmetic:
+/// the squared distances (summed axis by axis), then the partners among them compacted
+/// without a branch (the hits, ~15% of candidates, are where the skin puts them: a branch
+/// on them mispredicts). The last 1–3 candidates are one more group whose lanes past
+/// `count` are masked out, so `xs` must hold `count + WIDTH − 1` values or more.
 #[inline(always)]
-fn scan<L: Lanes, const D: usize>(rows: &mut Vec<u32>, base: usize, xi: &Vector<D>, xs: [&[f64]; D], cutoff2: f64) {
-    let count = xs[0].len();
+fn scan<L: Lanes, const D: usize>(rows: &mut Vec<u32>, base: usize, count: usize, xi: &Vector<D>, xs: [&[f64]; D], cutoff2: f64) {
     let at = rows.len();
     rows.resize(at + count + WIDTH, 0);
     let out = &mut rows[at..];
@@ -191,16 +192,16 @@ fn scan<L: Lanes, const D: usize>(rows: &mut Vec<u32>, base: usize, xi: &Vector<
         found += d2.compact_less(bound, (base + k) as u32, &mut out[found..]);
         k += WIDTH;
     }
-    while k < count {
-        let t = xi[0] - xs[0][k];
+    if k < count {
+        let t = L::splat(xi[0]) - L::from_array(xs[0][k..k + WIDTH].try_into().expect("four candidates"));
         let mut d2 = t * t;
         for a in 1..D {
-            let t = xi[a] - xs[a][k];
-            d2 += t * t;
+            let t = L::splat(xi[a]) - L::from_array(xs[a][k..k + WIDTH].try_into().expect("four candidates"));
+            d2 = d2 + t * t;
         }
-        out[found] = (base + k) as u32;
-        found += usize::from(d2 < cutoff2);
-        k += 1;
+        // Lanes at or past `count` read the next ranks (or the padding): never partners.
+        let d2 = L::from_array([0.0, 1.0, 2.0, 3.0]).select_lt(L::splat((count - k) as f64), d2, L::splat(f64::INFINITY));
+        found += d2.compact_less(bound, (base + k) as u32, &mut out[found..]);
     }
     rows.truncate(at + found);
 }

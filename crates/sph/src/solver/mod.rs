@@ -10,11 +10,11 @@
 //!
 //! Each pair is evaluated **once** (a half neighbour list in cell order: the particles are
 //! ranked by cell at each build and the pair loop reads one record per particle in rank
-//! order, see [`NeighbourList`]) into a pair buffer, then every particle sums its pairs in a
-//! fixed order: first its own row (in list order), then the pairs in which it is the partner
-//! (ascending pair number). No two threads write the same particle and the summation order
-//! is a function of the positions alone, so **results are bit-identical for any thread
-//! count** (tested). The pair term
+//! order, see [`NeighbourList`]), in blocks of rows fixed by the data: a block sums its own
+//! rows and adds its partners' contributions into a private window, and the windows are
+//! merged in block order (see `pairs`). No two threads write the same memory and the
+//! summation order is a function of the positions alone, so **results are bit-identical for
+//! any thread count** (tested). The pair term
 //! G is shared, aᵢ += mⱼG and aⱼ −= mᵢG, so the forces mᵢmⱼG are equal and opposite and total
 //! momentum is conserved up to the rounding of the per-particle sums.
 //!
@@ -38,6 +38,9 @@ use crate::timestep::TimeStepLimits;
 use crate::viscosity::Viscosity;
 use pairs::{Fields, PairPass, PairSums, PeriodicImages};
 
+mod density;
+mod integrate;
+mod neighbours;
 mod pairs;
 use crate::SphError;
 use peristalsis_core::{Domain, ForceTerm, Vector};
@@ -304,87 +307,6 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
         self.neighbours.set_lane_path(self.pair_path);
     }
 
-    fn ensure_neighbours(&mut self, particles: &Particles<D>) -> Result<(), SphError> {
-        let n = particles.len();
-        let mut rebuild = self.neighbours.len() != n || self.reference_positions.len() != n;
-        if !rebuild {
-            rebuild = !self.list_still_exact(particles)?;
-        }
-        if rebuild {
-            let cutoff = self.cutoff();
-            if let Err(e) = self.neighbours.rebuild_with(&mut self.cells, &self.domain, &particles.positions, cutoff) {
-                self.neighbours = NeighbourList::default();
-                self.neighbours.set_lane_path(self.pair_path);
-                return Err(e);
-            }
-            self.reference_positions.clone_from(&particles.positions);
-            self.suspects_checked = 0;
-            self.rebuilds += 1;
-            self.rebuilt = true;
-        }
-        Ok(())
-    }
-
-    /// Whether every pair closer than the support is still in the neighbour list.
-    ///
-    /// A pair missing from the list was at least H(1 + skin) apart at the build and has
-    /// closed by at most dᵢ + dⱼ since (d the displacements), so with d_max the largest
-    /// displacement the list is exact when 2·d_max < skin·H (the usual Verlet criterion).
-    /// Otherwise a missed pair needs dᵢ + dⱼ ≥ skin·H, so one of its members has
-    /// d ≥ skin·H − d_max: those *suspects*' current neighbourhoods (within H, from a fresh
-    /// cell list) are compared with their rows. Where the liquid is pushed as a body its
-    /// particles move far but keep their neighbours, and the list survives; a rebuild
-    /// follows when a pair really is missing, or when the suspects checked since the last
-    /// build exceed a quarter of the particles (the checks would then have cost about a
-    /// build: in a liquid whose particles all wander, checking every step was measured 5%
-    /// slower than rebuilding). The decision is a function of the positions alone (and of
-    /// those at earlier steps), the same on any number of threads.
-    fn list_still_exact(&mut self, particles: &Particles<D>) -> Result<bool, SphError> {
-        let skin = self.skin * self.kernel.support_radius();
-        let domain = self.domain;
-        let positions = &particles.positions;
-        let displacement = |i: usize| domain.minimum_image(positions[i] - self.reference_positions[i]).norm();
-        let d_max = (0..positions.len()).into_par_iter().map(displacement).reduce(|| 0.0, f64::max);
-        if 2.0 * d_max < skin {
-            return Ok(true);
-        }
-        let threshold = skin - d_max;
-        // Serial into a kept buffer: ~N norms, negligible next to a step, and no allocation.
-        let mut suspects = std::mem::take(&mut self.suspects);
-        suspects.clear();
-        suspects.extend((0..positions.len()).filter(|&i| displacement(i) >= threshold));
-        // Checking a suspect costs a few times what binning a particle does in a build, so the
-        // checks since the last build may cover at most a quarter of the particles in all.
-        self.suspects_checked += suspects.len();
-        if self.suspects_checked > positions.len() / 4 {
-            self.suspects = suspects;
-            return Ok(false);
-        }
-        let support = self.kernel.support_radius();
-        if let Err(e) = self.cells.rebuild(&domain, positions, support) {
-            self.suspects = suspects;
-            return Err(e);
-        }
-        let cells = &self.cells;
-        let list = &self.neighbours;
-        // Each current neighbour is looked up in the two rows that could hold the pair.
-        let missing = suspects.par_iter().map(|&i| {
-            let xi = positions[i];
-            let mut found = false;
-            cells.for_each_adjacent_cell(&xi, |cell| {
-                for &j in cell {
-                    if !found && j as usize != i && domain.minimum_image(xi - positions[j as usize]).norm() < support {
-                        found = !list.has_pair(i, j as usize);
-                    }
-                }
-            });
-            found
-        });
-        let missing = missing.any(|found| found);
-        self.suspects = suspects;
-        Ok(!missing)
-    }
-
     /// Evaluates accelerations and density rates at the particles' current state (positions,
     /// velocities, densities).
     pub fn compute_forces(&mut self, particles: &mut Particles<D>) -> Result<(), SphError> {
@@ -425,91 +347,6 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
         self.add_external_terms(particles);
         self.forces_current = true;
         Ok(())
-    }
-
-    /// Summation densities ρᵢ = Σⱼ mⱼWᵢⱼ + mᵢW(0) (all particles, or the fluid only), when
-    /// the density method sums.
-    fn sum_densities(&mut self, particles: &mut Particles<D>) {
-        let n = particles.len();
-        let kernel = &self.kernel;
-        let neighbours = &self.neighbours;
-        let domain = self.domain;
-        if !matches!(self.density_method, DensityMethod::Summation | DensityMethod::FluidSummation) {
-            return;
-        }
-        let fluid_only = self.density_method == DensityMethod::FluidSummation;
-        let kinds = &particles.kinds;
-        let positions = &particles.positions;
-        let masses = &particles.masses;
-        // Pairs and sums by rank (the list's cell order); `order` maps a rank to its particle.
-        let order = neighbours.order();
-        let ranks = neighbours.ranks();
-        let mut sums = vec![0.0; n];
-        let mut buffer = std::mem::take(&mut self.pair_weights);
-        neighbours.symmetric_sum(
-            &mut sums,
-            &mut buffer,
-            |k, l| kernel.value(domain.minimum_image(positions[order[k] as usize] - positions[order[l] as usize]).norm()),
-            |w, l| masses[order[l] as usize] * w,
-            |w, k| masses[order[k] as usize] * w,
-        );
-        self.pair_weights = buffer;
-        for (i, rho) in particles.densities.iter_mut().enumerate() {
-            if !fluid_only || kinds[i] == ParticleKind::Fluid {
-                *rho = sums[ranks[i] as usize] + masses[i] * kernel.value(0.0);
-            }
-        }
-    }
-
-    /// Per-particle pressure and P/ρ² once, not once per pair.
-    fn update_pressures(&mut self, particles: &mut Particles<D>) {
-        let eos = self.eos;
-        particles.pressures.par_iter_mut().zip(self.scratch.par_iter_mut()).zip(particles.densities.par_iter()).for_each(
-            |((p, s), &rho)| {
-                *p = eos.pressure(rho);
-                *s = (*p / (rho * rho), eos.sound_speed);
-            },
-        );
-    }
-
-    /// Adami et al. (2012) boundary velocities mirrored from the fluid around each boundary
-    /// particle, when that wall model is on and there are boundary particles; returns
-    /// whether it was.
-    fn mirror_wall_velocities(&mut self, particles: &Particles<D>) -> bool {
-        let n = particles.len();
-        let h = self.kernel.support_radius();
-        let h2 = h * h;
-        let kernel = &self.kernel;
-        let neighbours = &self.neighbours;
-        let domain = self.domain;
-        let mirror = self.wall_velocity == WallVelocity::Adami2012 && particles.kinds.contains(&ParticleKind::Boundary);
-        if mirror {
-            let positions = &particles.positions;
-            let kinds = &particles.kinds;
-            let vest = &self.velocity_estimates;
-            self.viscous_velocities.resize(n, Vector::<D>::zeros());
-            self.viscous_velocities.par_iter_mut().enumerate().for_each(|(b, out)| {
-                if kinds[b] == ParticleKind::Fluid {
-                    *out = vest[b];
-                    return;
-                }
-                let xb = positions[b];
-                let (mut num, mut den) = (Vector::<D>::zeros(), 0.0);
-                neighbours.for_each_neighbour(b, |f| {
-                    if kinds[f] == ParticleKind::Fluid {
-                        let r2 = domain.minimum_image(xb - positions[f]).norm_squared();
-                        if r2 < h2 {
-                            let w = kernel.value(r2.sqrt());
-                            num += vest[f] * w;
-                            den += w;
-                        }
-                    }
-                });
-                // No fluid in reach: nothing to mirror, the wall velocity itself is exact.
-                *out = if den > 0.0 { vest[b] * 2.0 - num / den } else { vest[b] };
-            });
-        }
-        mirror
     }
 
     /// The pair forces and density rates (one evaluation per pair, see `pairs`), plus the
@@ -584,114 +421,6 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
                     *a = Vector::<D>::zeros();
                 }
             }
-        }
-    }
-
-    /// First half of the velocity-Verlet step: half kick, density half step, drift.
-    pub fn initial_integrate(&mut self, particles: &mut Particles<D>, dt: f64) -> Result<(), SphError> {
-        if !self.forces_current {
-            self.compute_forces(particles)?;
-        }
-        let half = 0.5 * dt;
-        let domain = self.domain;
-        // Fluid summation integrates the boundary particles' densities (the fluid's rates are 0).
-        let continuity = self.density_method != DensityMethod::Summation;
-        self.velocity_estimates.resize(particles.len(), Vector::<D>::zeros());
-        let acc = &self.accelerations;
-        let drho = &self.density_rates;
-        let kinds = &particles.kinds;
-        particles
-            .positions
-            .par_iter_mut()
-            .zip(particles.velocities.par_iter_mut())
-            .zip(particles.densities.par_iter_mut())
-            .zip(particles.images.par_iter_mut())
-            .zip(self.velocity_estimates.par_iter_mut())
-            .enumerate()
-            .for_each(|(i, ((((x, v), rho), image), vest))| {
-                if continuity {
-                    *rho += half * drho[i];
-                }
-                if kinds[i] == ParticleKind::Fluid {
-                    *vest = *v + acc[i] * dt;
-                    *v += acc[i] * half;
-                } else {
-                    *vest = *v;
-                }
-                *x += *v * dt;
-                domain.wrap(x, image);
-            });
-        self.forces_current = false;
-        Ok(())
-    }
-
-    /// Second half of the step: half kick and density half step with the new forces.
-    pub fn final_integrate(&mut self, particles: &mut Particles<D>, dt: f64) {
-        let half = 0.5 * dt;
-        let continuity = self.density_method != DensityMethod::Summation;
-        let acc = &self.accelerations;
-        let drho = &self.density_rates;
-        let kinds = &particles.kinds;
-        particles.velocities.par_iter_mut().zip(particles.densities.par_iter_mut()).enumerate().for_each(|(i, (v, rho))| {
-            if kinds[i] == ParticleKind::Fluid {
-                *v += acc[i] * half;
-            }
-            if continuity {
-                *rho += half * drho[i];
-            }
-        });
-    }
-
-    /// Advances the particles by one velocity-Verlet step of `dt` seconds.
-    ///
-    /// Fails with [`SphError::NonFinite`] (naming the step and the particle) as soon as a
-    /// position, velocity or density is not finite: the state is then not trustworthy.
-    pub fn step(&mut self, particles: &mut Particles<D>, dt: f64) -> Result<StepStats, SphError> {
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(SphError::InvalidParameter { field: "time_step", value: dt, reason: "must be positive and finite (s)".into() });
-        }
-        self.rebuilt = false;
-        particles.validate()?;
-        self.initial_integrate(particles, dt)?;
-        self.compute_forces_extrapolated(particles)?;
-        self.final_integrate(particles, dt);
-        self.step += 1;
-        self.time += dt;
-        self.check_finite(particles)?;
-        Ok(self.stats(particles))
-    }
-
-    fn check_finite(&self, particles: &Particles<D>) -> Result<(), SphError> {
-        let bad = crate::finite::first_non_finite(&particles.positions, &particles.velocities, &particles.densities);
-        if let Some(i) = (0..particles.len()).into_par_iter().find_first(|&i| particles.densities[i] <= 0.0).filter(|_| bad.is_none()) {
-            return Err(SphError::NonPositiveDensity { step: self.step, particle: i, density: particles.densities[i] });
-        }
-        if let Some(bad) = bad {
-            return Err(SphError::NonFinite { step: self.step, particle: bad.particle, quantity: bad.quantity });
-        }
-        Ok(())
-    }
-
-    /// Density-error and speed statistics of the current state.
-    pub fn stats(&self, particles: &Particles<D>) -> StepStats {
-        let rho0 = self.eos.rest_density;
-        let (mut emax, mut esum, mut vmax, mut count) = (0.0f64, 0.0, 0.0f64, 0usize);
-        for i in 0..particles.len() {
-            if particles.kinds[i] == ParticleKind::Fluid {
-                let e = (particles.densities[i] / rho0 - 1.0).abs();
-                emax = emax.max(e);
-                esum += e;
-                vmax = vmax.max(particles.velocities[i].norm());
-                count += 1;
-            }
-        }
-        StepStats {
-            step: self.step,
-            time: self.time,
-            density_error_max: emax,
-            density_error_mean: if count > 0 { esum / count as f64 } else { 0.0 },
-            max_speed: vmax,
-            rebuilt_neighbours: self.rebuilt,
         }
     }
 
