@@ -43,6 +43,13 @@ fn assert_matches_brute_force<const D: usize>(domain: &Domain<D>, xs: &[Vector<D
         expected[j] += 1;
     }
     prop_assert_eq!(degree, expected);
+    // `has_pair` (the two rows that can hold a pair) answers yes exactly for the reference pairs.
+    let listed: std::collections::HashSet<(usize, usize)> = reference.iter().copied().collect();
+    for i in 0..xs.len() {
+        for j in 0..xs.len() {
+            prop_assert_eq!(list.has_pair(i, j), i != j && listed.contains(&(i.min(j), i.max(j))), "pair ({}, {})", i, j);
+        }
+    }
     Ok(())
 }
 
