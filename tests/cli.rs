@@ -81,7 +81,7 @@ fn bench_sph_prints_the_documented_json() {
 }
 
 /// `bench paper` times the scene users run at each sound speed it is asked for, and every
-/// case reports its rate, threads and peak memory (issue 12).
+/// case reports its rate, threads and peak memory.
 #[test]
 fn bench_paper_and_network_print_the_documented_json() {
     let out = peristalsis(&["bench", "paper", "--sound-speed", "0.5", "--steps", "2", "--threads", "1", "--json"]);

@@ -7,13 +7,13 @@
 //! Rings are identified by their index (the lattice is Lagrangian), and ring r owns the
 //! axial interval [x₀ + r·pitch, x₀ + (r + 1)·pitch) of the undeformed tube.
 //!
-//! **Bounded occlusion** (sealed mode only, issue #16; off in the paper's model): with
+//! **Bounded occlusion** (sealed mode only; off in the paper's model): with
 //! `occlusion_fraction = Some(φ)` a particle at distance r from the axis is pushed only while
 //! r > r_occ = φ·R, so the contraction closes the lumen to r_occ and no further: the
 //! partially occlusive contraction of Shapiro, Jaffrin & Weinberg (1969, *J. Fluid Mech.*
 //! 37:799), whose minimum gap lets liquid flow back through the contracted section. The
 //! rule for φ is [`crate::sealed::statics_occlusion_fraction`]; why: docs/decisions.md
-//! "Rings that reopen: the full case (issue #16, session 5)".
+//! "Rings that reopen: the full case".
 
 use crate::CouplingError;
 use peristalsis_core::{paper, ForceTerm, Vector};
@@ -40,7 +40,7 @@ pub struct PeristalticActuator {
     /// paper's actuator pushes all the way to the axis; not serialised when `None`, so the
     /// paper model's files are unchanged). Valid: (0, 1). The sealed mode sets it by the
     /// statics rule ([`crate::sealed::statics_occlusion_fraction`]; docs/decisions.md "Rings
-    /// that reopen: the full case (issue #16, session 5)").
+    /// that reopen: the full case").
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub occlusion_fraction: Option<f64>,
     /// Sub-pitch section: the rear ring is pushed with the fraction of it the section still
@@ -48,7 +48,7 @@ pub struct PeristalticActuator {
     /// total push is `section_rings·f` at any position and no ring is released or taken at
     /// once). Default false (the paper's actuator pushes whole rings; not serialised when
     /// false). The sealed mode turns it on ([`crate::sealed::SealOptions::sub_pitch`];
-    /// docs/decisions.md "Rings that reopen: the full case (issue #16, session 5)").
+    /// docs/decisions.md "Rings that reopen: the full case").
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub sub_pitch: bool,
 }

@@ -1,4 +1,4 @@
-//! Sealed scenes (issue #16, docs/sealed-wall.md §4 "Wiring"): a world of [`crate::scenes`]
+//! Sealed scenes (docs/sealed-wall.md §4 "Wiring"): a world of [`crate::scenes`]
 //! turned into one whose wall liquid cannot cross.
 //!
 //! [`seal`] takes a built world and
@@ -13,7 +13,7 @@
 //!   [`occlusion_fraction`]; 0.52906 R on the paper tube, ≈ 8 s of the build; docs/sealed-wall.md
 //!   §2 "Bounded occlusion");
 //! * turns on the actuator's sub-pitch section ([`PeristalticActuator::sub_pitch`]), tubes
-//!   and channels (docs/decisions.md "Rings that reopen: the full case (issue #16, session 5)");
+//!   and channels (docs/decisions.md "Rings that reopen: the full case");
 //! * removes every liquid particle that starts within the wall force's range of the surface
 //!   ([`liquid_within_range`]; the paper's bath has ~2,400 such sites, where U would be up to
 //!   10⁵ times the barrier) and rebuilds the world, which recomputes the luminal set.
@@ -60,11 +60,11 @@ pub struct SealOptions {
     /// support's `minimum_lumen_fraction` (its default 0.25, also for a channel or without a
     /// lumen support): 15. The densest a closing section's content can become is all of it
     /// squeezed into the minimum lumen, which the paper's wall never reached because that
-    /// content leaked out (docs/decisions.md, "Sealed wall (issue #16)"). Valid (0, ∞).
+    /// content leaked out (docs/decisions.md, "Sealed wall"). Valid (0, ∞).
     pub max_density_error: Option<f64>,
     /// Bound the occlusion of a tube (ignored for a channel): the actuator's push on a particle
     /// stops at the occlusion radius r_occ ([`PeristalticActuator::occlusion_fraction`](crate::PeristalticActuator)).
-    /// Default true (docs/decisions.md "Rings that reopen (issue #16, session 3)").
+    /// Default true (docs/decisions.md "Rings that reopen: bounded occlusion").
     pub bounded_occlusion: bool,
     /// r_occ/R when `bounded_occlusion`; `None` (default) = the statics rule
     /// [`statics_occlusion_fraction`] (the deepest r_occ at which the ring 2 behind a held
@@ -75,8 +75,7 @@ pub struct SealOptions {
     pub occlusion_fraction: Option<f64>,
     /// The actuator's sub-pitch section ([`PeristalticActuator::sub_pitch`]): the rear and
     /// front rings are pushed by the fraction of them the section covers, so no ring is
-    /// released at once. Default true (docs/decisions.md "Rings that reopen: the full case
-    /// (issue #16, session 5)").
+    /// released at once. Default true (docs/decisions.md "Rings that reopen: the full case").
     pub sub_pitch: bool,
 }
 
@@ -133,8 +132,8 @@ impl SealOptions {
 /// the occlusion is the lumen support's minimum lumen `r_min = minimum_lumen_fraction·R`
 /// (R/4, docs/sealed-wall.md §2), and the liquid is held a wall force's range r0 off the
 /// wall (the force rises without bound inside it), so the wall stops at r_min + r0 rather
-/// than sealing the lumen by the numerics alone (docs/decisions.md "Rings that reopen
-/// (issue #16, session 3)"). Paper tube (R = 0.025 m, r0 = dL/2 = 3.1416e-3 m): 0.3757;
+/// than sealing the lumen by the numerics alone (docs/decisions.md "Rings that reopen:
+/// bounded occlusion"). Paper tube (R = 0.025 m, r0 = dL/2 = 3.1416e-3 m): 0.3757;
 /// the coarse tube of 12 per ring (r0 = 6.545e-3 m): 0.5118.
 pub fn occlusion_fraction(minimum_lumen_fraction: f64, range: f64, radius: f64) -> f64 {
     minimum_lumen_fraction + range / radius
@@ -168,7 +167,7 @@ const STATICS_UPPER: f64 = 0.95;
 /// on a fresh world (the membrane at rest). The whole tube is relaxed: its length matters,
 /// because the periodic tube's axial springs share the contracted section's slant, and a
 /// 30-ring segment of the paper tube gave a shoulder of 0.353, 0.159 where the 100 rings give
-/// 0.345, 0.124 (session 6). Returns |r̄/R − 1| of the rings behind the section's rear
+/// 0.345, 0.124. Returns |r̄/R − 1| of the rings behind the section's rear
 /// ring, nearest first (half the tube). Measured on the paper tube at the lattice rule's
 /// 0.3757: 0.345, 0.124, 0.031, 0.007 (≈ 0.6 s).
 pub fn static_shoulder<const D: usize, K: Kernel, V: Viscosity>(
@@ -230,7 +229,7 @@ impl<'a, const D: usize> ShoulderParts<'a, D> {
 }
 
 /// The statics rule for the bounded occlusion, the sealed mode's default (docs/decisions.md
-/// "Rings that reopen: the full case (issue #16, session 5)"): the deepest r_occ/R at which
+/// "Rings that reopen: the full case"): the deepest r_occ/R at which
 /// the ring `behind` rings behind the section's rear is statically within `tolerance` of R
 /// ([`static_shoulder`]), by bisection on [lower, 0.95] to [`STATICS_BRACKET`] (13
 /// relaxations, ≈ 8 s on the paper tube). With the `ring-reopens` criterion (`behind` = 2, where a ring's clock

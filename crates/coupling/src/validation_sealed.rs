@@ -1,4 +1,4 @@
-//! Validation cases of the sealed wall (issue #16, docs/sealed-wall.md §4 "Validation"):
+//! Validation cases of the sealed wall (docs/sealed-wall.md §4 "Validation"):
 //! [`sealed_tube`], [`ring_reopens`] and [`channel_stretch`], each a
 //! [`ValidationReport`], registered in `peristalsis validate` (crates/studies/src/validate.rs).
 
@@ -17,10 +17,10 @@ use std::time::Instant;
 /// (label μ = ρ₀αHc₀/8, docs/model.md §2).
 pub const PAPER_SOUND_SPEEDS: [f64; 3] = [0.005, 0.05, 0.5];
 
-/// Largest |R_ring/R − 1| of a reopened ring (issue #16).
+/// Largest |R_ring/R − 1| of a reopened ring.
 pub const REOPEN_TOLERANCE: f64 = 0.05;
 
-/// The time a ring has to reopen after the section leaves it, s (issue #16).
+/// The time a ring has to reopen after the section leaves it, s.
 pub const REOPEN_TIME: f64 = 1.0;
 
 type Tube = World<3, AnyKernel, AnyViscosity>;
@@ -176,7 +176,7 @@ pub fn sealed_run(scene: &SceneParameters, speed: f64, duration: f64) -> Result<
 /// under a 10 cm/s wave for 10 s (`quick`: 0.5 s) at each of the paper's sound speeds;
 /// `error` = the crossings the swept check found plus the luminal liquid outside the
 /// surface at the worst checkpoint ([`luminal_outside_surface`], every 500 steps and at the
-/// end), summed over the viscosities, tolerance 0 (issue #16: "zero crossings, no particle
+/// end), summed over the viscosities, tolerance 0 ("zero crossings, no particle
 /// outside the tube"); a run a guard stopped counts as ∞. The liquid outside the ring
 /// envelope is a detail (meaningless on a wall that shears axially: docs/sealed-wall.md §4).
 pub fn sealed_tube(quick: bool) -> Result<ValidationReport, SealedValidationError> {
@@ -230,8 +230,8 @@ pub struct Recovery {
     pub left: RecoveryTimes,
     /// Counted from the section having passed the ring: its rear [`PASSED_PITCHES`] pitch
     /// past it, i.e. the ring's axially bonded neighbour has left the section too (the
-    /// criterion of `ring-reopens`; docs/decisions.md "Rings that reopen (issue #16,
-    /// session 3)").
+    /// criterion of `ring-reopens`; docs/decisions.md "Rings that reopen:
+    /// bounded occlusion").
     pub passed: RecoveryTimes,
     /// Steps the run took.
     pub steps: usize,

@@ -59,7 +59,7 @@ pub struct WorldParameters {
     /// is m·depth, so the contact, given in N, makes the same accelerations as in 3D).
     /// Ignored in 3D. Default 6.2832e-3 (the paper's pitch).
     pub depth: f64,
-    /// The sealed wall's surface contact (docs/sealed-wall.md §1, issue #16): when set, the
+    /// The sealed wall's surface contact (docs/sealed-wall.md §1): when set, the
     /// wall is its surface ([`WallSurface::from_membrane`]) and the liquid feels the
     /// [`WallForceLaw`] of these parameters (law from the heaviest liquid particle's 3D mass)
     /// **in place of** the cosine `contact`. Default `None` (the paper's model, unchanged).

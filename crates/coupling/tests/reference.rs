@@ -1,6 +1,6 @@
 //! A reference implementation of the coupled step in plain loops (all pairs, no cell
 //! lists, no Verlet lists, no pair buffers, no parallelism), and the test that the
-//! optimised `World::step` follows it (issue 12).
+//! optimised `World::step` follows it.
 //!
 //! The reference shares only the *formulas* with the library (the kernel's W'(r)/r, the
 //! Tait pressure, the viscosity's pair term, the contact force law, the springs and the

@@ -1,4 +1,4 @@
-//! The sealed wall wired into the coupled world (issue #16, docs/sealed-wall.md §4): the
+//! The sealed wall wired into the coupled world (docs/sealed-wall.md §4): the
 //! coarse tube (12 particles per ring) sealed by `sealed::seal`, CI-sized.
 
 use peristalsis_core::Vector;
@@ -257,7 +257,7 @@ fn sealed_results_do_not_depend_on_the_thread_count() {
     assert!(one == run(3), "1 and 3 threads differ");
 }
 
-/// The bounded occlusion (docs/decisions.md "Rings that reopen (issue #16, session 3)"):
+/// The bounded occlusion (docs/decisions.md "Rings that reopen: bounded occlusion"):
 /// off in the paper's actuator (and not serialised), set by `seal` to the statics rule
 /// searched from the lattice rule `(r_min + r0)/R` (0.5118 on the coarse tube of 12 per
 /// ring), the sub-pitch section on, and the push on a particle stops at r_occ while a
@@ -425,7 +425,7 @@ fn sealed_tube_quick_case_passes() {
     assert!(r.details.iter().filter(|(k, _)| k.starts_with("outside_c")).all(|(_, v)| *v == 0.0), "{r:?}");
 }
 
-/// Diagnostic (session 3): the open rings' radii against the volume-conservation estimate.
+/// Diagnostic: the open rings' radii against the volume-conservation estimate.
 #[test]
 #[ignore = "diagnostic"]
 fn volume_budget_diagnostic() {
@@ -470,7 +470,7 @@ fn volume_budget_diagnostic() {
     }
 }
 
-/// Diagnostic (session 3): which ring fails the recovery criterion, and when.
+/// Diagnostic: which ring fails the recovery criterion, and when.
 #[test]
 #[ignore = "diagnostic"]
 fn recovery_worst_ring_diagnostic() {
@@ -524,7 +524,7 @@ fn recovery_worst_ring_diagnostic() {
     }
 }
 
-/// Diagnostic (session 3): the recovery times for DIAG_OCC × DIAG_SPEEDS.
+/// Diagnostic: the recovery times for DIAG_OCC × DIAG_SPEEDS.
 #[test]
 #[ignore = "diagnostic"]
 fn recovery_table_diagnostic() {
@@ -545,7 +545,7 @@ fn recovery_table_diagnostic() {
     }
 }
 
-/// Diagnostic (session 3): the paper scene's recovery (bath, 30 pitches, 3 s more);
+/// Diagnostic: the paper scene's recovery (bath, 30 pitches, 3 s more);
 /// `DIAG_C0`, `DIAG_SPEED`, `DIAG_OCC` (1 = the rule, 0 = unbounded), `DIAG_SUBPITCH`
 /// (0 = whole rings).
 #[test]
@@ -554,7 +554,7 @@ fn paper_recovery_diagnostic() {
     let c0: f64 = std::env::var("DIAG_C0").ok().and_then(|s| s.parse().ok()).unwrap_or(0.5);
     let v: f64 = std::env::var("DIAG_SPEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0.05);
     let occ: f64 = std::env::var("DIAG_OCC").ok().and_then(|s| s.parse().ok()).unwrap_or(1.0);
-    // DIAG_SUBPITCH=0: whole rings (the sub-pitch section is the sealed default since session 6).
+    // DIAG_SUBPITCH=0: whole rings (the sub-pitch section is the sealed default).
     let sub_pitch = std::env::var("DIAG_SUBPITCH").map_or(true, |s| s != "0");
     let o = SealOptions {
         bounded_occlusion: occ > 0.0,
@@ -598,7 +598,7 @@ fn static_shoulder_leaves_room_for_the_slow_wave() {
     assert!(earliest <= 1.0, "the static shoulder alone rules out 1 s at 1 cm/s: {earliest} s");
 }
 
-/// Diagnostic (session 5): one ring's history behind the wave on the paper scene (bath,
+/// Diagnostic: one ring's history behind the wave on the paper scene (bath,
 /// sealed defaults): every 0.02 s the rings the section's rear is past it, r̄/R and the
 /// transmural pressure. DIAG_C0, DIAG_SPEED, DIAG_RING, DIAG_END (s).
 #[test]
@@ -630,7 +630,7 @@ fn paper_ring_history_diagnostic() {
     }
 }
 
-/// Diagnostic (session 5): the static shoulder against the occlusion depth.
+/// Diagnostic: the static shoulder against the occlusion depth.
 #[test]
 #[ignore = "diagnostic"]
 fn static_shoulder_occlusion_diagnostic() {
@@ -641,8 +641,8 @@ fn static_shoulder_occlusion_diagnostic() {
 }
 
 /// The statics rule for the occlusion, the sealed default (docs/decisions.md "Rings that
-/// reopen: the full case (issue #16, session 5)"): on the paper tube, the deepest r_occ/R
-/// with the ring 2 behind the rear statically within 5% is 0.529 (session 5: 0.52899 with
+/// reopen: the full case"): on the paper tube, the deepest r_occ/R
+/// with the ring 2 behind the rear statically within 5% is 0.529 (measured: 0.52899 with
 /// a bracket of 1e-4). Tolerance 1e-3: the bounded occlusion's on/off push keeps the section
 /// dithering at r_occ, so the "static" profile never settles: relaxed 3 to 24 s, the ring 2
 /// behind reads 0.04994–0.05012 at 0.5287 R (kinetic energy ≈ 1e-6 J throughout), ±1.5e-4
@@ -668,7 +668,7 @@ fn statics_occlusion_rule_on_the_paper_tube() {
     assert!(statics_occlusion_fraction(&world, 50, 0.05, rule).is_err(), "half the tube's rings");
 }
 
-/// Diagnostic (session 5): the cost of the ray-parity inside test on the sealed paper bath.
+/// Diagnostic: the cost of the ray-parity inside test on the sealed paper bath.
 #[test]
 #[ignore = "diagnostic"]
 fn outside_surface_cost_diagnostic() {

@@ -1,4 +1,4 @@
-//! The sealed wall's components (issue #16): the tube's triangulation, the surface contact's
+//! The sealed wall's components: the tube's triangulation, the surface contact's
 //! momentum balance and its grid against brute force, a particle shot at the wall, and the
 //! swept crossing check.
 

@@ -1,4 +1,4 @@
-//! Rings that reopen: a ring shape stiffness, a minimum lumen and a lumen dashpot (issue #16).
+//! Rings that reopen: a ring shape stiffness, a minimum lumen and a lumen dashpot.
 //!
 //! The paper's ring of 25 Hookean hoop springs gives back at most `2k c0 sin(π/n)` ≈ 0.79 mN
 //! per particle at full collapse, less than the actuator's 1 mN, and has no bending

@@ -1,5 +1,5 @@
 //! A channel wall that means stretch: a transverse spring from each wall particle to its
-//! rest line (issue #16).
+//! rest line.
 //!
 //! The 2D channel's walls ([`crate::ChannelParameters`]) are chains of axial springs only: a
 //! uniform transverse load moves a whole wall without stretching any spring, so the strain

@@ -1,4 +1,4 @@
-//! Rings that reopen (issue #16): the lumen support's forces are its energy's gradient, sum
+//! Rings that reopen: the lumen support's forces are its energy's gradient, sum
 //! to zero per ring, and a contracted section of the paper's tube reopens once released.
 
 use peristalsis_core::{ForceTerm, Vector};
@@ -146,7 +146,7 @@ fn squeeze_and_release(damping_ratio: f64) -> Recovery {
     Recovery { min_radius, first_within, settled, reopened }
 }
 
-/// Issue #16 "rings that reopen", on the membrane alone: the paper's tube (k = 0.5 N/m,
+/// Rings that reopen, on the membrane alone: the paper's tube (k = 0.5 N/m,
 /// 2.5e-4 kg, 25 per ring, dt = 2e-3 s), a 10-ring section pushed inward with the
 /// actuator's 1 mN per particle for 1 s, then released. The minimum lumen stops the
 /// collapse above r_min/2 (the rule), the signed bending keeps the compressed rings

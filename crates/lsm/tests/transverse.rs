@@ -1,4 +1,4 @@
-//! A channel wall that means stretch (issue #16): the transverse anchor's static deflection
+//! A channel wall that means stretch: the transverse anchor's static deflection
 //! under a uniform pressure, and a wall that cannot drift.
 
 use peristalsis_core::Vector;

@@ -64,7 +64,7 @@ fn threshold_crossings(policy: &EntericPolicy, config: &StrainThresholdConfig) -
     pts.windows(2).filter(|w| (w[0].1 > 0.0) != (w[1].1 > 0.0)).map(|w| w[0].0 + (w[1].0 - w[0].0) * w[0].1 / (w[0].1 - w[1].1)).collect()
 }
 
-/// The threshold test (issue 15): on an environment whose optimum is "speed up below
+/// The threshold test: on an environment whose optimum is "speed up below
 /// ε* = 6 %, slow down above it", CEM with the paper's M = 10 episodes and elite 30 %, the
 /// ENS network with its strain normalisation (÷ 0.05) and a random initial speed learns
 /// the threshold within 30 iterations: its map P(increase) − P(decrease) against ε changes

@@ -24,7 +24,7 @@ pub const CASES: [&str; 8] = ["sph", "springs", "contact", "paper", "paper-seale
 /// The three sound speeds of the paper (docs/model.md §2.2), m/s, and the presets that run them.
 const PAPER_PRESETS: [(f64, &str); 3] = [(0.005, "healthy-low"), (0.05, "healthy-mid"), (0.5, "healthy-high")];
 
-/// The same three with the sealed wall (issue 16).
+/// The same three with the sealed wall.
 const SEALED_PRESETS: [(f64, &str); 3] = [(0.005, "healthy-low-sealed"), (0.05, "healthy-mid-sealed"), (0.5, "healthy-high-sealed")];
 
 /// What to measure and how (the options of `peristalsis bench`, whose help details each).

@@ -1,4 +1,4 @@
-//! The speed–accuracy study (`peristalsis study speed-accuracy`, issue 7): its `--quick` run
+//! The speed–accuracy study (`peristalsis study speed-accuracy`): its `--quick` run
 //! writes every output with the documented columns, and its Pareto-front and
 //! convergence-order helpers.
 

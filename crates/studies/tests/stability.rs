@@ -1,4 +1,4 @@
-//! The stability guard against the predicted time-step limits (docs/model.md §6, issue 7), on the
+//! The stability guard against the predicted time-step limits (docs/model.md §6), on the
 //! coarse lumen tube of `peristalsis study stability`.
 
 use peristalsis_coupling::scenes::{tube, Liquid};

@@ -21,7 +21,7 @@ pub struct SurfaceContactParameters {
     /// Reference speed v_ref, the largest wall speed the scene reaches, m/s. Default 0.4
     /// (the paper scene's wall, docs/model.md §1.4). Valid: (0, 10].
     pub reference_speed: f64,
-    /// Barrier over the reference kinetic energy ½ m v_ref². Default 10 (issue #16). Valid: [10, 1e6].
+    /// Barrier over the reference kinetic energy ½ m v_ref². Default 10. Valid: [10, 1e6].
     pub safety_factor: f64,
     /// d_stop / r0, where the barrier is measured. Default 0.5. Valid: (0, 1).
     pub stop_fraction: f64,
@@ -60,7 +60,7 @@ impl SurfaceContactParameters {
             return Err(invalid("surface.reference_speed", self.reference_speed, "must lie in (0, 10] m/s"));
         }
         if !(self.safety_factor.is_finite() && (10.0..=1e6).contains(&self.safety_factor)) {
-            return Err(invalid("surface.safety_factor", self.safety_factor, "must lie in [10, 1e6] (issue #16: at least 10)"));
+            return Err(invalid("surface.safety_factor", self.safety_factor, "must lie in [10, 1e6]"));
         }
         if !(self.stop_fraction.is_finite() && self.stop_fraction > 0.0 && self.stop_fraction < 1.0) {
             return Err(invalid("surface.stop_fraction", self.stop_fraction, "must lie in (0, 1)"));

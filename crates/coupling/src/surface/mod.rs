@@ -1,4 +1,4 @@
-//! A wall that holds (issue #16): the membrane as a closed surface, a wall force that
+//! A wall that holds: the membrane as a closed surface, a wall force that
 //! diverges at the surface, and a swept check that no liquid particle crossed it.
 //!
 //! The paper's contact ([`crate::CosineContact`]) acts between particle centres with a

@@ -1,5 +1,5 @@
-//! The sealed wall's contact in the coupled world (docs/sealed-wall.md §1, "The force term";
-//! issue #16): the [`SurfaceContact`] of [`crate::surface`] acting on the liquid and the wall
+//! The sealed wall's contact in the coupled world (docs/sealed-wall.md §1, "The force term"):
+//! the [`SurfaceContact`] of [`crate::surface`] acting on the liquid and the wall
 //! of a [`CoupledState`], in place of the cosine [`FluidMembraneContact`](super::FluidMembraneContact)
 //! when [`WorldParameters::surface`](crate::WorldParameters::surface) is set.
 //!

@@ -136,7 +136,7 @@ impl<const D: usize> CellList<D> {
             let v = (x[a] - self.origin[a]) * self.inv_width[a];
             // floor(v) = trunc(v) for v ≥ 0 (every position inside the box): the cast alone,
             // where the portable x86-64 build would otherwise call libm's floor for each
-            // coordinate (measured: ~2% of a coupled step's instructions, issue 12).
+            // coordinate (measured: ~2% of a coupled step's instructions).
             let k = if v >= 0.0 { v as i64 } else { v.floor() as i64 };
             let n = self.counts[a] as i64;
             c[a] = if (0..n).contains(&k) {

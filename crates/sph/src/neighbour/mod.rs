@@ -13,7 +13,7 @@
 //! candidates computed over per-axis coordinate arrays (vectorised); measured on the paper's
 //! 12k-particle box on one thread, 8.4 → 6.3 ms per build. The forward cells are scanned as
 //! runs contiguous along the last axis (5 ranges per particle in 3D instead of 13 cells):
-//! 8.6% fewer instructions per build (callgrind, issue 12). Where a periodic axis
+//! 8.6% fewer instructions per build (callgrind). Where a periodic axis
 //! has fewer than 3 cells, or a position lies outside the box along a periodic axis, it
 //! falls back to the full stencil with the minimum image.
 //!

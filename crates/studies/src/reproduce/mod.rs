@@ -2,7 +2,7 @@
 //! (`peristalsis reproduce`).
 //!
 //! The models ([`WallModel`]): **the paper's** (`lammps-compatible`, its contact and springs as
-//! the paper has them, leaks measured and reported) and **the sealed wall** (issue 16's
+//! the paper has them, leaks measured and reported) and **the sealed wall** (
 //! physical option, the `*-sealed` presets). Each runs the same stages, in its own folder
 //! `<out>/<model>/` (each stage resumable):
 //! 1. `sweep/`: the fixed-wave sweep (Fig. 2) and v* per viscosity;
@@ -56,7 +56,7 @@ pub enum WallModel {
     /// The paper's model: `lammps-compatible`, its soft contact and springs as the paper has
     /// them; its leaks are measured and reported, never a stop.
     Paper,
-    /// The sealed wall of issue 16 (`[sealed]`: surface contact, the crossing guard, rings
+    /// The sealed wall (`[sealed]`: surface contact, the crossing guard, rings
     /// that reopen; docs/sealed-wall.md).
     Sealed,
 }

@@ -1,4 +1,4 @@
-//! What accuracy each fidelity buys for its cost: the speed–accuracy study (issue 7).
+//! What accuracy each fidelity buys for its cost: the speed–accuracy study.
 //!
 //! Two parts:
 //!
@@ -234,7 +234,7 @@ impl SpeedAccuracyConfig {
     /// dt = 1e-3 and 5e-4 s (low viscosity only: 2x and 4x the paper's cost per point); the
     /// coarse tube at dt = 1e-3, 5e-4, 2.5e-4 s; the physical viscosity on the coarse and the
     /// lumen tube; the sealed wall on `channel-2d`, `coarse-3d`, `lumen-3d` and `paper-3d`
-    /// (issue 16; each `-sealed` rung against `paper-3d-sealed`). The paper fidelity is
+    /// (each `-sealed` rung against `paper-3d-sealed`). The paper fidelity is
     /// `paper-3d`, the finest run `lumen-3d-32`. Measured before the sealed rungs: 96 runs and 7
     /// analytic cases in 546 s on 2 cores (docs/speed-accuracy.md has the current figures).
     pub fn full() -> Self {

@@ -37,7 +37,7 @@ fn fmt_cm(x: f64) -> String {
 pub fn summary_markdown(config: &SpeedAccuracyConfig, results: &SpeedAccuracyResults, wall_seconds: f64) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# Speed and accuracy\n");
-    for (sealed, title) in [(false, "The paper's wall"), (true, "The sealed wall (issue 16)")] {
+    for (sealed, title) in [(false, "The paper's wall"), (true, "The sealed wall")] {
         if let Some((config, results)) = model_view(config, results, sealed) {
             let _ = writeln!(s, "## {title}\n");
             overview(&mut s, &config, &results, wall_seconds);

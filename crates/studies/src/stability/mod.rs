@@ -1,4 +1,4 @@
-//! Where the explicit methods fail: the stability map (issue 7).
+//! Where the explicit methods fail: the stability map.
 //!
 //! Short runs of the coarse lumen-only tube ([`tube`] with [`Liquid::LumenOnly`], 12 particles
 //! per ring: ~1000 particles, the paper's 3D geometry, kernel and lattice, so the SPH limits and
