@@ -64,7 +64,9 @@ fn declares(files: &[PathBuf], name: &str) -> bool {
 fn resolves(path: &str, crates: &[(String, PathBuf)]) -> bool {
     let segments: Vec<&str> = path.split("::").collect();
     let starts: Vec<(&PathBuf, &[&str])> = match crates.iter().find(|(name, _)| {
-        name == segments[0] || name.strip_prefix("peristalsis_").is_some_and(|n| n == segments[0]) || format!("peristalsis_{name}") == segments[0]
+        name == segments[0]
+            || name.strip_prefix("peristalsis_").is_some_and(|n| n == segments[0])
+            || format!("peristalsis_{name}") == segments[0]
     }) {
         Some((_, src)) => vec![(src, &segments[1..])],
         None => crates.iter().map(|(_, src)| (src, &segments[..])).collect(),

@@ -1,8 +1,8 @@
 //! Integration tests of the `peristalsis` command-line program (one test binary).
 
 mod cli;
-mod docs;
 #[cfg(feature = "mpi")]
 mod distributed;
+mod docs;
 mod reproduce;
 mod scenarios;
