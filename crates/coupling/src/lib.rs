@@ -15,6 +15,7 @@ mod error;
 mod guard;
 mod limits;
 mod observables;
+mod parameters;
 pub mod scenes;
 pub mod sealed;
 pub mod simulation;
