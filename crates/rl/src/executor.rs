@@ -11,11 +11,11 @@
 //! episode's streams derive from `(seed, iteration, episode)`, any split gives the same
 //! episodes, bit for bit.
 
-use crate::cem::{rollouts, Batch};
 use crate::env::EnvironmentFactory;
 use crate::episode::Episode;
 use crate::error::RlError;
 use crate::policy::{ActionSelection, Policy};
+use crate::rollout::{rollouts, Batch};
 use crate::seed::{stream_seed, Stream};
 use rand::rngs::StdRng;
 use rand::SeedableRng;

@@ -51,6 +51,7 @@ mod evaluate;
 mod executor;
 mod percentile;
 mod policy;
+mod rollout;
 pub mod seed;
 pub mod threshold;
 pub mod toy;
