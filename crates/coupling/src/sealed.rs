@@ -147,12 +147,19 @@ pub fn occlusion_fraction(minimum_lumen_fraction: f64, range: f64, radius: f64) 
 const SHOULDER_DRAG: f64 = 5.0;
 /// Steps of [`static_shoulder`]'s relaxation (at the membrane's default 2e-3 s: 6 s).
 const SHOULDER_STEPS: u64 = 3000;
+/// Largest |R_ring/R − 1| of a reopened ring: what the sealed wall's rings must come back
+/// to (the criterion of the statics rule and of the `ring-reopens` validation).
+pub const REOPEN_TOLERANCE: f64 = 0.05;
+/// Ring pitches the section's rear must be past a ring for the section to have passed it:
+/// 1, the ring's axial springs join it to the next ring only, so from then on no ring it is
+/// bonded to is pushed.
+pub const PASSED_PITCHES: usize = 1;
 /// The ring, counted behind the section's rear, whose static strain [`seal`]'s statics rule
-/// bounds: 2, the ring where `ring-reopens` starts a ring's clock
-/// ([`crate::validation_sealed`]: the section's rear one pitch past it).
-pub const STATICS_BEHIND: usize = crate::validation_sealed::PASSED_PITCHES + 1;
-/// The bound on that ring's static |r̄/R − 1|: 0.05, the `ring-reopens` tolerance.
-pub const STATICS_TOLERANCE: f64 = crate::validation_sealed::REOPEN_TOLERANCE;
+/// bounds: 2, the ring where `ring-reopens` starts a ring's clock (the section's rear one
+/// pitch past it, [`PASSED_PITCHES`]).
+pub const STATICS_BEHIND: usize = PASSED_PITCHES + 1;
+/// The bound on that ring's static |r̄/R − 1|: [`REOPEN_TOLERANCE`].
+pub const STATICS_TOLERANCE: f64 = REOPEN_TOLERANCE;
 /// Width of the bracket [`statics_occlusion_fraction`] stops at, in r_occ/R: below the
 /// ±4e-4 the section's dither gives the depth (see [`SHOULDER_DRAG`]), so a finer search
 /// would only resolve the dither.

@@ -3,6 +3,7 @@
 //! [`ValidationReport`], registered in `peristalsis validate` (crates/studies/src/validate.rs).
 
 use crate::scenes::{channel, tube, Liquid, SceneParameters};
+pub use crate::sealed::{PASSED_PITCHES, REOPEN_TOLERANCE};
 use crate::sealed::{seal, SealOptions};
 use crate::{CouplingError, StepError, World};
 use peristalsis_core::{Check, ValidationReport};
@@ -16,9 +17,6 @@ use std::time::Instant;
 /// The paper's three sound speeds (m/s), each a viscosity of the LAMMPS-compatible liquid
 /// (label μ = ρ₀αHc₀/8, docs/model.md §2).
 pub const PAPER_SOUND_SPEEDS: [f64; 3] = [0.005, 0.05, 0.5];
-
-/// Largest |R_ring/R − 1| of a reopened ring.
-pub const REOPEN_TOLERANCE: f64 = 0.05;
 
 /// The time a ring has to reopen after the section leaves it, s.
 pub const REOPEN_TIME: f64 = 1.0;
@@ -263,11 +261,6 @@ pub struct RingExcursion {
     /// The static strain Δp gives a ring of the hoop springs alone (`None` with Δp).
     pub laplace_strain: Option<f64>,
 }
-
-/// Ring pitches the section's rear must be past a ring for the section to have passed it:
-/// 1, the ring's axial springs join it to the next ring only, so from then on no ring it is
-/// bonded to is pushed.
-pub const PASSED_PITCHES: usize = 1;
 
 /// The per-ring bookkeeping of one of [`Recovery`]'s references.
 struct Tracker {
