@@ -84,7 +84,7 @@ pub enum LsmError {
         /// The force term (its `name()`).
         term: &'static str,
         /// The lattice's shape.
-        shape: crate::membrane::LatticeShape,
+        shape: crate::shape::LatticeShape,
         /// The shapes it applies to, in words.
         expected: &'static str,
     },

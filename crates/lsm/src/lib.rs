@@ -59,6 +59,7 @@ pub mod lumen;
 pub mod membrane;
 pub mod network;
 pub mod pressure;
+pub mod shape;
 pub mod spring;
 pub mod transverse;
 pub mod validation;

@@ -4,6 +4,7 @@ use peristalsis_core::{Domain, Vector};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{at_least, positive, LsmError};
+pub use crate::shape::LatticeShape;
 
 /// What a bond connects, so a network can give shear springs their own law.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -44,17 +45,6 @@ pub struct Angle {
     pub k: usize,
     /// Angle at which the bending moment is zero, rad, in [0, π].
     pub rest_angle: f64,
-}
-
-/// What the lattice is, which fixes how a pressure load is spread over the particles.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum LatticeShape {
-    /// One closed ring in the plane (2D cross-section of a tube).
-    Ring,
-    /// A cylindrical tube of rings along the x axis (3D).
-    Tube,
-    /// Two planar walls `y = centre ± half_width` along x (2D channel).
-    Channel,
 }
 
 /// How particles are grouped: particle `ring · particles_per_ring + k` is the k-th of ring `ring`.
