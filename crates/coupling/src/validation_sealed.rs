@@ -3,8 +3,8 @@
 //! [`ValidationReport`], registered in `peristalsis validate` (crates/studies/src/validate.rs).
 
 use crate::scenes::{channel, tube, Liquid, SceneParameters};
-pub use crate::sealed::{PASSED_PITCHES, REOPEN_TOLERANCE};
 use crate::sealed::{seal, SealOptions};
+pub use crate::sealed::{PASSED_PITCHES, REOPEN_TOLERANCE};
 use crate::{CouplingError, StepError, World};
 use peristalsis_core::{Check, ValidationReport};
 use peristalsis_lsm::{

@@ -35,7 +35,7 @@
 //! Inflammation acts on the perception only (docs/model.md §4): where the inflamed region is
 //! and after the onset, a sensor reports ε' = ε/(1 − φ/100) instead of ε.
 
-use crate::scenario::InflammationSpec;
+use crate::inflammation::InflammationSpec;
 use peristalsis_core::paper;
 use peristalsis_coupling::{Simulation, StepError};
 use peristalsis_enteric_nn::{omniscient_input, InputNormalisation, Network, NnError};
@@ -277,7 +277,7 @@ impl PolicyController {
         Self { network, sensors, selection, rng: StdRng::seed_from_u64(seed), features: Vec::new() }
     }
 
-    /// The pooled inputs of the last decision ([`crate::policy_map::features`]).
+    /// The pooled inputs of the last decision ([`features`]).
     pub fn last_features(&self) -> &[f64] {
         &self.features
     }
@@ -285,7 +285,7 @@ impl PolicyController {
     /// Observes and decides: the action (module docs, step 3).
     pub fn decide(&mut self, sim: &dyn Simulation) -> Result<usize, NnError> {
         let obs = self.sensors.observe(sim)?;
-        self.features = crate::policy_map::features(self.sensors.perception, &obs);
+        self.features = features(self.sensors.perception, &obs);
         let p = self.network.probabilities(&obs)?;
         Ok(select_action(&p, self.selection, &mut self.rng))
     }
@@ -351,5 +351,14 @@ impl WaveControl {
                 }
             }
         }
+    }
+}
+
+/// The pooled inputs of an observation: the mean strain for stretch sensors, the values
+/// themselves for the omniscient inputs.
+pub fn features(perception: Perception, observation: &[f64]) -> Vec<f64> {
+    match perception {
+        Perception::Stretch => vec![observation.iter().sum::<f64>() / observation.len().max(1) as f64],
+        Perception::Omniscient | Perception::OmniscientMotion => observation.to_vec(),
     }
 }

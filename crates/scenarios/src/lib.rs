@@ -6,6 +6,7 @@ pub mod calibrated;
 pub mod control;
 pub mod environment;
 pub mod execute;
+pub mod inflammation;
 pub mod lammps;
 pub mod output;
 pub mod policy_map;

@@ -10,6 +10,7 @@
 //! setting every sensor to ε gives the map exactly. For the two-input omniscient network,
 //! each input is swept with the other held at the middle of its observed range.
 
+pub use crate::control::features;
 use crate::control::Perception;
 use crate::output::plot::{multi_panel, Chart, Series, SeriesStyle};
 use crate::output::{write_atomic, OutputError};
@@ -54,15 +55,6 @@ impl InputRanges {
                 r.max = r.max.max(v);
             }
         }
-    }
-}
-
-/// The pooled inputs of an observation: the mean strain for stretch sensors, the values
-/// themselves for the omniscient inputs.
-pub fn features(perception: Perception, observation: &[f64]) -> Vec<f64> {
-    match perception {
-        Perception::Stretch => vec![observation.iter().sum::<f64>() / observation.len().max(1) as f64],
-        Perception::Omniscient | Perception::OmniscientMotion => observation.to_vec(),
     }
 }
 
