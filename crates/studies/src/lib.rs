@@ -30,6 +30,7 @@ pub mod calibrate;
 #[cfg(feature = "mpi")]
 pub mod distributed;
 mod errors;
+pub mod evaluation;
 mod load;
 mod progress;
 pub mod reproduce;
