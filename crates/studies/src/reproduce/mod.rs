@@ -19,6 +19,7 @@
 //! verdict, every number from the run ([`report()`]). Which scene the cheap stages run on and
 //! why is the [`Fidelity`]'s decision (docs/decisions.md, "reproduce v2").
 
+mod claims;
 mod estimate;
 mod figures;
 mod plan;
