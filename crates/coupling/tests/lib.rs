@@ -2,5 +2,6 @@
 
 mod reference;
 mod sealed;
+mod sealed_diagnostics;
 mod surface;
 mod world;

@@ -12,30 +12,30 @@ use peristalsis_coupling::{StepError, World, WorldParameters};
 use peristalsis_sph::kernel::AnyKernel;
 use peristalsis_sph::viscosity::AnyViscosity;
 
-type Tube = World<3, AnyKernel, AnyViscosity>;
+pub(super) type Tube = World<3, AnyKernel, AnyViscosity>;
 
-fn coarse(rings: usize) -> SceneParameters {
+pub(super) fn coarse(rings: usize) -> SceneParameters {
     SceneParameters { particles_per_ring: 12, rings: Some(rings), ..SceneParameters::default() }
 }
 
-fn sealed(p: &SceneParameters, liquid: Liquid) -> (Tube, usize) {
+pub(super) fn sealed(p: &SceneParameters, liquid: Liquid) -> (Tube, usize) {
     seal(tube(p, liquid).unwrap(), &SealOptions::default()).unwrap()
 }
 
 /// Sealed with the occlusion at `occlusion_fraction` (0: the statics rule's default) rather
 /// than searched: for the tests of the rule itself, which need no search to build.
-fn sealed_at(p: &SceneParameters, liquid: Liquid, occlusion_fraction: f64) -> (Tube, usize) {
+pub(super) fn sealed_at(p: &SceneParameters, liquid: Liquid, occlusion_fraction: f64) -> (Tube, usize) {
     let o = SealOptions { occlusion_fraction: (occlusion_fraction > 0.0).then_some(occlusion_fraction), ..SealOptions::default() };
     seal(tube(p, liquid).unwrap(), &o).unwrap()
 }
 
-fn noise(seed: &mut u64) -> f64 {
+pub(super) fn noise(seed: &mut u64) -> f64 {
     *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
     ((*seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
 }
 
 /// Liquid particles within the wall force's range of the surface now.
-fn in_contact(w: &Tube) -> usize {
+pub(super) fn in_contact(w: &Tube) -> usize {
     let s = w.sealed_contact().unwrap();
     let state = SurfaceState {
         liquid_positions: &w.fluid.positions,
@@ -354,7 +354,7 @@ fn the_statics_search_is_cached_per_tube() {
 /// 0.39 s (10 cm/s) after the section passed it (its rear one pitch past the ring), 0.59 s
 /// and 0.52 s after the ring left the section. Session 3 (whole rings): 0.41 s and 0.23 s;
 /// without the bounded occlusion 1.57 s and 0.81 s (passed), 1.83 s and 0.94 s (left).
-fn coupled_recovery(speed: f64) -> Recovery {
+pub(super) fn coupled_recovery(speed: f64) -> Recovery {
     let r = recovery_behind_wave(&coarse(48), Liquid::LumenOnly, speed, 20, 2.0, &SealOptions::default()).unwrap();
     println!("coupled coarse sealed tube, wave {speed} m/s: {r:?}");
     r
@@ -425,152 +425,9 @@ fn sealed_tube_quick_case_passes() {
     assert!(r.details.iter().filter(|(k, _)| k.starts_with("outside_c")).all(|(_, v)| *v == 0.0), "{r:?}");
 }
 
-/// Diagnostic: the open rings' radii against the volume-conservation estimate.
-#[test]
-#[ignore = "diagnostic"]
-fn volume_budget_diagnostic() {
-    let speed: f64 = std::env::var("DIAG_SPEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0.05);
-    let dur: f64 = std::env::var("DIAG_T").ok().and_then(|s| s.parse().ok()).unwrap_or(3.0);
-    let mut p = coarse(48);
-    p.actuator.wave_speed = speed;
-    p.sound_speed = std::env::var("DIAG_C0").ok().and_then(|s| s.parse().ok()).unwrap_or(0.5);
-    let occ: f64 = std::env::var("DIAG_OCC").ok().and_then(|s| s.parse().ok()).unwrap_or(1.0);
-    let o = SealOptions { bounded_occlusion: occ > 0.0, ..SealOptions::default() };
-    let (mut w, _) = seal(tube(&p, Liquid::LumenOnly).unwrap(), &o).unwrap();
-    let rings = w.membrane.layout.rings;
-    let big_r = w.membrane.reference_radius;
-    let sec = w.actuator.section_rings;
-    let dt = w.params.time_step;
-    let steps = (dur / dt).round() as usize;
-    let rho0 = w.fluid.densities.iter().sum::<f64>() / w.fluid.len() as f64;
-    println!("R {big_r} rings {rings} section {sec} liquid {} rho0 {rho0}", w.fluid.len());
-    for step in 0..steps {
-        w.step().unwrap();
-        if (step + 1) % 250 == 0 {
-            let first = w.actuator.propulsive_ring(&w.membrane);
-            let rr: Vec<f64> = (0..rings).map(|r| w.membrane.ring_radius(r) / big_r).collect();
-            let in_sec = |r: usize| (r + rings - first) % rings < sec;
-            let open: Vec<f64> = (0..rings).filter(|&r| !in_sec(r)).map(|r| rr[r]).collect();
-            let mean_open = open.iter().sum::<f64>() / open.len() as f64;
-            let deficit: f64 = (0..rings).filter(|&r| in_sec(r)).map(|r| 1.0 - rr[r] * rr[r]).sum();
-            let pred = (rings as f64 / (rings as f64 - deficit)).sqrt();
-            let area_all: f64 = rr.iter().map(|x| x * x).sum::<f64>() / rings as f64;
-            let rho = w.fluid.densities.iter().sum::<f64>() / w.fluid.len() as f64;
-            // Profile from the section's rear going backwards (behind) ... to its front (ahead).
-            let prof: Vec<String> = (0..rings).map(|k| format!("{:.2}", rr[(first + sec + k) % rings])).collect();
-            println!(
-                "t {:.2} open mean {mean_open:.3} min {:.3} max {:.3} pred {pred:.3} area/πR² {area_all:.3} rho/rho0 {:.4}",
-                (step + 1) as f64 * dt,
-                open.iter().cloned().fold(f64::INFINITY, f64::min),
-                open.iter().cloned().fold(0.0, f64::max),
-                rho / rho0
-            );
-            println!("   ahead→…→behind: {}", prof.join(" "));
-        }
-    }
-}
-
-/// Diagnostic: which ring fails the recovery criterion, and when.
-#[test]
-#[ignore = "diagnostic"]
-fn recovery_worst_ring_diagnostic() {
-    let speed: f64 = std::env::var("DIAG_SPEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0.05);
-    let paper = std::env::var("DIAG_PAPER").is_ok();
-    let mut p = if paper { SceneParameters::default() } else { coarse(48) };
-    p.actuator.wave_speed = speed;
-    p.sound_speed = std::env::var("DIAG_C0").ok().and_then(|s| s.parse().ok()).unwrap_or(0.5);
-    let occ: f64 = std::env::var("DIAG_OCC").ok().and_then(|s| s.parse().ok()).unwrap_or(1.0);
-    let o =
-        SealOptions { bounded_occlusion: occ > 0.0, occlusion_fraction: (occ > 0.0 && occ < 1.0).then_some(occ), ..SealOptions::default() };
-    let (mut w, _) = seal(tube(&p, if paper { Liquid::Bath } else { Liquid::LumenOnly }).unwrap(), &o).unwrap();
-    let rings = w.membrane.layout.rings;
-    let (pitch, big_r, dt) = (w.membrane.layout.axial_pitch, w.membrane.reference_radius, w.params.time_step);
-    let sec = w.actuator.section_rings;
-    let travel = if paper { 30.0 } else { 20.0 } * pitch / speed;
-    let steps = ((travel + 2.0) / dt).round() as usize;
-    let mut in_s = vec![false; rings];
-    let mut left = vec![None::<f64>; rings];
-    let mut bad: Vec<Vec<(f64, f64, usize)>> = vec![Vec::new(); rings];
-    for step in 0..steps {
-        let t = step as f64 * dt;
-        w.actuator.enabled = t < travel;
-        w.step().unwrap();
-        let first = w.actuator.propulsive_ring(&w.membrane);
-        for r in 0..rings {
-            let now = w.actuator.enabled && (r + rings - first) % rings < sec;
-            if now {
-                left[r] = None;
-                bad[r].clear();
-            } else if in_s[r] && w.actuator.enabled {
-                left[r] = Some(t);
-            }
-            in_s[r] = now;
-            let x = w.membrane.ring_radius(r) / big_r;
-            if left[r].is_some() && w.actuator.enabled && (x - 1.0).abs() > 0.05 {
-                bad[r].push((t - left[r].unwrap(), x, (first + rings - r) % rings));
-            }
-        }
-    }
-    println!("travel {travel:.2} s");
-    for r in 0..rings {
-        if let (Some(t0), Some(last)) = (left[r], bad[r].last()) {
-            if t0 <= travel - 1.0 && last.0 > 0.8 {
-                // print the bad samples after 0.8 s, thinned
-                let late: Vec<String> =
-                    bad[r].iter().filter(|b| b.0 > 0.8).step_by(100).map(|b| format!("{:.2}:{:.3}@{}", b.0, b.1, b.2)).collect();
-                println!("ring {r} left {t0:.2}: {}", late.join(" "));
-            }
-        }
-    }
-}
-
-/// Diagnostic: the recovery times for DIAG_OCC × DIAG_SPEEDS.
-#[test]
-#[ignore = "diagnostic"]
-fn recovery_table_diagnostic() {
-    let list = |k: &str, d: &str| -> Vec<f64> { std::env::var(k).unwrap_or(d.into()).split(',').map(|s| s.parse().unwrap()).collect() };
-    for c0 in list("DIAG_C0", "0.5") {
-        for occ in list("DIAG_OCC", "0") {
-            for v in list("DIAG_SPEEDS", "0.05") {
-                let o = SealOptions {
-                    bounded_occlusion: occ > 0.0,
-                    occlusion_fraction: (occ > 0.0 && occ < 1.0).then_some(occ),
-                    ..SealOptions::default()
-                };
-                let p = SceneParameters { sound_speed: c0, ..coarse(48) };
-                let r = recovery_behind_wave(&p, Liquid::LumenOnly, v, 20, 2.0, &o).unwrap();
-                println!("c0 {c0} occ {occ} v {v}: {r:?}");
-            }
-        }
-    }
-}
-
-/// Diagnostic: the paper scene's recovery (bath, 30 pitches, 3 s more);
-/// `DIAG_C0`, `DIAG_SPEED`, `DIAG_OCC` (1 = the rule, 0 = unbounded), `DIAG_SUBPITCH`
-/// (0 = whole rings).
-#[test]
-#[ignore = "diagnostic, minutes"]
-fn paper_recovery_diagnostic() {
-    let c0: f64 = std::env::var("DIAG_C0").ok().and_then(|s| s.parse().ok()).unwrap_or(0.5);
-    let v: f64 = std::env::var("DIAG_SPEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0.05);
-    let occ: f64 = std::env::var("DIAG_OCC").ok().and_then(|s| s.parse().ok()).unwrap_or(1.0);
-    // DIAG_SUBPITCH=0: whole rings (the sub-pitch section is the sealed default).
-    let sub_pitch = std::env::var("DIAG_SUBPITCH").map_or(true, |s| s != "0");
-    let o = SealOptions {
-        bounded_occlusion: occ > 0.0,
-        occlusion_fraction: (occ > 0.0 && occ < 1.0).then_some(occ),
-        sub_pitch,
-        ..SealOptions::default()
-    };
-    let p = SceneParameters { sound_speed: c0, ..SceneParameters::default() };
-    let clock = std::time::Instant::now();
-    let r = recovery_behind_wave(&p, Liquid::Bath, v, 30, 3.0, &o).unwrap();
-    println!("paper c0 {c0} v {v} occ {occ} sub-pitch {sub_pitch}: {r:?} ({:.0} s wall)", clock.elapsed().as_secs_f64());
-}
-
 /// [`peristalsis_coupling::sealed::static_shoulder`] of the sealed paper tube at
 /// `occlusion_fraction` (`None`: the lattice rule, 0.3757), and the axial pitch (m).
-fn static_shoulder(occlusion_fraction: Option<f64>) -> (Vec<f64>, f64) {
+pub(super) fn static_shoulder(occlusion_fraction: Option<f64>) -> (Vec<f64>, f64) {
     let (world, _) = sealed_at(&SceneParameters::default(), Liquid::LumenOnly, 0.0);
     let m = &world.membrane;
     let lattice = peristalsis_coupling::sealed::occlusion_fraction(0.25, 0.5 * m.layout.axial_pitch, m.reference_radius);
@@ -596,48 +453,6 @@ fn static_shoulder_leaves_room_for_the_slow_wave() {
     let earliest = (j_star as f64 - 2.0) * pitch / 0.01;
     println!("first ring within 5%: j* = {j_star}; earliest recovery at 1 cm/s {earliest:.2} s");
     assert!(earliest <= 1.0, "the static shoulder alone rules out 1 s at 1 cm/s: {earliest} s");
-}
-
-/// Diagnostic: one ring's history behind the wave on the paper scene (bath,
-/// sealed defaults): every 0.02 s the rings the section's rear is past it, r̄/R and the
-/// transmural pressure. DIAG_C0, DIAG_SPEED, DIAG_RING, DIAG_END (s).
-#[test]
-#[ignore = "diagnostic, minutes"]
-fn paper_ring_history_diagnostic() {
-    use peristalsis_coupling::validation_sealed::transmural_pressure;
-    let env = |k: &str, d: f64| std::env::var(k).ok().and_then(|s| s.parse().ok()).unwrap_or(d);
-    let (c0, v, ring, end) = (env("DIAG_C0", 0.5), env("DIAG_SPEED", 0.01), env("DIAG_RING", 10.0) as usize, env("DIAG_END", 16.0));
-    let mut p = SceneParameters { sound_speed: c0, ..SceneParameters::default() };
-    p.actuator.wave_speed = v;
-    let (mut w, _) = sealed(&p, Liquid::Bath);
-    let (rings, radius, dt) = (w.membrane.layout.rings, w.membrane.reference_radius, w.params.time_step);
-    let every = (0.02 / dt).round() as usize;
-    for step in 0..(end / dt).round() as usize {
-        w.step().unwrap();
-        if step % every == 0 {
-            let first = w.actuator.propulsive_ring(&w.membrane);
-            let behind = (first + rings - ring) % rings;
-            if behind < rings / 2 {
-                println!(
-                    "t {:.2} behind {behind} r/R {:.4} neighbour r/R {:.4} dp {:?}",
-                    w.time(),
-                    w.membrane.ring_radius(ring) / radius,
-                    w.membrane.ring_radius(ring + 1) / radius,
-                    transmural_pressure(&w, ring)
-                );
-            }
-        }
-    }
-}
-
-/// Diagnostic: the static shoulder against the occlusion depth.
-#[test]
-#[ignore = "diagnostic"]
-fn static_shoulder_occlusion_diagnostic() {
-    for occ in [0.3757, 0.45, 0.5, 0.55, 0.6] {
-        let (p, _) = static_shoulder(Some(occ));
-        println!("r_occ {occ} R: |r/R - 1| behind the rear {:.4?}", &p[..5]);
-    }
 }
 
 /// The statics rule for the occlusion, the sealed default (docs/decisions.md "Rings that
@@ -666,19 +481,4 @@ fn statics_occlusion_rule_on_the_paper_tube() {
     assert_eq!(statics_occlusion_fraction(&world, 3, 0.05, rule).unwrap(), rule);
     assert!(statics_occlusion_fraction(&world, 2, 0.0, rule).is_err());
     assert!(statics_occlusion_fraction(&world, 50, 0.05, rule).is_err(), "half the tube's rings");
-}
-
-/// Diagnostic: the cost of the ray-parity inside test on the sealed paper bath.
-#[test]
-#[ignore = "diagnostic"]
-fn outside_surface_cost_diagnostic() {
-    let (w, _) = sealed(&SceneParameters::default(), Liquid::Bath);
-    let clock = std::time::Instant::now();
-    let n = luminal_outside_surface(&w);
-    println!(
-        "paper bath: {n} outside, {:.3} s, {} luminal, {} elements",
-        clock.elapsed().as_secs_f64(),
-        w.luminal_count(),
-        w.wall_surface().unwrap().len()
-    );
 }
