@@ -11,6 +11,7 @@
 
 pub mod env;
 pub mod errors;
+pub mod options;
 pub mod policy;
 pub mod runs;
 
