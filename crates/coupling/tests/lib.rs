@@ -1,5 +1,6 @@
 //! Integration tests of the coupling crate (one test binary).
 
+mod laws;
 mod reference;
 mod sealed;
 mod sealed_diagnostics;
