@@ -102,3 +102,45 @@ proptest! {
         prop_assert!(law.tangent_stiffness(r, rest) <= law.stiffness_bound(rest));
     }
 }
+
+/// The actuator on the coarse tube, for any wave position, force and section length, with and
+/// without the sub-pitch section: the pushes are finite, radial (no axial component), at most
+/// the force per particle, on the section's rings only, and sum to `section_rings` rings'
+/// worth (the paper's whole rings, or the sub-pitch fractions that add up to as many).
+#[test]
+fn the_actuator_pushes_a_section_of_the_set_size() {
+    use peristalsis_core::{ForceTerm, Vector};
+    use peristalsis_coupling::scenes::{tube, Liquid, SceneParameters};
+    use peristalsis_coupling::PeristalticActuator;
+    use proptest::test_runner::{Config, TestRunner};
+    let world = tube(&SceneParameters { particles_per_ring: 12, ..SceneParameters::default() }, Liquid::LumenOnly).unwrap();
+    let m = &world.membrane;
+    let (ppr, rings, pitch) = (m.layout.particles_per_ring, m.layout.rings, m.layout.axial_pitch);
+    let strategy = (0.0f64..1.0, 1e-6f64..1e-3, 1usize..20, any::<bool>());
+    let mut runner = TestRunner::new(Config { cases: 128, ..Config::default() });
+    runner
+        .run(&strategy, |(at, force, section_rings, sub_pitch)| {
+            let actuator = PeristalticActuator {
+                section_rings,
+                force,
+                position: m.layout.axial_origin + at * rings as f64 * pitch,
+                sub_pitch,
+                ..PeristalticActuator::default()
+            };
+            let mut acc = vec![Vector::<3>::zeros(); m.len()];
+            actuator.add_accelerations(m, &mut acc);
+            let pushes: Vec<f64> = (0..m.len()).map(|p| acc[p].norm() * m.masses[p]).collect();
+            prop_assert!(pushes.iter().all(|f| f.is_finite() && *f <= force * (1.0 + 1e-12)));
+            // Radial: the tube's axis is x, so no push has an axial component.
+            prop_assert!(acc.iter().all(|a| a[0] == 0.0), "an axial push");
+            let pushed_rings = (0..rings).filter(|r| (r * ppr..(r + 1) * ppr).any(|p| pushes[p] > 0.0)).count();
+            prop_assert!(pushed_rings <= section_rings + 1, "{pushed_rings} rings pushed by a section of {section_rings}");
+            // The total: section_rings whole rings of ppr particles (1e-12: the sum of up to
+            // ~240 terms of the force's size).
+            let total: f64 = pushes.iter().sum();
+            let expected = (section_rings * ppr) as f64 * force;
+            prop_assert!((total - expected).abs() <= 1e-12 * expected, "total push {total}, expected {expected}");
+            Ok(())
+        })
+        .unwrap();
+}
