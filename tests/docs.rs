@@ -22,15 +22,23 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
-/// The `src` directory of each workspace crate, by the name a path starts with
-/// (`sph` and `peristalsis_sph` alike).
-fn crate_sources() -> Vec<(String, PathBuf)> {
+/// A workspace crate: the name a path starts with (`sph`, as in `peristalsis_sph`), its `src`
+/// directory and the text of its source files (read once).
+struct Crate {
+    name: String,
+    src: PathBuf,
+    texts: Vec<String>,
+}
+
+fn crates() -> Vec<Crate> {
     let mut crates = Vec::new();
     for entry in std::fs::read_dir(root().join("crates")).expect("crates/ is readable").flatten() {
         let src = entry.path().join("src");
         if src.is_dir() {
-            let name = entry.file_name().to_string_lossy().replace('-', "_");
-            crates.push((name, src));
+            let mut files = Vec::new();
+            rust_files(&src, &mut files);
+            let texts = files.iter().map(|f| std::fs::read_to_string(f).unwrap_or_default()).collect();
+            crates.push(Crate { name: entry.file_name().to_string_lossy().replace('-', "_"), src, texts });
         }
     }
     crates
@@ -43,11 +51,10 @@ fn module_file(dir: &Path, segments: &[&str]) -> Option<PathBuf> {
     [base.join(format!("{last}.rs")), base.join(last).join("mod.rs")].into_iter().find(|p| p.is_file())
 }
 
-/// Whether some file of `files` declares `name` (a type, trait, function, module or constant).
-fn declares(files: &[PathBuf], name: &str) -> bool {
+/// Whether some source text declares `name` (a type, trait, function, module or constant).
+fn declares(texts: &[String], name: &str) -> bool {
     let patterns = ["struct ", "enum ", "trait ", "type ", "fn ", "mod ", "const ", "static "].map(|k| format!("{k}{name}"));
-    files.iter().any(|f| {
-        let text = std::fs::read_to_string(f).unwrap_or_default();
+    texts.iter().any(|text| {
         patterns.iter().any(|p| {
             text.match_indices(p.as_str()).any(|(at, _)| {
                 // The whole name: the next character does not continue an identifier.
@@ -61,24 +68,19 @@ fn declares(files: &[PathBuf], name: &str) -> bool {
 /// or `finite::first_non_finite` (a module of some crate) names existing code: its leading
 /// lowercase segments are module files of a crate and its remaining segments are declared in
 /// that crate.
-fn resolves(path: &str, crates: &[(String, PathBuf)]) -> bool {
+fn resolves(path: &str, crates: &[Crate]) -> bool {
     let segments: Vec<&str> = path.split("::").collect();
-    let starts: Vec<(&PathBuf, &[&str])> = match crates.iter().find(|(name, _)| {
-        name == segments[0]
-            || name.strip_prefix("peristalsis_").is_some_and(|n| n == segments[0])
-            || format!("peristalsis_{name}") == segments[0]
-    }) {
-        Some((_, src)) => vec![(src, &segments[1..])],
-        None => crates.iter().map(|(_, src)| (src, &segments[..])).collect(),
+    let first = segments[0].strip_prefix("peristalsis_").unwrap_or(segments[0]);
+    let starts: Vec<(&Crate, &[&str])> = match crates.iter().find(|c| c.name == first) {
+        Some(c) => vec![(c, &segments[1..])],
+        None => crates.iter().map(|c| (c, &segments[..])).collect(),
     };
-    starts.into_iter().any(|(src, rest)| {
-        let mut files = Vec::new();
-        rust_files(src, &mut files);
+    starts.into_iter().any(|(c, rest)| {
         // The longest prefix of module segments with a file, then the rest declared in the crate.
-        let modules = rest.iter().take_while(|s| s.chars().next().is_some_and(|c| c.is_lowercase())).count();
+        let modules = rest.iter().take_while(|s| s.chars().next().is_some_and(char::is_lowercase)).count();
         (0..=modules).rev().any(|k| {
-            let module_ok = k == 0 || module_file(src, &rest[..k]).is_some();
-            module_ok && (k > 0 || !rest.is_empty()) && rest[k..].iter().all(|name| declares(&files, name))
+            let module_ok = k == 0 || module_file(&c.src, &rest[..k]).is_some();
+            module_ok && (k > 0 || !rest.is_empty()) && rest[k..].iter().all(|name| declares(&c.texts, name))
         })
     })
 }
@@ -86,7 +88,7 @@ fn resolves(path: &str, crates: &[(String, PathBuf)]) -> bool {
 #[test]
 fn every_code_path_in_the_architecture_exists() {
     let text = std::fs::read_to_string(root().join("docs/architecture.md")).expect("docs/architecture.md is readable");
-    let crates = crate_sources();
+    let crates = crates();
     let mut files = Vec::new();
     rust_files(&root().join("crates"), &mut files);
     rust_files(&root().join("src"), &mut files);

@@ -41,10 +41,12 @@ pub fn first_non_finite<const D: usize>(positions: &[Vector<D>], velocities: &[V
     // a search particle by particle, without a parallel task per particle.
     let n = positions.len();
     let chunk = |c: usize| c * CHECK_CHUNK..((c + 1) * CHECK_CHUNK).min(n);
-    let any_bad = |values: &[f64]| values.iter().fold(false, |bad, v| bad | !v.is_finite());
+    fn any_bad<'a>(values: impl IntoIterator<Item = &'a f64>) -> bool {
+        values.into_iter().fold(false, |bad, v| bad | !v.is_finite())
+    }
     let bad = |c: usize| {
         let r = chunk(c);
-        let vectors = |x: &[Vector<D>]| x[r.clone()].iter().fold(false, |bad, v| bad | v.iter().fold(false, |b, c| b | !c.is_finite()));
+        let vectors = |x: &[Vector<D>]| any_bad(x[r.clone()].iter().flat_map(|v| v.iter()));
         densities.get(r.clone()).is_some_and(any_bad) || vectors(velocities) || vectors(positions)
     };
     let first = (0..n.div_ceil(CHECK_CHUNK)).into_par_iter().find_first(|&c| bad(c))?;

@@ -74,10 +74,16 @@ impl<'a, const N: usize> Records<'a, N> {
     /// are none, a field is not below `stride`, or the table has 2³¹ values or more.
     pub fn new(data: &'a [f64], stride: usize, fields: [usize; N]) -> Self {
         assert!(stride > 0 && fields.iter().all(|&f| f < stride), "every field must lie inside a record");
-        let records = data.len() / stride;
-        assert!(records > 0 && records * stride <= i32::MAX as usize, "the table must hold 1 to 2^31 − 1 values");
-        Self { data, records, stride, fields }
+        Self { data, records: whole_records(data, stride), stride, fields }
     }
+}
+
+/// The whole records of `stride` values in `data`. Panics if there are none or the table has
+/// 2³¹ values or more (the gathers' offsets are 32-bit).
+fn whole_records(data: &[f64], stride: usize) -> usize {
+    let records = data.len() / stride;
+    assert!(records > 0 && records * stride <= i32::MAX as usize, "the table must hold 1 to 2^31 − 1 values");
+    records
 }
 
 /// A table of records of `stride` values each of which [`Lanes::load_records`] reads the
@@ -95,9 +101,7 @@ impl<'a, const N: usize> Leading<'a, N> {
     /// 2³¹ values or more.
     pub fn new(data: &'a [f64], stride: usize) -> Self {
         assert!(N > 0 && N % WIDTH == 0 && N <= stride, "the values read must be whole groups inside a record");
-        let records = data.len() / stride;
-        assert!(records > 0 && records * stride <= i32::MAX as usize, "the table must hold 1 to 2^31 − 1 values");
-        Self { data, records, stride }
+        Self { data, records: whole_records(data, stride), stride }
     }
 
     /// Offset of the first value of record `group[k]` (clamped to the last record).

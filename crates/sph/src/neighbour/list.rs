@@ -40,7 +40,7 @@ pub struct NeighbourList {
     rank: Vec<u32>,
     /// `offsets[r]..offsets[r + 1]`: rank r's padded row in `second`.
     pub(super) offsets: Vec<usize>,
-    /// Real partners in each row (the rest of the padded row is r itself).
+    /// Real partners in each row (the rest of the padded row is the sentinel rank `len()`).
     pub(super) lens: Vec<u32>,
     pub(super) second: Vec<u32>,
     pub(super) pairs: usize,

@@ -183,25 +183,29 @@ fn scan<L: Lanes, const D: usize>(rows: &mut Vec<u32>, base: usize, count: usize
     let mut found = 0;
     let mut k = 0;
     while k + WIDTH <= count {
-        let t = L::splat(xi[0]) - L::from_array(xs[0][k..k + WIDTH].try_into().expect("four candidates"));
-        let mut d2 = t * t;
-        for a in 1..D {
-            let t = L::splat(xi[a]) - L::from_array(xs[a][k..k + WIDTH].try_into().expect("four candidates"));
-            d2 = d2 + t * t;
-        }
-        found += d2.compact_less(bound, (base + k) as u32, &mut out[found..]);
+        found += distances::<L, D>(xi, &xs, k).compact_less(bound, (base + k) as u32, &mut out[found..]);
         k += WIDTH;
     }
     if k < count {
-        let t = L::splat(xi[0]) - L::from_array(xs[0][k..k + WIDTH].try_into().expect("four candidates"));
-        let mut d2 = t * t;
-        for a in 1..D {
-            let t = L::splat(xi[a]) - L::from_array(xs[a][k..k + WIDTH].try_into().expect("four candidates"));
-            d2 = d2 + t * t;
-        }
         // Lanes at or past `count` read the next ranks (or the padding): never partners.
+        let d2 = distances::<L, D>(xi, &xs, k);
         let d2 = L::from_array([0.0, 1.0, 2.0, 3.0]).select_lt(L::splat((count - k) as f64), d2, L::splat(f64::INFINITY));
         found += d2.compact_less(bound, (base + k) as u32, &mut out[found..]);
     }
     rows.truncate(at + found);
+}
+
+/// The squared distances from `xi` of candidates `k..k + WIDTH` (coordinates `xs[axis]`),
+/// summed axis by axis.
+// A function, not a closure: a closure is not compiled with the instruction set of the
+// `Lanes` job that calls it, so its lane operations would not be inlined.
+#[inline(always)]
+fn distances<L: Lanes, const D: usize>(xi: &Vector<D>, xs: &[&[f64]; D], k: usize) -> L {
+    let t = L::splat(xi[0]) - L::from_array(xs[0][k..k + WIDTH].try_into().expect("four candidates"));
+    let mut d2 = t * t;
+    for a in 1..D {
+        let t = L::splat(xi[a]) - L::from_array(xs[a][k..k + WIDTH].try_into().expect("four candidates"));
+        d2 = d2 + t * t;
+    }
+    d2
 }
