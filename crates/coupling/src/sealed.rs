@@ -49,7 +49,7 @@ pub struct SealOptions {
     /// Transverse anchor of a channel (ignored for a tube). Default the rule's; `None` = off.
     pub transverse_anchor: Option<TransverseAnchorParameters>,
     /// Keep the membrane–membrane repulsion. Default false (the lumen support keeps the
-    /// rings open, docs/sealed-wall.md §4 "Presets").
+    /// rings open, docs/sealed-wall.md §4 "Scenarios and presets").
     pub membrane_repulsion: bool,
     /// Time step, s. Default 1e-3; valid (0, ∞), checked against the world's limits (which
     /// include the wall force's).

@@ -39,7 +39,8 @@
 //!   thickness and mucosal folds). Below `A_floor = A_min/4` (r_min/2, the designed stop; a
 //!   crumpled or inverted ring) the pressure is held at `p(A_floor) = 3 P0` instead of
 //!   diverging or changing sign: a crumpled ring's area falls far below its radius's πr², and
-//!   a floor of 10⁻² A_min (pressure 99 P0, ~0.7 N per particle) blew a test up.
+//!   a floor of 10⁻² A_min (pressure 99 P0) is too stiff for the time step
+//!   (docs/decisions.md, "Rings reopen by a lumen support").
 //! * **Lumen dashpot.** A Rayleigh dissipation `½ η_A (dA/dt)²` on the ring's
 //!   area rate, `F_i = −η_A (dA/dt) ∇_i A`, `dA/dt = Σ_i ∇_i A · v_i`: a viscous resistance
 //!   to changes of the lumen (the surrounding tissue), which damps the breathing mode only
@@ -55,7 +56,8 @@
 //!   `f (R − r_min/2)` over the whole collapse from R, so a ring driven shut from rest at
 //!   full speed (no liquid, no hoop springs to help) still stops above r_min/2. A static
 //!   balance (force `f` at `r = 0.618 r_min`) is not enough: a ring collapsing from R under
-//!   1 mN arrives at the minimum lumen at ~0.3 m/s and overshot it to 0.1 R in a test;
+//!   1 mN arrives at the minimum lumen moving and overshoots it (docs/decisions.md, "Rings
+//!   reopen by a lumen support");
 //! * `κ = 8 k (R/r_min − 1)`: twice the zigzag threshold `4T/c = 4k (R/r − 1)` at the minimum
 //!   lumen (the squeeze stops near r_min); its frequency √(κ/m) = 219 rad/s for the paper's
 //!   wall at r_min = R/4 (dt limit 2/ω = 9e-3 s);

@@ -151,9 +151,9 @@ fn squeeze_and_release(damping_ratio: f64) -> Recovery {
 /// actuator's 1 mN per particle for 1 s, then released. The minimum lumen stops the
 /// collapse above r_min/2 (the rule), the signed bending keeps the compressed rings
 /// convex, and with the lumen dashpot at critical damping every ring's mean radius is back
-/// within 5% of R within 1 s and stays there (measured: squeezed to 0.173 R, settled
-/// 0.368 s after release). Without the dashpot every ring reopens as fast but, undamped,
-/// the section keeps breathing (±40% of R), never all within 5% at once.
+/// within 5% of R within 1 s and stays there (the measured depth and time:
+/// docs/sealed-wall.md §2, "Measured on the membrane alone"). Without the dashpot every ring
+/// reopens as fast but, undamped, the section keeps breathing, never all within 5% at once.
 #[test]
 fn contracted_section_reopens_within_one_second() {
     let damped = squeeze_and_release(1.0);
@@ -209,7 +209,8 @@ fn recovery_behind_wave(speed: f64) -> f64 {
 }
 
 /// Rings behind a moving contraction (membrane alone) reopen within 1 s of the section
-/// leaving them at 5 and 10 cm/s (measured 0.638 s and 0.674 s). The ring next to the closed
+/// leaving them at 5 and 10 cm/s (the measured times: docs/sealed-wall.md §2, "Measured on
+/// the membrane alone"). The ring next to the closed
 /// section is held in by the stretched axial springs (≈ 7 mN from a closed neighbour against
 /// the hoop's 0.79 mN), so a ring recovers once the section is a few pitches away.
 #[test]
@@ -221,9 +222,10 @@ fn rings_behind_a_moving_wave_reopen_within_one_second() {
     }
 }
 
-/// The same at 1 cm/s, a measurement, not a criterion: 13.98 s on the membrane alone, the
-/// release transient of undamped lattice modes reaching a ring that had recovered (1.98 s
-/// with a 1 s⁻¹ drag; docs/sealed-wall.md). Run with `--ignored`.
+/// The same at 1 cm/s, a measurement, not a criterion: on the membrane alone the release
+/// transient of undamped lattice modes reaches a ring that had recovered (the times, with
+/// and without a 1 s⁻¹ drag: docs/sealed-wall.md §2, "Measured on the membrane alone").
+/// Run with `--ignored`.
 #[test]
 #[ignore = "a measurement (22 s of simulated time); the slow wave's recovery is an open finding"]
 fn slow_wave_recovery_is_measured() {

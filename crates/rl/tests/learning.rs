@@ -71,10 +71,10 @@ fn threshold_crossings(policy: &EntericPolicy, config: &StrainThresholdConfig) -
 /// sign exactly once, within 10 % of ε* (the criterion; one speed step is 0.006 =
 /// 10 % of ε*: the optimal policy keeps the speed at ε = ε* and may cross anywhere in
 /// (ε* − 0.006, ε* + 0.006), so only a policy that learned the threshold to the nearest step
-/// passes), mostly increasing at ε = 0 and mostly decreasing at ε_max. Three seeds.
-/// Measured: crossings at ε = 0.0569, 0.0549, 0.0548 (5–9 % low: a sampled policy that
-/// overshoots pays −v/n, one that undershoots loses only Δv/n, so the elite hovers a step
-/// below ε*).
+/// passes), mostly increasing at ε = 0 and mostly decreasing at ε_max. Three seeds. The
+/// crossings come out low (docs/learning.md, "The policy map" has them): a sampled policy
+/// that overshoots pays −v/n, one that undershoots loses only Δv/n, so the elite hovers a
+/// step below ε*.
 #[test]
 fn cem_learns_a_strain_threshold() {
     let config = StrainThresholdConfig::default();

@@ -10,10 +10,10 @@
 //! [`NeighbourList::build`] searches with the half stencil: each cell against itself and the
 //! (3^D − 1)/2 cells ahead of it, so every candidate pair is looked at once (a full 3^D
 //! stencil with a j > i filter looks at each twice), the squared distances of each block of
-//! candidates computed over per-axis coordinate arrays (vectorised); measured on the paper's
-//! 12k-particle box on one thread, 8.4 → 6.3 ms per build. The forward cells are scanned as
-//! runs contiguous along the last axis (5 ranges per particle in 3D instead of 13 cells):
-//! 8.6% fewer instructions per build (callgrind). Where a periodic axis
+//! candidates computed over per-axis coordinate arrays (vectorised). The forward cells are
+//! scanned as runs contiguous along the last axis (5 ranges per particle in 3D instead of 13
+//! cells). What each saves per build: docs/performance.md ("The paper's scene as `run` steps
+//! it", "The coupled step"). Where a periodic axis
 //! has fewer than 3 cells, or a position lies outside the box along a periodic axis, it
 //! falls back to the full stencil with the minimum image.
 //!

@@ -73,7 +73,7 @@ pub enum DensityMethod {
 pub enum WallVelocity {
     /// Their own prescribed velocity (as LAMMPS does with wall atoms). The no-slip plane then
     /// sits inside the wall layers, about one spacing behind the first layer, so plate
-    /// flows come out too fast (measured: +16% on Poiseuille at 30 particles across).
+    /// flows come out too fast (docs/decisions.md, "No-slip walls mirror the fluid velocity").
     Prescribed,
     /// v_b = 2v_w − ṽ_b, with ṽ_b = Σ_f v_f W_bf / Σ_f W_bf the Shepard-interpolated fluid
     /// velocity at the boundary particle: the fluid velocity mirrored through the wall, which

@@ -43,8 +43,8 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
     /// particles move far but keep their neighbours, and the list survives; a rebuild
     /// follows when a pair really is missing, or when the suspects checked since the last
     /// build exceed a quarter of the particles (the checks would then have cost about a
-    /// build: in a liquid whose particles all wander, checking every step was measured 5%
-    /// slower than rebuilding). The decision is a function of the positions alone (and of
+    /// build; docs/decisions.md, "Verlet skin 0.1 H, the list kept while provably exact").
+    /// The decision is a function of the positions alone (and of
     /// those at earlier steps), the same on any number of threads.
     fn list_still_exact(&mut self, particles: &Particles<D>) -> Result<bool, SphError> {
         let skin = self.skin * self.kernel.support_radius();

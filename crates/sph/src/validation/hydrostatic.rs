@@ -31,7 +31,7 @@ pub struct HydrostaticRun {
 
 /// A 2D column `rows` particles high (H = 0.1 m), 20 wide, periodic sideways, on a wall of
 /// boundary particles, under g = 9.81 m/s²; Monaghan viscosity α = 1 damps the acoustic
-/// transients (α = 0.1 lets the free surface go unstable: measured); run for `duration` s (sound crosses the column ~100 times per second).
+/// transients (α = 0.1 lets the free surface go unstable: docs/decisions.md, "Validation set-ups"); run for `duration` s (sound crosses the column ~100 times per second).
 pub fn run_hydrostatic(rows: usize, duration: f64) -> Result<HydrostaticRun, SphError> {
     if rows < 8 {
         return Err(SphError::InvalidParameter { field: "resolution", value: rows as f64, reason: "need at least 8 particle rows".into() });

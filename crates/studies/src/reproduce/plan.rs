@@ -94,8 +94,8 @@ pub enum Fidelity {
     /// (`*-fast` presets), the final evaluation (stage 3) on the paper's scene. The
     /// speed-accuracy study qualifies no cheap scene of the paper's wall at all three
     /// viscosities, and the one it qualifies for the sealed wall (`lumen-3d-sealed`) costs
-    /// 0.7x the paper scene per simulated second, which buys nothing inside the budget
-    /// (docs/decisions.md, "reproduce v2").
+    /// nearly as much as the paper scene per simulated second, which buys nothing inside the
+    /// budget (docs/decisions.md, "reproduce v2", has the costs).
     Fast,
     /// `paper`: every stage on the paper's 3D scene at the paper's budget (days).
     Paper,
@@ -192,10 +192,10 @@ pub(super) fn both_models() -> Vec<WallModel> {
 impl Plan {
     /// The plan of a fidelity, full or `quick` (≤ 2 minutes), for both models.
     ///
-    /// `fast` is sized from measured costs to fit 15 minutes on a 2-core machine
-    /// (docs/performance.md, "reproduce"): one simulated second of the paper scene costs
-    /// ≈ 5.5 s (paper's wall, dt = 2e-3 s) and ≈ 11 s (sealed, dt = 1e-3 s) of one core, the
-    /// channel 20–100x less; the final evaluation on the paper scene is most of the time.
+    /// `fast` is sized from measured costs to fit 15 minutes on a 2-core machine: the final
+    /// evaluation on the paper scene is most of the time, the channel's stages a small part
+    /// (the costs: docs/performance.md, "`reproduce`"; docs/decisions.md, "Plan sizes of
+    /// `fast` come from measured costs").
     pub fn new(fidelity: Fidelity, quick: bool) -> Self {
         if quick {
             return Plan {

@@ -235,8 +235,7 @@ impl SpeedAccuracyConfig {
     /// coarse tube at dt = 1e-3, 5e-4, 2.5e-4 s; the physical viscosity on the coarse and the
     /// lumen tube; the sealed wall on `channel-2d`, `coarse-3d`, `lumen-3d` and `paper-3d`
     /// (each `-sealed` rung against `paper-3d-sealed`). The paper fidelity is
-    /// `paper-3d`, the finest run `lumen-3d-32`. Measured before the sealed rungs: 96 runs and 7
-    /// analytic cases in 546 s on 2 cores (docs/speed-accuracy.md has the current figures).
+    /// `paper-3d`, the finest run `lumen-3d-32`. Its runs and cost: docs/speed-accuracy.md.
     pub fn full() -> Self {
         let low = Some(vec![PAPER_VISCOSITIES[0]]);
         Self {

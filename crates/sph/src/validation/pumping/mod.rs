@@ -60,17 +60,13 @@
 //! so a fluid particle that approaches the wall sees its density, hence its pressure, rise.
 //! It is read by the wall extrapolation one step late (the sum is evaluated with the forces);
 //! over one step the fluid moves by ~10⁻³ spacings. With integrated (continuity) densities,
-//! [`PumpingParameters::fluid_density`] = [`DensityMethod::Continuity`], the tube leaks: the
-//! fluid's volume Σ mᵢ/ρᵢ grows steadily (+0.5% by 0.16 periods, +2.4% by 0.3 at 6 spacings
-//! per a, in a conduit of constant volume), the density near the widest section falls to
-//! ≈ 0.9 of the background, the pressure there turns negative, the extrapolated wall
-//! pressure with it, and the wall attracts the fluid: from ~0.2 periods fluid particles
-//! pass the wall layers where it expands, moving outward 2–3× faster than the wall (≈ 7%
-//! of the fluid by 0.5 periods). Laying the rings out with a fixed count, more background
-//! pressure, other resolutions and lattice offsets changed none of this; summation removes
-//! it (no particle outside the wall; the fluid volume moves by at most 0.4%). The channel gives the same Θ
-//! with either (+6.7% / +6.7% at φ = 0.4, +0.04% / +0.3% at φ = 0.6) and less drift over the
-//! window with summation. [`PumpingSample::volume_ratio`] reports the fluid's volume.
+//! [`PumpingParameters::fluid_density`] = [`DensityMethod::Continuity`], the tube leaks: in
+//! a conduit of constant volume the fluid's volume Σ mᵢ/ρᵢ grows, the density near the
+//! widest section falls below the background, the pressure there and the extrapolated wall
+//! pressure with it turn negative, and the wall attracts the fluid through its layers where
+//! it expands; summation keeps every particle inside. The channel gives the same Θ with
+//! either. The measured figures: docs/validation.md, "Peristaltic pumping".
+//! [`PumpingSample::volume_ratio`] reports the fluid's volume.
 //!
 //! Units are SI: a = 1 mm, ν = 1e-6 m²/s, ρ₀ = 1000 kg/m³; c = Re·ν/a.
 
@@ -157,9 +153,9 @@ pub struct PumpingRun {
     pub escaped_peak: usize,
     /// The largest relative change of the fluid's volume Σ mᵢ/ρᵢ over the samples, from
     /// the first (after one step): the conduit's volume is constant, so this measures how
-    /// far the densities drift from the space the fluid fills. (Summation starts ≈ 0.6%
-    /// below the conduit's volume at 6 spacings per a: the wall layers' mass raises the
-    /// density of the first fluid layer.)
+    /// far the densities drift from the space the fluid fills. (Summation starts below the
+    /// conduit's volume: the wall layers' mass raises the density of the first fluid layer;
+    /// docs/validation.md, "Peristaltic pumping".)
     pub volume_deviation_max: f64,
     /// The instantaneous Θ sampled over the whole run: (time in wave periods, Θ).
     pub flux_series: Vec<(f64, f64)>,
@@ -384,8 +380,8 @@ pub fn run(params: &PumpingParameters) -> Result<PumpingRun, PumpingError> {
 /// 15% (tube): the budget of the O((2πa/λ)²) long-wave and O(Re) inertia corrections, which
 /// the Stokes theory omits, plus the resolution of the throat (a(1 − φ) is only
 /// (1 − φ)·resolution spacings wide). The details also report the drift of Θ between the two
-/// halves of the averaging window over Θ₀ (`theta_drift`; measured ≈ 2.5% for the channel:
-/// the instantaneous flux fluctuates by a few percent as the wall particles pass the wave).
+/// halves of the averaging window over Θ₀ (`theta_drift`: the instantaneous flux fluctuates
+/// as the wall particles pass the wave; its size: docs/validation.md, "Peristaltic pumping").
 pub fn validate(geometry: Geometry, amplitude: f64, resolution: Option<usize>) -> Result<ValidationReport, PumpingError> {
     let mut params = PumpingParameters::new(geometry, amplitude);
     if let Some(n) = resolution {
