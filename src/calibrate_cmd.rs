@@ -5,8 +5,8 @@
 use anyhow::{Context, Result};
 use peristalsis_scenarios::calibrated::Calibration;
 use peristalsis_studies::calibrate::{
-    cached, default_form, fit_and_qualify, plan, qualification_tables, record, record_on, save_trace, transfer_rows, WallModel,
-    DEFAULT_RIDGE,
+    cached, cross_validate, default_form, fit_and_qualify, held_out_table, plan, qualification_tables, record, record_on, save_trace,
+    transfer_rows, WallModel, DEFAULT_RIDGE,
 };
 use std::path::PathBuf;
 
@@ -47,6 +47,10 @@ pub struct CalibrateArgs {
     /// wrong environment of the qualification test); nothing is fitted.
     #[arg(long)]
     record_scenario: Option<String>,
+    /// Only cross-validate: leave each fitting run out in turn, fit on the others and print
+    /// how the model does on it (the held-out runs are not used); nothing is written.
+    #[arg(long)]
+    cross_validate: bool,
     /// Ridge λ of the fit.
     #[arg(long, default_value_t = DEFAULT_RIDGE)]
     ridge: f64,
@@ -95,6 +99,21 @@ pub fn calibrate_cmd(args: &CalibrateArgs) -> Result<bool> {
         traces.push(trace);
     }
     if args.record_only {
+        return Ok(true);
+    }
+    if args.cross_validate {
+        let rows = cross_validate(&traces, &default_form(), args.ridge)?;
+        println!("leave-one-run-out over the {} fitting runs (ridge {:e})\n\n{}", rows.len(), args.ridge, held_out_table(&rows));
+        let mut strain: Vec<f64> = rows.iter().map(|r| r.strain_rms_pp).collect();
+        strain.sort_by(f64::total_cmp);
+        let mean = strain.iter().sum::<f64>() / strain.len().max(1) as f64;
+        let passed = rows.iter().filter(|r| r.velocity_rms <= r.velocity_tolerance).count();
+        println!(
+            "ε RMS [pp]: mean {mean:.2}, median {:.2}, max {:.2}; v_COM within tolerance on {passed} of {}",
+            strain.get(strain.len() / 2).copied().unwrap_or(f64::NAN),
+            strain.last().copied().unwrap_or(f64::NAN),
+            rows.len()
+        );
         return Ok(true);
     }
     let mut calibration = fit_and_qualify(args.model, &traces, &default_form(), args.ridge)?;

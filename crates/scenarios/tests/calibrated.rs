@@ -3,7 +3,7 @@
 
 use peristalsis_rl::Environment;
 use peristalsis_scenarios::calibrated::environment::CalibratedSettings;
-use peristalsis_scenarios::calibrated::file::Qualification;
+use peristalsis_scenarios::calibrated::file::{Qualification, CALIBRATION_VERSION};
 use peristalsis_scenarios::calibrated::{fit, ActionPlan, CalibratedEnvironment, Calibration, ModelForm, ReducedModel, RunPlan, Trace};
 use peristalsis_scenarios::control::SpeedRule;
 use peristalsis_scenarios::environment::InitialSpeed;
@@ -11,8 +11,8 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use std::sync::Arc;
 
-/// A small form with every kind of regressor: lags, speed and distance hats, ripple, onset,
-/// coefficients linear in log viscosity.
+/// A small form with every kind of regressor: lags, speed, windowed mean speed, distance and
+/// time hats, ripple, onset, coefficients linear in log viscosity.
 fn form() -> ModelForm {
     ModelForm {
         output_lags: 2,
@@ -23,6 +23,9 @@ fn form() -> ModelForm {
         distance_knots: vec![0.0, 0.2, 0.5],
         ripple_harmonics: 1,
         onset_terms: 2,
+        speed_windows: vec![3, 10],
+        window_knots: vec![0.0, 0.05, 0.1],
+        time_knots: vec![0.0, 1.0, 8.0],
     }
 }
 
@@ -193,8 +196,13 @@ fn bad_calibration_files_are_refused_naming_the_file_and_the_field() {
     std::fs::write(&truncated, &text[..text.len() / 2]).unwrap();
     expect(&truncated, None, &["truncated"]);
     let version = dir.path().join("version.json");
-    std::fs::write(&version, text.replacen("\"version\": 1", "\"version\": 7", 1)).unwrap();
+    let this_version = format!("\"version\": {CALIBRATION_VERSION}");
+    std::fs::write(&version, text.replacen(&this_version, "\"version\": 7", 1)).unwrap();
     expect(&version, None, &["`version`", "7"]);
+    // A file of the older model form says so and points to the refit.
+    let old = dir.path().join("old.json");
+    std::fs::write(&old, text.replacen(&this_version, "\"version\": 1", 1)).unwrap();
+    expect(&old, None, &["`version`", "speed_windows", "peristalsis calibrate"]);
     expect(&good, Some("sealed"), &["`data.wall`", "paper", "sealed"]);
     let missing_field = dir.path().join("field.json");
     std::fs::write(&missing_field, text.replacen("\"sensors\"", "\"sensor_count\"", 1)).unwrap();
@@ -204,4 +212,71 @@ fn bad_calibration_files_are_refused_naming_the_file_and_the_field() {
     c.model.strain_coefficients.pop();
     c.save(&short).unwrap();
     expect(&short, None, &["`data.model`", "strain_coefficients"]);
+}
+
+/// The form of the committed calibration: no output lags, so a run is a function of the wave
+/// history alone.
+fn history_form() -> ModelForm {
+    ModelForm { output_lags: 0, input_lags: 1, onset_terms: 0, ..form() }
+}
+
+#[test]
+fn a_model_without_output_lags_runs_as_its_one_step_prediction_and_is_recovered() {
+    let mut truth = known_model(5);
+    truth.form = history_form();
+    let mut rng = StdRng::seed_from_u64(9);
+    for c in [&mut truth.strain_coefficients, &mut truth.velocity_coefficients] {
+        *c = (0..truth.form.coefficients()).map(|_| 0.05 * (2.0 * rng.random::<f64>() - 1.0)).collect();
+    }
+    let traces: Vec<Trace> =
+        [(7.85e-3, 1), (7.85e-2, 2), (7.85e-1, 3), (7.85e-2, 4)].iter().map(|&(mu, seed)| own_trace(&truth, mu, seed)).collect();
+    // The free run is the dot product of the fit's rows (built from the recorded history)
+    // with the coefficients: the model run and the fit read the same regressors. Both sums
+    // are of ≈ 40 terms of size ≤ 0.05: 1e-14 is a hundred times their round-off.
+    for t in &traces {
+        for (k, (r, strain, w)) in peristalsis_scenarios::calibrated::fit::rows(&truth.form, t).into_iter().enumerate() {
+            let dot = |c: &[f64]| c.iter().zip(&r).map(|(a, b)| a * b).sum::<f64>();
+            assert!((dot(&truth.strain_coefficients) - strain).abs() < 1e-14, "{}: ε at {k}", t.plan.name);
+            assert!((dot(&truth.velocity_coefficients) - w).abs() < 1e-14, "{}: w at {k}", t.plan.name);
+        }
+    }
+    let refs: Vec<&Trace> = traces.iter().collect();
+    let fitted = fit(&truth.form, &refs, 0.0).expect("a well-posed fit");
+    // As for the autoregressive form: noise-free data of the form, exact to round-off.
+    for (got, want) in
+        [(&fitted.strain_coefficients, &truth.strain_coefficients), (&fitted.velocity_coefficients, &truth.velocity_coefficients)]
+    {
+        let worst = got.iter().zip(want.iter()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(worst < 1e-9, "coefficients off by {worst:e}");
+    }
+}
+
+#[test]
+fn the_windowed_mean_speed_reads_the_last_n_speeds_with_rest_before_the_clock() {
+    let form = ModelForm {
+        output_lags: 0,
+        input_lags: 1,
+        speed_knots: vec![0.0, 0.1],
+        viscosity_reference: 1.0,
+        viscosity_degree: 0,
+        distance_knots: vec![],
+        ripple_harmonics: 0,
+        onset_terms: 0,
+        speed_windows: vec![4],
+        window_knots: vec![0.0, 0.1],
+        time_knots: vec![],
+    };
+    assert_eq!(form.speed_history(), 4);
+    assert_eq!(form.regressors_per_term(), 3, "one speed hat, one window hat, the constant");
+    let mut r = Vec::new();
+    // Two intervals after the clock at 0.04 and 0.08 m/s, two before it at rest: mean 0.03 m/s,
+    // which is 0.3 of the way from the first knot to the second (exact in binary to 1 ulp).
+    form.regressors(0.0, 1, &[], &[], &[0.08, 0.04, 0.0, 0.0], 0.0, 0.0, 1.0, 0.2, &mut r);
+    assert!((r[0] - 0.8).abs() < 1e-15, "speed hat {}", r[0]);
+    assert!((r[1] - 0.3).abs() < 1e-15, "window hat {}", r[1]);
+    assert_eq!(r[2], 1.0);
+    let bad = ModelForm { speed_windows: vec![0], ..form.clone() };
+    assert!(bad.validate().unwrap_err().contains("speed_windows"));
+    let bad = ModelForm { window_knots: vec![0.1], ..form };
+    assert!(bad.validate().unwrap_err().contains("window_knots"));
 }

@@ -211,25 +211,48 @@ pub fn record_on(scenario: &str, run: &RunPlan, progress: bool) -> Result<Trace>
     Ok(trace)
 }
 
-/// The model form `calibrate` fits (docs/decisions.md, "The calibrated environment's model
-/// form"): two lags of ε and v_COM, three of the speed's hat basis on 0, 1, …, 10 cm/s,
-/// the travelled distance's hat basis on 0, 0.1, 0.2, 0.3, 0.4, 0.6 m, coefficients quadratic
-/// in log viscosity (the three recorded viscosities), one ripple harmonic and five onset terms.
+/// The model form `calibrate` fits (docs/decisions.md, "The calibrated training
+/// environment"): no output lags (ε and v_COM from the wave history alone), the current
+/// speed's hat basis on 0, 1, …, 10 cm/s, the mean speed over the last 1, 3 and 8 s on 0, 1,
+/// 2, 4, 6, 10 cm/s, the travelled distance's hat basis on 0, 0.1, …, 0.4, 0.45, …, 0.6, 0.7
+/// m (dense where the receiving segment reaches the rings the wave closed at the start), the
+/// elapsed time's on 0, 0.2, 0.5, 1, 2, 4, 10 s, one ripple harmonic; every coefficient
+/// quadratic in log viscosity (the three recorded viscosities).
 pub fn default_form() -> ModelForm {
+    let cm = |v: &[f64]| v.iter().map(|x| x * 0.01).collect::<Vec<f64>>();
     ModelForm {
-        output_lags: 2,
-        input_lags: 3,
+        output_lags: 0,
+        input_lags: 1,
         speed_knots: (0..=10).map(|i| f64::from(i) * 0.01).collect(),
         viscosity_reference: paper::VISCOSITIES[1],
         viscosity_degree: 2,
-        distance_knots: vec![0.0, 0.1, 0.2, 0.3, 0.4, 0.6],
+        distance_knots: vec![0.0, 0.1, 0.2, 0.3, 0.4, 0.45, 0.5, 0.55, 0.6, 0.7],
         ripple_harmonics: 1,
-        onset_terms: 5,
+        onset_terms: 0,
+        speed_windows: vec![10, 30, 80],
+        window_knots: cm(&[0.0, 1.0, 2.0, 4.0, 6.0, 10.0]),
+        time_knots: vec![0.0, 0.2, 0.5, 1.0, 2.0, 4.0, 10.0],
     }
 }
 
-/// The ridge λ `calibrate` fits with (relative to the scaled columns, fit module docs).
-pub const DEFAULT_RIDGE: f64 = 1e-5;
+/// The ridge λ `calibrate` fits with (relative to the scaled columns, fit module docs),
+/// chosen by leave-one-run-out cross-validation over the fitting runs ([`cross_validate`]).
+pub const DEFAULT_RIDGE: f64 = 1e-3;
+
+/// Leave-one-run-out cross-validation over the runs of `traces` that are not held out: each
+/// is left out in turn, the model fitted on the others and run on it as on a held-out run.
+pub fn cross_validate(traces: &[Trace], form: &ModelForm, ridge: f64) -> Result<Vec<HeldOutRow>> {
+    let fitted: Vec<&Trace> = traces.iter().filter(|t| !t.plan.held_out).collect();
+    fitted
+        .iter()
+        .enumerate()
+        .map(|(i, left_out)| {
+            let others: Vec<&Trace> = fitted.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, t)| *t).collect();
+            let model = fit(form, &others, ridge).with_context(|| format!("fit without {}", left_out.plan.name))?;
+            Ok(held_out_row(&model, left_out))
+        })
+        .collect()
+}
 
 /// Decisions per 0.5-s window of the qualification.
 const WINDOW: usize = 5;
@@ -338,30 +361,7 @@ pub fn fit_and_qualify(wall: WallModel, traces: &[Trace], form: &ModelForm, ridg
 
 /// The qualification as tables (Markdown): held-out runs, fixed-wave optima, transfer.
 pub fn qualification_tables(q: &Qualification) -> String {
-    let mut held = Table::new([
-        "run",
-        "μ [Pa·s]",
-        "duration [s]",
-        "ε RMS [pp] (≤ 2)",
-        "v_COM RMS [cm/s]",
-        "tolerance [cm/s]",
-        "paper-scene mean v_COM [cm/s]",
-        "model mean v_COM [cm/s]",
-        "passed",
-    ]);
-    for r in &q.held_out {
-        held.push([
-            r.run.clone(),
-            format!("{:.3e}", r.viscosity),
-            format!("{:.1}", r.duration),
-            format!("{:.2}", r.strain_rms_pp),
-            format!("{:.3}", r.velocity_rms),
-            format!("{:.3}", r.velocity_tolerance),
-            format!("{:.3}", r.paper_velocity),
-            format!("{:.3}", r.model_velocity),
-            yes_no(r.passed),
-        ]);
-    }
+    let mut out = format!("held-out runs\n\n{}", held_out_table(&q.held_out));
     let mut optima =
         Table::new(["μ [Pa·s]", "paper-scene v* [cm/s]", "model v* [cm/s]", "model plateau v_COM at 1..10 cm/s [cm/s]", "passed"]);
     for r in &q.optima {
@@ -373,7 +373,7 @@ pub fn qualification_tables(q: &Qualification) -> String {
             yes_no(r.passed),
         ]);
     }
-    let mut out = format!("held-out runs\n\n{}\nfixed-wave optima\n\n{}", held.to_markdown(), optima.to_markdown());
+    out.push_str(&format!("\nfixed-wave optima\n\n{}", optima.to_markdown()));
     if !q.transfer.is_empty() {
         let mut transfer =
             Table::new(["policy", "μ [Pa·s]", "duration [s]", "predicted v_COM [cm/s]", "paper-scene v_COM [cm/s]", "passed"]);
@@ -391,6 +391,35 @@ pub fn qualification_tables(q: &Qualification) -> String {
     }
     out.push_str(&format!("\nqualified: {}\n", yes_no(q.passed())));
     out
+}
+
+/// Held-out rows (of the qualification or of [`cross_validate`]) as a Markdown table.
+pub fn held_out_table(rows: &[HeldOutRow]) -> String {
+    let mut held = Table::new([
+        "run",
+        "μ [Pa·s]",
+        "duration [s]",
+        "ε RMS [pp] (≤ 2)",
+        "v_COM RMS [cm/s]",
+        "tolerance [cm/s]",
+        "paper-scene mean v_COM [cm/s]",
+        "model mean v_COM [cm/s]",
+        "passed",
+    ]);
+    for r in rows {
+        held.push([
+            r.run.clone(),
+            format!("{:.3e}", r.viscosity),
+            format!("{:.1}", r.duration),
+            format!("{:.2}", r.strain_rms_pp),
+            format!("{:.3}", r.velocity_rms),
+            format!("{:.3}", r.velocity_tolerance),
+            format!("{:.3}", r.paper_velocity),
+            format!("{:.3}", r.model_velocity),
+            yes_no(r.passed),
+        ]);
+    }
+    held.to_markdown()
 }
 
 fn yes_no(b: bool) -> String {

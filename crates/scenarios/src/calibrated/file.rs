@@ -9,8 +9,11 @@ use std::path::{Path, PathBuf};
 
 /// The format tag of a calibration file.
 pub const CALIBRATION_FORMAT: &str = "peristalsis-calibration";
-/// The version this build reads and writes.
-pub const CALIBRATION_VERSION: u32 = 1;
+/// The version this build reads and writes. Version 2: the model form has the windowed
+/// mean speeds and the elapsed time (`speed_windows`, `window_knots`, `time_knots`) and may
+/// have no output lags. A version-1 file holds a model of the older form, refused with a
+/// pointer to the refit.
+pub const CALIBRATION_VERSION: u32 = 2;
 
 /// One held-out run of the qualification: the model's 0.5-s means against the paper scene's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -178,6 +181,15 @@ impl Calibration {
         }
         match value.get("version").and_then(serde_json::Value::as_u64) {
             Some(v) if v == u64::from(CALIBRATION_VERSION) => {}
+            Some(1) => {
+                return Err(field(
+                    "version",
+                    format!(
+                        "1: a model of the autoregressive form without `data.model.form.speed_windows`; this build reads \
+                         version {CALIBRATION_VERSION}: refit it with `peristalsis calibrate`"
+                    ),
+                ))
+            }
             Some(v) => return Err(field("version", format!("{v}; this build reads version {CALIBRATION_VERSION}"))),
             None => return Err(field("version", format!("missing; expected {CALIBRATION_VERSION}"))),
         }

@@ -51,7 +51,7 @@ pub enum FitError {
 /// The one-step rows of a trace: (regressors, ε_{k+1}, w_k) for every interval.
 pub fn rows(form: &ModelForm, trace: &Trace) -> Vec<(Vec<f64>, f64, f64)> {
     let s = form.log_viscosity(trace.plan.viscosity);
-    let (p, q) = (form.output_lags, form.input_lags);
+    let (p, q) = (form.output_lags, form.speed_history());
     let w = trace.com_velocity();
     let strain_at = |i: isize| if i < 0 { trace.strain[0] } else { trace.strain[i as usize] };
     let velocity_at = |i: isize| if i < 0 { 0.0 } else { w[i as usize] };
@@ -79,6 +79,7 @@ pub fn rows(form: &ModelForm, trace: &Trace) -> Vec<(Vec<f64>, f64, f64)> {
             distance,
             trace.wave_position[k as usize + 1],
             trace.axial_pitch,
+            (k + 1) as f64 * trace.decision_interval,
             &mut r,
         );
         out.push((r, trace.strain[k as usize + 1], w[k as usize]));

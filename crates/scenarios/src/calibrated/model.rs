@@ -1,6 +1,6 @@
 //! The reduced-order model of the paper scene: the receiving segment's mean strain ε and the
-//! luminal content's v_COM as a nonlinear autoregressive response to the wave-speed history,
-//! with the viscosity as an input.
+//! luminal content's v_COM as a nonlinear response to the wave-speed history (optionally
+//! autoregressive), with the viscosity as an input.
 //!
 //! # The model
 //!
@@ -11,10 +11,18 @@
 //!
 //! ```text
 //! r_k = [ε_k … ε_{k−p+1},  w_{k−1} … w_{k−p},  φ_1(u_{k−j}) … φ_{K−1}(u_{k−j}) (j = 0 … q−1),
-//!        ψ_1(d_k) … ψ_{J−1}(d_k),  cos 2πm·x_{k+1}/h, sin 2πm·x_{k+1}/h (m = 1 … M),  δ_{k,0} … δ_{k,N−1},  1]
+//!        χ_1(ū_{n,k}) … χ_{L−1}(ū_{n,k}) (n ∈ windows),  ψ_1(d_k) … ψ_{J−1}(d_k),
+//!        τ_1(t_{k+1}) … τ_{I−1}(t_{k+1}),
+//!        cos 2πm·x_{k+1}/h, sin 2πm·x_{k+1}/h (m = 1 … M),  δ_{k,0} … δ_{k,N−1},  1]
 //! ```
 //!
-//! (p output lags, q input lags, φ_i the piecewise-linear "hat" functions on the speed knots
+//! (p output lags, 0 for a model of the wave history alone, whose free run is its one-step
+//! prediction and so cannot accumulate its own errors; q input lags; ū_{n,k} the wave's mean
+//! speed over the last n intervals, u = 0 before the clock, in the hat basis χ of the window
+//! knots: how long the wave has dwelt near the receiving segment, the memory of a wall whose
+//! rings, once pulled in, stay in; t_{k+1} = (k+1)Δt the time since the actuator's force
+//! switched on, in the hat basis τ of the time knots: the wall's answer to that step;
+//! φ_i the piecewise-linear "hat" functions on the speed knots
 //! t_0 < … < t_{K−1}, of which φ_0 is left out because Σφ_i = 1 duplicates the constant; ψ_i
 //! the hat functions on the distance knots of d_k = Σ_{i≤k} u_i·Δt, the distance the wave has
 //! travelled since the clock started: the paper's wall does not reopen a ring it closed
@@ -36,7 +44,7 @@
 //!
 //! A run of the model starts from the settled strain ε_0(s) (a polynomial in s fitted to the
 //! runs' first samples), w = 0 and u = 0 before the clock starts (the wave was at rest while
-//! the wall settled), and feeds its own predictions back; each prediction is clamped to the
+//! the wall settled), and feeds its own predictions back (where p ≥ 1); each prediction is clamped to the
 //! range the fitted runs spanned (widened by a quarter of its width on either side), so that a
 //! wave-speed history unlike any fitted one cannot drive the model to unphysical strains.
 
@@ -46,7 +54,8 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelForm {
-    /// Lags p of each output (ε and v_COM) in the regressors; ≥ 1.
+    /// Lags p of each output (ε and v_COM) in the regressors; 0 = none (a model of the wave
+    /// history alone).
     pub output_lags: usize,
     /// Lags q of the wave speed's hat basis; ≥ 1.
     pub input_lags: usize,
@@ -62,6 +71,13 @@ pub struct ModelForm {
     pub ripple_harmonics: usize,
     /// Onset terms N: one indicator for each of the first N intervals of a run (0 = none).
     pub onset_terms: usize,
+    /// Windows n of the wave's mean speed, decisions, each ≥ 1 (empty: none).
+    pub speed_windows: Vec<usize>,
+    /// Knots of the windowed mean speeds' hat basis, m/s, increasing, at least two where there
+    /// are windows.
+    pub window_knots: Vec<f64>,
+    /// Knots of the elapsed time's hat basis, s, increasing (empty: no time terms).
+    pub time_knots: Vec<f64>,
 }
 
 impl ModelForm {
@@ -69,7 +85,9 @@ impl ModelForm {
     pub fn regressors_per_term(&self) -> usize {
         2 * self.output_lags
             + self.input_lags * (self.speed_knots.len() - 1)
+            + self.window_terms()
             + self.distance_terms()
+            + self.time_terms()
             + 2 * self.ripple_harmonics
             + self.onset_terms
             + 1
@@ -80,6 +98,22 @@ impl ModelForm {
         self.distance_knots.len().saturating_sub(1)
     }
 
+    /// Windowed mean-speed terms: (L − 1) per window (0 without windows).
+    pub fn window_terms(&self) -> usize {
+        self.speed_windows.len() * self.window_knots.len().saturating_sub(1)
+    }
+
+    /// Elapsed-time terms I − 1 (0 without time knots).
+    pub fn time_terms(&self) -> usize {
+        self.time_knots.len().saturating_sub(1)
+    }
+
+    /// The wave speeds a step's regressors read: u_k, u_{k−1}, … as far back as the input lags
+    /// and the longest window reach.
+    pub fn speed_history(&self) -> usize {
+        self.speed_windows.iter().copied().fold(self.input_lags, usize::max)
+    }
+
     /// Coefficients of one output: regressors per term × (D + 1).
     pub fn coefficients(&self) -> usize {
         self.regressors_per_term() * (self.viscosity_degree + 1)
@@ -87,8 +121,8 @@ impl ModelForm {
 
     /// Checks the form; the error names the field.
     pub fn validate(&self) -> Result<(), String> {
-        if self.output_lags == 0 || self.input_lags == 0 {
-            return Err(format!("output_lags = {}, input_lags = {}: both must be at least 1", self.output_lags, self.input_lags));
+        if self.input_lags == 0 {
+            return Err("input_lags = 0: must be at least 1".into());
         }
         if self.speed_knots.len() < 2
             || self.speed_knots.windows(2).any(|w| w[1] <= w[0])
@@ -96,11 +130,21 @@ impl ModelForm {
         {
             return Err(format!("speed_knots = {:?}: need at least two finite, increasing speeds (m/s)", self.speed_knots));
         }
-        if self.distance_knots.len() == 1
-            || self.distance_knots.windows(2).any(|w| w[1] <= w[0])
-            || self.distance_knots.iter().any(|v| !v.is_finite())
-        {
+        let increasing = |v: &[f64]| v.windows(2).all(|w| w[1] > w[0]) && v.iter().all(|x| x.is_finite());
+        if self.distance_knots.len() == 1 || !increasing(&self.distance_knots) {
             return Err(format!("distance_knots = {:?}: need none, or at least two finite, increasing distances (m)", self.distance_knots));
+        }
+        if self.time_knots.len() == 1 || !increasing(&self.time_knots) {
+            return Err(format!("time_knots = {:?}: need none, or at least two finite, increasing times (s)", self.time_knots));
+        }
+        if self.speed_windows.contains(&0) {
+            return Err(format!("speed_windows = {:?}: every window must be at least 1 decision", self.speed_windows));
+        }
+        if !self.speed_windows.is_empty() && (self.window_knots.len() < 2 || !increasing(&self.window_knots)) {
+            return Err(format!(
+                "window_knots = {:?}: with speed windows, need at least two finite, increasing speeds (m/s)",
+                self.window_knots
+            ));
         }
         if !(self.viscosity_reference.is_finite() && self.viscosity_reference > 0.0) {
             return Err(format!("viscosity_reference = {}: must be a positive viscosity (Pa·s)", self.viscosity_reference));
@@ -126,8 +170,9 @@ impl ModelForm {
     }
 
     /// The regressors of one step (module docs): `strains[0]` = ε_k, `strains[1]` = ε_{k−1}, …;
-    /// `velocities[0]` = w_{k−1}, …; `speeds[0]` = u_k, …; `distance` = d_k; `position` =
-    /// x_{k+1}; `pitch` = h; `step` = k. The whole vector, with every viscosity term, is written to `out`.
+    /// `velocities[0]` = w_{k−1}, …; `speeds[0]` = u_k, … ([`Self::speed_history`] of them, 0
+    /// before the clock); `distance` = d_k; `position` = x_{k+1}; `pitch` = h; `step` = k;
+    /// `elapsed` = t_{k+1}, s. The whole vector, with every viscosity term, is written to `out`.
     #[allow(clippy::too_many_arguments)]
     pub fn regressors(
         &self,
@@ -139,6 +184,7 @@ impl ModelForm {
         distance: f64,
         position: f64,
         pitch: f64,
+        elapsed: f64,
         out: &mut Vec<f64>,
     ) {
         let n = self.regressors_per_term();
@@ -152,10 +198,21 @@ impl ModelForm {
             Self::hats(&self.speed_knots, speeds[j], &mut out[at..at + k]);
         }
         let mut at = 2 * p + q * k;
+        let kw = self.window_knots.len().saturating_sub(1);
+        for &n in &self.speed_windows {
+            let mean = speeds[..n].iter().sum::<f64>() / n as f64;
+            Self::hats(&self.window_knots, mean, &mut out[at..at + kw]);
+            at += kw;
+        }
         let jd = self.distance_terms();
         if jd > 0 {
             Self::hats(&self.distance_knots, distance, &mut out[at..at + jd]);
             at += jd;
+        }
+        let jt = self.time_terms();
+        if jt > 0 {
+            Self::hats(&self.time_knots, elapsed, &mut out[at..at + jt]);
+            at += jt;
         }
         for m in 0..self.ripple_harmonics {
             let phase = std::f64::consts::TAU * (m + 1) as f64 * position / pitch;
@@ -246,9 +303,10 @@ impl ReducedModel {
         let epsilon = polynomial(&self.settled_strain, s).clamp(self.strain_range.0, self.strain_range.1);
         ModelState {
             s,
-            strains: vec![epsilon; p],
-            velocities: vec![0.0; p],
-            speeds: vec![0.0; self.form.input_lags],
+            // One sample at least: the state reports ε and w now even without output lags.
+            strains: vec![epsilon; p.max(1)],
+            velocities: vec![0.0; p.max(1)],
+            speeds: vec![0.0; self.form.speed_history()],
             position: 0.0,
             distance: 0.0,
             step: 0,
@@ -272,6 +330,7 @@ impl ReducedModel {
             state.distance,
             next_position,
             self.axial_pitch,
+            (state.step + 1) as f64 * self.decision_interval,
             &mut r,
         );
         let dot = |c: &[f64]| c.iter().zip(&r).map(|(a, b)| a * b).sum::<f64>();
