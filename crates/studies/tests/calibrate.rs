@@ -24,3 +24,20 @@ fn qualification_fails_for_a_model_fitted_to_the_channel() {
         assert!(row.strain_rms_pp > 2.0 * STRAIN_TOLERANCE_PP, "{held}: ε RMS {} pp", row.strain_rms_pp);
     }
 }
+
+#[test]
+fn cross_validation_leaves_each_fitting_run_out_in_turn_and_never_reads_the_held_out_runs() {
+    use peristalsis_studies::calibrate::cross_validate;
+    let mut runs = ["channel-fit-low-1000.json", "channel-fit-low-1001.json", "channel-fixed-low-3cm.json", "paper-held-low-2000.json"]
+        .map(trace)
+        .to_vec();
+    runs[3].plan.held_out = true;
+    let rows = cross_validate(&runs, &default_form(), DEFAULT_RIDGE).expect("three fits");
+    let names: Vec<&str> = rows.iter().map(|r| r.run.as_str()).collect();
+    assert_eq!(names, [runs[0].plan.name.as_str(), runs[1].plan.name.as_str(), runs[2].plan.name.as_str()]);
+    // The row of a left-out run is its held-out row against the fit on the others, bit for bit
+    // (the same fit, the same free run).
+    let others = [&runs[0], &runs[2]];
+    let model = peristalsis_scenarios::calibrated::fit(&default_form(), &others, DEFAULT_RIDGE).expect("a fit");
+    assert_eq!(rows[1], held_out_row(&model, &runs[1]));
+}
