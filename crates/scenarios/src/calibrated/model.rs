@@ -12,7 +12,7 @@
 //! ```text
 //! r_k = [ε_k … ε_{k−p+1},  w_{k−1} … w_{k−p},  φ_1(u_{k−j}) … φ_{K−1}(u_{k−j}) (j = 0 … q−1),
 //!        χ_1(ū_{n,k}) … χ_{L−1}(ū_{n,k}) (n ∈ windows),  ψ_1(d_k) … ψ_{J−1}(d_k),
-//!        τ_1(t_{k+1}) … τ_{I−1}(t_{k+1}),
+//!        τ_1(θ_{k+1}) … τ_{I−1}(θ_{k+1}),
 //!        cos 2πm·x_{k+1}/h, sin 2πm·x_{k+1}/h (m = 1 … M),  δ_{k,0} … δ_{k,N−1},  1]
 //! ```
 //!
@@ -20,7 +20,7 @@
 //! prediction and so cannot accumulate its own errors; q input lags; ū_{n,k} the wave's mean
 //! speed over the last n intervals, u = 0 before the clock, in the hat basis χ of the window
 //! knots: how long the wave has dwelt near the receiving segment, the memory of a wall whose
-//! rings, once pulled in, stay in; t_{k+1} = (k+1)Δt the time since the actuator's force
+//! rings, once pulled in, stay in; θ_{k+1} = (k+1)Δt the time since the actuator's force
 //! switched on, in the hat basis τ of the time knots: the wall's answer to that step;
 //! φ_i the piecewise-linear "hat" functions on the speed knots
 //! t_0 < … < t_{K−1}, of which φ_0 is left out because Σφ_i = 1 duplicates the constant; ψ_i
@@ -37,15 +37,16 @@
 //! ε_{k+1} = Σ_d s^d · a_dᵀ r_k,        w_k = Σ_d s^d · b_dᵀ r_k,        d = 0 … D.
 //! ```
 //!
-//! This is a Hammerstein-type NARX model (Billings, *Nonlinear System Identification*, Wiley
-//! 2013, ch. 2–3): a static nonlinearity of the input (the hat basis) feeding linear dynamics,
-//! with every coefficient a polynomial of degree D in log viscosity. Its coefficients are the
+//! With p ≥ 1 this is a Hammerstein-type NARX model (Billings, *Nonlinear System
+//! Identification*, Wiley 2013, ch. 2–3): a static nonlinearity of the input (the hat bases)
+//! feeding linear dynamics; with p = 0 its nonlinear finite-impulse-response special case. Every
+//! coefficient is a polynomial of degree D in log viscosity. Its coefficients are the
 //! least-squares solution over the fitted runs' one-step predictions ([`super::fit`]).
 //!
 //! A run of the model starts from the settled strain ε_0(s) (a polynomial in s fitted to the
 //! runs' first samples), w = 0 and u = 0 before the clock starts (the wave was at rest while
-//! the wall settled), and feeds its own predictions back (where p ≥ 1); each prediction is clamped to the
-//! range the fitted runs spanned (widened by a quarter of its width on either side), so that a
+//! the wall settled), and feeds its own predictions back (where p ≥ 1); each prediction is
+//! clamped to the range the fitted runs spanned (widened by a quarter of its width on either side), so that a
 //! wave-speed history unlike any fitted one cannot drive the model to unphysical strains.
 
 use serde::{Deserialize, Serialize};
