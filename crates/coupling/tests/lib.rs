@@ -5,4 +5,5 @@ mod reference;
 mod sealed;
 mod sealed_diagnostics;
 mod surface;
+mod terms;
 mod world;
