@@ -2,7 +2,7 @@
 //! [`ForceTerm::add_accelerations`] to random small scenes: a jiggled lattice (a 3D tube of
 //! 3–5 rings of 3–6 particles, or a 2D channel of 3–6 columns; periodic along the axis or
 //! open) with random particle masses, and 1–30 liquid particles placed around random wall
-//! particles (some exactly on one, some within 1e-9 of the cutoff of one, a fifth of them
+//! particles (some exactly on one, some within 1.5e-9 cutoffs of one, a fifth of them
 //! boundary particles, which no contact acts on), with random masses and velocities.
 //!
 //! * **Momentum**: Σ mᵢaᵢ over both bodies is zero to round-off for the fluid–membrane
@@ -36,6 +36,7 @@
 //! rounding of the coordinates, ≤ 3ε·X per component (X the largest coordinate plus the
 //! box length): forces that differ by at most 3√3·ε·X·k_max, k_max = Aπ²/r_c² the law's
 //! largest stiffness and also the bound of F(r)/r. Torques carry one factor 2X more.
+
 use peristalsis_core::{Domain, ForceTerm, Vector};
 use peristalsis_coupling::surface::geometry::closest_point;
 use peristalsis_coupling::surface::{SurfaceContact, SurfaceContactParameters, WallForceLaw, WallSurface};
