@@ -9,17 +9,20 @@ use std::path::PathBuf;
 /// Arguments of `peristalsis presets`.
 #[derive(clap::Args)]
 pub struct PresetsArgs {
-    /// `show NAME` prints one preset's TOML.
+    /// `show NAME` prints one preset resolved (its `extends` chain merged, defaults filled in).
     #[command(subcommand)]
     action: Option<PresetsAction>,
 }
 
 #[derive(clap::Subcommand)]
 enum PresetsAction {
-    /// Print a preset's TOML.
+    /// Print a preset resolved: its `extends` chain merged, every default filled in.
     Show {
         /// Preset name.
         name: String,
+        /// Print the preset file as written (with its `extends`) instead.
+        #[arg(long)]
+        raw: bool,
     },
 }
 
@@ -30,7 +33,11 @@ pub fn presets_cmd(args: &PresetsArgs) -> Result<()> {
             print!("{}", text::presets_list()?);
             Ok(())
         }
-        Some(PresetsAction::Show { name }) => match presets::text(name) {
+        Some(PresetsAction::Show { name, raw: false }) => {
+            print!("{}", text::preset_resolved(name)?);
+            Ok(())
+        }
+        Some(PresetsAction::Show { name, raw: true }) => match presets::text(name) {
             Some(t) => {
                 print!("{t}");
                 Ok(())

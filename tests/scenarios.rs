@@ -31,9 +31,17 @@ fn presets_list_and_show() {
     for name in ["healthy-low", "fixed-wave-sweep", "inflamed-50", "training"] {
         assert!(text.contains(name), "{name} missing from\n{text}");
     }
-    let out = peristalsis(&["presets", "show", "healthy-low-fast"]);
+    // `show` prints the resolved preset: every field, and it parses to the preset itself.
+    let out = peristalsis(&["presets", "show", "training-fast-sealed"]);
     ok(&out);
-    assert!(String::from_utf8_lossy(&out.stdout).contains("[liquid]"));
+    let shown = String::from_utf8_lossy(&out.stdout);
+    assert!(shown.contains("training-fast-sealed → training-fast → training") && !shown.contains("extends ="), "{shown}");
+    assert!(shown.contains("stiffness = 0.5") && shown.contains("[sealed.lumen]"), "{shown}");
+    let resolved = peristalsis_scenarios::scenario::Scenario::from_toml_str(&shown).unwrap();
+    assert_eq!(Some(resolved), peristalsis_scenarios::presets::get("training-fast-sealed"));
+    let out = peristalsis(&["presets", "show", "--raw", "healthy-low-fast"]);
+    ok(&out);
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("# Fast variant of `healthy-low`"));
     assert!(!peristalsis(&["presets", "show", "no-such"]).status.success());
 }
 

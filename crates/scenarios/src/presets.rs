@@ -13,6 +13,10 @@
 //! | `fixed-wave-sweep-coarse` | coarse-3d | sweep base on the coarse lumen-only tube (12 per ring) |
 //! | `*-sealed` (of `healthy-*`, `fixed-wave-sweep`, `-lumen`, `-coarse`, `-fast`, `training`, `training-fast`) | as the base | the same with the sealed wall (`[sealed]`, docs/sealed-wall.md): no leak, rings that reopen, dt ≤ 1e-3 s |
 //!
+//! Every preset but `healthy-low` extends another (`extends = "…"`, [`crate::scenario`]'s
+//! `extends` rules) and writes only what differs from it; [`get`] resolves the chain,
+//! [`text`] is the file as written and [`chain`] the names of the chain.
+//!
 //! Policy presets carry no policy file: the caller supplies one (the trainer during
 //! training). The fast fidelity is `channel-2d`: the speed-accuracy study
 //! (docs/speed-accuracy.md) found it within tolerance of the paper scene at the low viscosity
@@ -71,8 +75,14 @@ pub fn text(name: &str) -> Option<&'static str> {
     PRESETS.iter().find(|(n, _)| *n == name).map(|(_, text)| *text)
 }
 
-/// A preset, parsed and validated (`None` for an unknown name; every shipped preset is
-/// tested to parse and validate).
+/// A preset, its `extends` chain resolved, parsed and validated (`None` for an unknown name;
+/// every shipped preset is tested to resolve and validate; [`Scenario::from_preset`] gives
+/// the error).
 pub fn get(name: &str) -> Option<Scenario> {
-    text(name).and_then(|t| Scenario::from_toml_str(t).ok())
+    Scenario::from_preset(name).and_then(Result::ok)
+}
+
+/// The preset, its base, the base's base, … (one name for a preset that extends none).
+pub fn chain(name: &str) -> Vec<String> {
+    crate::scenario::preset_chain(name)
 }

@@ -2,6 +2,7 @@
 
 mod calibrated;
 mod environment;
+mod extends;
 mod lammps;
 mod output;
 mod scenario;

@@ -24,21 +24,6 @@ fn the_sealed_paper_preset_builds_the_sealed_world() {
     assert_eq!(paper.particle_count(), 12_100 + 2_500);
 }
 
-/// Every `*-sealed` preset is its base with `[sealed]`, the wall's `auto` step and no membrane
-/// repulsion: the same scene, liquid, actuator and wave, so the two models differ by the wall.
-#[test]
-fn each_sealed_preset_differs_from_its_base_by_the_wall_only() {
-    let sealed: Vec<_> = presets::names().filter(|n| n.ends_with("-sealed")).collect();
-    assert_eq!(sealed.len(), 9, "{sealed:?}");
-    for name in sealed {
-        let s = presets::get(name).unwrap();
-        let base = presets::get(name.trim_end_matches("-sealed")).unwrap();
-        assert_eq!((s.scene.kind, &s.liquid, &s.actuator, &s.wave), (base.scene.kind, &base.liquid, &base.actuator, &base.wave), "{name}");
-        assert_eq!((s.duration, s.settle), (base.duration, base.settle), "{name}");
-        assert!(s.sealed.is_some() && !s.membrane.repulsion, "{name}");
-    }
-}
-
 /// A sealed channel run counts crossings (its guard would stop on the first: the total of a
 /// finished run is 0 and every row reads 0); the paper's wall without
 /// `outputs.count_crossings` does not measure them (`nan`, and no total).

@@ -6,6 +6,7 @@ use anyhow::{Context, Result};
 use peristalsis_scenarios::execute::SweepResult;
 use peristalsis_scenarios::presets;
 use peristalsis_scenarios::run::RunSummary;
+use peristalsis_scenarios::scenario::Scenario;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -62,6 +63,50 @@ pub fn presets_list() -> Result<String> {
         let scenario = presets::get(name).with_context(|| format!("preset {name} does not parse"))?;
         let _ = writeln!(s, "{name:<width$} {}", scenario.description);
     }
+    Ok(s)
+}
+
+/// `peristalsis presets show NAME`: the preset resolved (its `extends` chain merged, every
+/// default filled in) as TOML, headed by its chain and followed, as comments, by the values
+/// the options left unset resolve to.
+pub fn preset_resolved(name: &str) -> Result<String> {
+    let scenario = Scenario::from_preset(name).with_context(|| format!("no preset `{name}`; `peristalsis presets` lists them"))??;
+    let mut s = String::new();
+    let _ = writeln!(s, "# preset `{name}`, resolved; extends chain: {}", presets::chain(name).join(" → "));
+    let _ = writeln!(s, "# (`peristalsis presets show --raw {name}` prints the file as written)");
+    s.push_str(&scenario.to_toml_string()?);
+    let _ = writeln!(s, "\n# Unset options, as the run resolves them:");
+    let scene = &scenario.scene;
+    if scene.particles_per_ring.is_none() {
+        let _ = writeln!(s, "# scene.particles_per_ring = {} (the scene's)", scenario.particles_per_ring());
+    }
+    if scene.rings.is_none() {
+        let _ = writeln!(s, "# scene.rings = {} (4 · particles_per_ring)", scenario.ring_count());
+    }
+    if scene.bolus_length.is_none() {
+        let _ = writeln!(s, "# scene.bolus_length: none (the lumen is full)");
+    }
+    if scenario.liquid.sound_speed.is_none() {
+        let _ = writeln!(s, "# liquid.sound_speed = {:.6e} m/s (liquid.model's rule)", scenario.sound_speed());
+    }
+    if scenario.inflammation.is_none() {
+        let _ = writeln!(s, "# inflammation: none (healthy)");
+    }
+    if scenario.outputs.plateau.is_none() {
+        let _ = writeln!(s, "# outputs.plateau: none (the second half of the run)");
+    }
+    if !scenario.outputs.count_crossings {
+        let _ = writeln!(s, "# outputs.count_crossings = false");
+    }
+    match scenario.sealed {
+        None => {
+            let _ = writeln!(s, "# sealed: none (the paper's wall)");
+        }
+        Some(_) => {
+            let _ = writeln!(s, "# sealed: the options left out take their rules at build (docs/scenarios.md, [sealed])");
+        }
+    }
+    let _ = writeln!(s, "# lattice pitch dL = {:.6e} m, tube length L = {:.6} m", scenario.pitch(), scenario.tube_length());
     Ok(s)
 }
 

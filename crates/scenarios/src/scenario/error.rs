@@ -56,6 +56,18 @@ pub enum ScenarioError {
         /// What was wrong in it.
         source: Box<ScenarioError>,
     },
+    /// An `extends` that names no base, or a chain that comes back to a file of it.
+    #[error("{origin}: extends = {base:?}: {problem} (chain: {})", .chain.join(" → "))]
+    Extends {
+        /// The file (or preset) whose `extends` it is.
+        origin: String,
+        /// The value of its `extends`.
+        base: String,
+        /// The files (and presets) from the first to the one that failed.
+        chain: Vec<String>,
+        /// What is wrong.
+        problem: String,
+    },
     /// The coupled world refused the parameters (the scenario's own checks should catch
     /// every such case first).
     #[error("cannot build the world: {0}")]
@@ -80,6 +92,7 @@ impl ScenarioError {
             ScenarioError::Invalid { field, .. } => Some(field),
             ScenarioError::UnstableTimeStep { .. } => Some("time_step"),
             ScenarioError::File { source, .. } => source.field(),
+            ScenarioError::Extends { .. } => Some("extends"),
             _ => None,
         }
     }

@@ -8,6 +8,13 @@
 //! ([`Scenario::builder`]) and turned into a runnable world ([`Scenario::build`]). Every
 //! struct denies unknown fields, so a misspelt key is an error naming the key.
 //!
+//! **`extends`.** A file may name a base, `extends = "healthy-low"` (a preset) or
+//! `extends = "base.toml"` (a file, relative to the extending file's directory), and state
+//! only what differs: the base is resolved first (chains allowed), the file's keys replace
+//! the base's, tables merge key by key, and a `[wave]` naming another `control` replaces the
+//! base's. A cycle, an unknown preset or a missing file is a [`ScenarioError::Extends`]
+//! naming the file, the value and the chain. Only the resolved scenario is validated.
+//!
 //! **Viscosity → sound speed.** With `model = "lammps-compatible"` the paper's viscosity is a
 //! label of the sound speed (docs/model.md §2.2): μ = ρ₀αHc₀/8 with α = 1 and H = 2·dL the SPH
 //! support of the scene (dL = 2πR/particles_per_ring), so c₀ = 8μ/(ρ₀αH)
@@ -41,12 +48,15 @@
 mod build;
 mod builder;
 mod error;
+mod extends;
 mod spec;
 mod validate;
 mod wave;
 
 pub use builder::ScenarioBuilder;
 pub use error::ScenarioError;
+pub(crate) use extends::preset_chain;
+use extends::Origin;
 /// ρ₀ and α of the liquid are the paper's (docs/model.md §2.1; not scenario fields).
 pub use peristalsis_core::paper::{LAMMPS_ALPHA, REST_DENSITY};
 pub use spec::{ActuatorSpec, InflammationSpec, LiquidModel, LiquidSpec, MembraneSpec, OutputSpec, SceneKind, SceneSpec, TimeStep};
@@ -182,19 +192,31 @@ impl Scenario {
         ScenarioBuilder { scenario: Scenario::default() }
     }
 
-    /// Parses and validates a scenario from TOML text. Parse errors (unknown fields
-    /// included) carry the toml crate's message, which names the key.
+    /// Parses and validates a scenario from TOML text, resolving its `extends` (a preset
+    /// name, or a path ending in `.toml` relative to the working directory; module
+    /// `extends`). Parse errors (unknown fields included) carry the toml crate's message,
+    /// which names the key.
     pub fn from_toml_str(text: &str) -> Result<Scenario, ScenarioError> {
-        let scenario: Scenario = toml::from_str(text)?;
-        scenario.validate()?;
-        Ok(scenario)
+        extends::resolve(text, &Origin::Text)
     }
 
-    /// Reads, parses and validates a scenario file; every error names the file.
+    /// A shipped preset, resolved and validated (`None` for an unknown name).
+    pub fn from_preset(name: &str) -> Option<Result<Scenario, ScenarioError>> {
+        let text = crate::presets::text(name)?;
+        Some(extends::resolve(text, &Origin::Preset(name.to_string())))
+    }
+
+    /// Reads, parses and validates a scenario file, resolving its `extends` (a preset name,
+    /// or a path ending in `.toml` relative to the file's directory); every error names the
+    /// file.
     pub fn load(path: impl AsRef<Path>) -> Result<Scenario, ScenarioError> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io { file: path.to_path_buf(), source })?;
-        Scenario::from_toml_str(&text).map_err(|e| ScenarioError::File { file: path.to_path_buf(), source: Box::new(e) })
+        extends::resolve(&text, &Origin::File(path.to_path_buf())).map_err(|e| match e {
+            // It names the file already, and the chain.
+            ScenarioError::Extends { .. } => e,
+            e => ScenarioError::File { file: path.to_path_buf(), source: Box::new(e) },
+        })
     }
 
     /// The scenario as TOML (parses back to an equal scenario).
