@@ -83,7 +83,7 @@ pub fn execute(scenario: &Scenario, out: &Path, options: &ExecuteOptions) -> Res
         scenario.outputs.snapshots = s;
     }
     scenario.validate()?;
-    let sim = scenario.build()?;
+    let sim = with_build_progress(options.progress, &scenario, || scenario.build())?;
     let control = wave_control(&scenario, options.policy.as_deref())?;
     std::fs::create_dir_all(out).map_err(|source| RunError::Directory { path: out.to_path_buf(), source })?;
     write_atomic(out.join("scenario.toml"), scenario.to_toml_string()?.as_bytes())?;
@@ -101,6 +101,25 @@ pub fn execute(scenario: &Scenario, out: &Path, options: &ExecuteOptions) -> Res
         plateau_window: scenario.outputs.plateau,
     };
     Ok(run(spec, out)?)
+}
+
+/// Runs `build` under a spinner on stderr when `show`: a build can take seconds (a sealed
+/// tube's searches its occlusion depth, ~8 s of one core on the paper tube), and the run's
+/// own bar starts after it.
+fn with_build_progress<T>(show: bool, scenario: &Scenario, build: impl FnOnce() -> T) -> T {
+    if !show {
+        return build();
+    }
+    let searches = scenario.scene.kind.liquid().is_some()
+        && scenario.sealed.as_ref().is_some_and(|o| o.bounded_occlusion && o.occlusion_fraction.is_none());
+    let what = if searches { "building the world (the sealed tube's occlusion depth: the statics search)" } else { "building the world" };
+    let spinner = indicatif::ProgressBar::new_spinner();
+    spinner.set_message(what);
+    spinner.enable_steady_tick(std::time::Duration::from_millis(200));
+    let start = std::time::Instant::now();
+    let built = build();
+    spinner.finish_with_message(format!("{what}: {:.1} s", start.elapsed().as_secs_f64()));
+    built
 }
 
 /// One point of the fixed-wave sweep.

@@ -1,5 +1,6 @@
 //! Integration tests of the scenarios crate (one test binary).
 
+mod bounds;
 mod calibrated;
 mod environment;
 mod extends;

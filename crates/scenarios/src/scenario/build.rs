@@ -128,6 +128,7 @@ impl Scenario {
             TimeStep::Fixed(dt) if dt > limit => return Err(ScenarioError::UnstableTimeStep { time_step: dt, binding, limit }),
             TimeStep::Fixed(dt) => dt,
         };
+        self.check_run_length(dt)?;
         world.params.time_step = dt;
         world.params.allow_unstable_time_step = false;
         world.check_time_step()?;

@@ -8,6 +8,20 @@ const SPEED_RANGE: &str = "[−1, 1] m/s";
 const MAX_TIME: f64 = 1e6;
 const MAX_COUNT: u64 = 1_000_000_000;
 
+/// Most physics steps of a run, settling included: a run ends in bounded time (a paper-scene
+/// step takes ~8 ms of one core, so 1e7 steps are ~1 day of one core; the longest preset,
+/// `inflamed-*`, takes 15,250).
+pub const MAX_STEPS: f64 = 1e7;
+/// Most particles a scene may hold ([`Scenario::particle_bound`]): bounded memory and step
+/// time (the paper scene's 14,600 particles take 26 MB and ~1e6 particle-steps a second of
+/// one core, so 1e6 particles are ~2 GB and ~1 s a step).
+pub const MAX_PARTICLES: usize = 1_000_000;
+/// Most time-series rows a run writes: the run keeps every row in memory for its summary and
+/// plots (1e6 rows of 18 values are ~150 MB).
+pub const MAX_ROWS: f64 = 1e6;
+/// Most particle snapshots a run writes: one file each.
+pub const MAX_SNAPSHOTS: f64 = 1e4;
+
 impl Scenario {
     /// Checks every field; the error names the field (dotted path), its unit and the valid
     /// range. The time step against the stability limits is checked by [`Scenario::build`].
@@ -36,6 +50,18 @@ impl Scenario {
         let min_rings = 4.max(2 * self.actuator.section_rings);
         if !(min_rings..=100_000).contains(&rings) {
             let range = format!("[{min_rings}, 100000] (≥ 4 and ≥ 2·actuator.section_rings)");
+            return Err(invalid("scene.rings", rings, "", &range));
+        }
+        // With the default rings (4·particles_per_ring ≤ 800) no scene reaches the bound, so
+        // only an explicit `rings` can.
+        let particles = self.particle_bound();
+        if particles > MAX_PARTICLES {
+            let per_ring = particles / rings;
+            let range = format!(
+                "[{min_rings}, {}] at {} particles per ring (at most {MAX_PARTICLES} particles, {per_ring} a ring)",
+                MAX_PARTICLES / per_ring,
+                self.particles_per_ring()
+            );
             return Err(invalid("scene.rings", rings, "", &range));
         }
 
@@ -109,6 +135,63 @@ impl Scenario {
         if let Some(window) = self.outputs.plateau {
             let duration = self.duration;
             check("outputs.plateau", window, "s", &format!("(0, duration = {duration}] s"), |v| v > 0.0 && v <= duration)?;
+        }
+        if let TimeStep::Fixed(dt) = self.time_step {
+            self.check_run_length(dt)?;
+        }
+        Ok(())
+    }
+
+    /// Particles the built world holds at most: the membrane's plus one liquid particle per
+    /// site of the scene's dL lattice (3D: `bath_pitches`² sites a ring, the bath's box, which
+    /// bounds the lumen's too; 2D: two wall particles and ⌊2R/dL⌋ = ⌊particles_per_ring/π⌋
+    /// liquid rows a column).
+    pub fn particle_bound(&self) -> usize {
+        let (rings, per_ring) = (self.ring_count(), self.particles_per_ring());
+        if self.scene.kind.dimension() == 2 {
+            rings * (2 + (per_ring as f64 / std::f64::consts::PI).floor() as usize)
+        } else {
+            let across = self.scene_parameters().bath_pitches;
+            rings * (per_ring + across * across)
+        }
+    }
+
+    /// Checks that a run at time step `time_step` (s) ends in bounded time and output: at most
+    /// [`MAX_STEPS`] steps (settling included), [`MAX_ROWS`] time-series rows and
+    /// [`MAX_SNAPSHOTS`] snapshots. A fixed step too small is an error naming `time_step`; at
+    /// the `auto` step, naming `duration`. [`Scenario::validate`] checks a fixed step,
+    /// [`Scenario::build`] the step it sets.
+    pub fn check_run_length(&self, time_step: f64) -> Result<(), ScenarioError> {
+        let total = self.settle + self.duration;
+        if total / time_step > MAX_STEPS {
+            return Err(match self.time_step {
+                TimeStep::Fixed(dt) => {
+                    let range =
+                        format!("[(settle + duration)/{MAX_STEPS:e} steps = {:.4e}, the binding stability limit] s", total / MAX_STEPS);
+                    invalid("time_step", dt, "s", &range)
+                }
+                TimeStep::Auto => {
+                    let range = format!(
+                        "(0, {:.4e}] s ({MAX_STEPS:e} steps of the auto time step {time_step:.4e} s, less settle)",
+                        MAX_STEPS * time_step - self.settle
+                    );
+                    invalid("duration", self.duration, "s", &range)
+                }
+            });
+        }
+        let steps = (self.duration / time_step).ceil();
+        let every = self.outputs.every as f64;
+        if steps / every > MAX_ROWS {
+            let range = format!("[{}, 1e9] steps (at most {MAX_ROWS:e} rows over {steps} steps)", (steps / MAX_ROWS).ceil());
+            return Err(invalid("outputs.every", self.outputs.every, "steps", &range));
+        }
+        let snapshots = self.outputs.snapshots as f64;
+        if snapshots > 0.0 && steps / snapshots > MAX_SNAPSHOTS {
+            let range = format!(
+                "0 (none) or [{}, 1e9] steps (at most {MAX_SNAPSHOTS:e} snapshots over {steps} steps)",
+                (steps / MAX_SNAPSHOTS).ceil()
+            );
+            return Err(invalid("outputs.snapshots", self.outputs.snapshots, "steps", &range));
         }
         Ok(())
     }
