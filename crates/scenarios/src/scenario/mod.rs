@@ -95,7 +95,8 @@ pub struct Scenario {
     /// integer).
     #[serde(default)]
     pub seed: u64,
-    /// Simulated time after settling, s. Required; range (0, 1e6].
+    /// Simulated time after settling, s. Required; range (0, 1e6], and at most
+    /// [`MAX_STEPS`] steps with `settle` ([`Scenario::check_run_length`]).
     pub duration: f64,
     /// Settling time before the clock starts, s: the wall settles with the actuator's force off
     /// and the wave at rest, then the wave starts at x_c = 0 (docs/model.md §1.4;

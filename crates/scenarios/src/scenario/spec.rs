@@ -127,7 +127,8 @@ pub struct SceneSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub particles_per_ring: Option<usize>,
     /// Rings along the axis. Default 4·particles_per_ring (keeps the paper's tube length
-    /// L = 0.628 m); range [max(4, 2·actuator.section_rings), 100 000].
+    /// L = 0.628 m); range [max(4, 2·actuator.section_rings), 100 000] and at most
+    /// [`MAX_PARTICLES`](super::MAX_PARTICLES) particles ([`Scenario::particle_bound`](super::Scenario::particle_bound)).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rings: Option<usize>,
     /// Axial length of a luminal bolus, m: the lumen holds liquid only over this length,
@@ -219,9 +220,11 @@ impl Default for ActuatorSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OutputSpec {
-    /// Steps between time-series rows. Default 10; range [1, 1e9].
+    /// Steps between time-series rows. Default 10; range [1, 1e9], at most
+    /// [`MAX_ROWS`](super::MAX_ROWS) rows a run.
     pub every: u64,
-    /// Steps between particle snapshots, 0 = none. Default 0; range [0, 1e9].
+    /// Steps between particle snapshots, 0 = none. Default 0; range [0, 1e9], at most
+    /// [`MAX_SNAPSHOTS`](super::MAX_SNAPSHOTS) snapshots a run.
     pub snapshots: u64,
     /// Draw the plots at the end of the run. Default true.
     pub plots: bool,

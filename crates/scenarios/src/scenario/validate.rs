@@ -52,18 +52,7 @@ impl Scenario {
             let range = format!("[{min_rings}, 100000] (≥ 4 and ≥ 2·actuator.section_rings)");
             return Err(invalid("scene.rings", rings, "", &range));
         }
-        // With the default rings (4·particles_per_ring ≤ 800) no scene reaches the bound, so
-        // only an explicit `rings` can.
-        let particles = self.particle_bound();
-        if particles > MAX_PARTICLES {
-            let per_ring = particles / rings;
-            let range = format!(
-                "[{min_rings}, {}] at {} particles per ring (at most {MAX_PARTICLES} particles, {per_ring} a ring)",
-                MAX_PARTICLES / per_ring,
-                self.particles_per_ring()
-            );
-            return Err(invalid("scene.rings", rings, "", &range));
-        }
+        self.check_particles(min_rings)?;
 
         if let Some(b) = self.scene.bolus_length {
             let range = format!("(0, L = {:.6}] m", self.tube_length());
@@ -140,6 +129,22 @@ impl Scenario {
             self.check_run_length(dt)?;
         }
         Ok(())
+    }
+
+    /// At most [`MAX_PARTICLES`]: an error naming `scene.rings` (with the default rings,
+    /// 4·particles_per_ring ≤ 800, no scene reaches the bound, so only an explicit `rings` can).
+    fn check_particles(&self, min_rings: usize) -> Result<(), ScenarioError> {
+        let (rings, particles) = (self.ring_count(), self.particle_bound());
+        if particles <= MAX_PARTICLES {
+            return Ok(());
+        }
+        let per_ring = particles / rings;
+        let range = format!(
+            "[{min_rings}, {}] at {} particles per ring (at most {MAX_PARTICLES} particles, {per_ring} a ring)",
+            MAX_PARTICLES / per_ring,
+            self.particles_per_ring()
+        );
+        Err(invalid("scene.rings", rings, "", &range))
     }
 
     /// Particles the built world holds at most: the membrane's plus one liquid particle per
