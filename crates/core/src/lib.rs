@@ -153,6 +153,21 @@ pub trait ForceTerm<const D: usize, S: ?Sized>: Send + Sync {
 
     /// Adds this term's accelerations (m/s²) into `accelerations`.
     fn add_accelerations(&self, state: &S, accelerations: &mut [Vector<D>]);
+
+    /// The largest stiffness this term gives any one particle of `state`, N/m: a bound on
+    /// `k_i = ‖∂F_i/∂x_i‖`, the restoring force F_i per metre when particle i alone moves
+    /// (a spring or an anchor of stiffness k: k; a pair force of largest slope |dF/dr| = s:
+    /// s; summed over the pairs one particle can be in at once where they add).
+    ///
+    /// The world's time-step check sums these over every term acting on a body and bounds
+    /// the step by the harmonic limit `dt < 2/ω`, `ω² = Σ_terms k / m_min` (m_min the body's
+    /// lightest particle; docs/model.md §6). The default, 0, is right for a force that does
+    /// not depend on positions (a constant push, a body force); a term whose force does must
+    /// report it, or a stiff term passes the time-step check unseen.
+    fn max_stiffness(&self, state: &S) -> f64 {
+        let _ = state;
+        0.0
+    }
 }
 
 /// The outcome of one validation case (an analytic or published reference against a run).

@@ -129,6 +129,11 @@ impl<const D: usize> ForceTerm<D, Membrane<D>> for PeristalticActuator {
         "peristaltic-actuator"
     }
 
+    /// 0: a push of fixed magnitude toward the axis (switched off past r_occ, not a spring).
+    fn max_stiffness(&self, _membrane: &Membrane<D>) -> f64 {
+        0.0
+    }
+
     fn add_accelerations(&self, membrane: &Membrane<D>, acc: &mut [Vector<D>]) {
         if !self.enabled || self.force == 0.0 {
             return;

@@ -17,7 +17,10 @@ pub enum CouplingError {
         limit: &'static str,
     },
     /// The time step is past a stability limit (docs/model.md §6) and no override was given.
-    #[error("time step {time_step} s exceeds the {binding} stability limit {limit:.4e} s (set allow_unstable_time_step to override)")]
+    #[error(
+        "time step {time_step} s exceeds the {binding} stability limit {limit:.4e} s{} (set allow_unstable_time_step to override)",
+        stiffest(.term)
+    )]
     UnstableTimeStep {
         /// Requested time step, s.
         time_step: f64,
@@ -25,6 +28,9 @@ pub enum CouplingError {
         binding: &'static str,
         /// Its value, s.
         limit: f64,
+        /// The force term with the largest share of that limit (`None` for the liquid's own
+        /// SPH limits).
+        term: Option<String>,
     },
     /// The fluid part.
     #[error("fluid: {0}")]
@@ -127,4 +133,9 @@ impl From<crate::surface::CrossingError> for StepError {
     fn from(e: crate::surface::CrossingError) -> Self {
         StepError::Crossing { step: e.step, particle: e.particle, element: e.element, corners: e.corners, time_fraction: e.time_fraction }
     }
+}
+
+/// The message part naming the stiffest term of a limit.
+fn stiffest(term: &Option<String>) -> String {
+    term.as_ref().map_or(String::new(), |t| format!(" (stiffest term: {t})"))
 }

@@ -32,7 +32,7 @@ use peristalsis_sph::viscosity::Viscosity;
 use peristalsis_sph::{ParticleKind, Particles, Solver};
 
 pub use crate::guard::GuardParameters;
-pub use crate::limits::StabilityLimits;
+pub use crate::limits::{StabilityLimits, TermStiffness};
 pub use crate::observables::StepStats;
 pub use crate::parameters::WorldParameters;
 
@@ -68,9 +68,9 @@ pub struct World<const D: usize, K: Kernel, V: Viscosity> {
     /// Scratch of the per-step observables and forces (kept so a step does not allocate).
     pub(crate) scratch: StepScratch<D>,
     /// Further terms of the wall, added after the anchor ([`World::add_wall_term`]).
-    wall_terms: Vec<Box<dyn ForceTerm<D, Membrane<D>>>>,
+    pub(crate) wall_terms: Vec<Box<dyn ForceTerm<D, Membrane<D>>>>,
     /// Further two-body terms, added after the contact ([`World::add_coupled_term`]).
-    coupled_terms: Vec<Box<CoupledTerm<D>>>,
+    pub(crate) coupled_terms: Vec<Box<CoupledTerm<D>>>,
     /// The wall as a surface, for the swept crossing check (`None` where it does not run:
     /// no surface contact, guard not sealed, `count_crossings` off, or a lattice without a
     /// surface; the count then stays 0).
@@ -174,7 +174,12 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
             let surface = surface.clone()?;
             let heaviest = self.fluid.masses.iter().cloned().fold(0.0, f64::max) * self.fluid_mass_factor();
             let law = WallForceLaw::from_rule(p, heaviest)?;
-            self.sealed_contact = Some(SealedWallContact { contact: SurfaceContact::new(law), surface, depth: self.params.depth });
+            self.sealed_contact = Some(SealedWallContact {
+                contact: SurfaceContact::new(law),
+                surface,
+                depth: self.params.depth,
+                reference_speed: p.reference_speed,
+            });
         }
         // The swept check's surface: only where it runs (see `count_crossings`).
         let check = self.params.surface.is_some() || self.params.crossing_guard.sealed || self.params.count_crossings;
@@ -189,10 +194,25 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         Ok(())
     }
 
-    /// The lumen support's ring shape stiffness κ, N/m (0 without `params.lumen`).
-    pub(crate) fn lumen_shape_stiffness(&self) -> f64 {
-        let lumen = self.params.lumen.as_ref().and_then(|p| LumenSupport::from_rule(p, &self.membrane, self.springs.law.stiffness).ok());
-        lumen.map_or(0.0, |l| l.shape_stiffness)
+    /// Both bodies as the two-body terms read them (the scratch as the last evaluation left it).
+    pub(crate) fn coupled_state(&self) -> CoupledState<'_, D> {
+        CoupledState {
+            fluid: &self.fluid,
+            membrane: &self.membrane,
+            domain: &self.sph.domain,
+            bonded: &self.bonded,
+            scratch: &self.scratch.contact,
+        }
+    }
+
+    /// The cosine fluid–membrane contact of `params.contact` (the contact unless sealed).
+    pub(crate) fn cosine_contact(&self) -> FluidMembraneContact {
+        FluidMembraneContact { law: self.params.contact, depth: self.params.depth }
+    }
+
+    /// The axial anchor of `params.anchor_stiffness`.
+    pub(crate) fn axial_anchor(&self) -> AxialAnchor<'_> {
+        AxialAnchor { stiffness: self.params.anchor_stiffness, origin: &self.anchor_origin }
     }
 
     /// The wall's surface of the swept check (`None` where the check does not run, see
@@ -366,8 +386,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
                 }
                 sealed.apply(&pass.hits, &state, &mut self.accelerations);
             }
-            None => FluidMembraneContact { law: self.params.contact, depth: self.params.depth }
-                .add_accelerations(&state, &mut self.accelerations),
+            None => self.cosine_contact().add_accelerations(&state, &mut self.accelerations),
         }
         for term in &self.coupled_terms {
             term.add_accelerations(&state, &mut self.accelerations);

@@ -1,6 +1,7 @@
 //! Integration tests of the coupling crate (one test binary).
 
 mod laws;
+mod limits;
 mod reference;
 mod sealed;
 mod sealed_diagnostics;

@@ -278,6 +278,12 @@ impl<const D: usize> ForceTerm<D, Membrane<D>> for LumenSupport {
         "lumen-support"
     }
 
+    /// The ring shape stiffness κ (docs/sealed-wall.md §4): the lumen pressure acts on the
+    /// ring's area, whose stiffness per particle is of the order of the hoop springs'.
+    fn max_stiffness(&self, _membrane: &Membrane<D>) -> f64 {
+        self.shape_stiffness
+    }
+
     fn add_accelerations(&self, membrane: &Membrane<D>, accelerations: &mut [Vector<D>]) {
         let ppr = membrane.layout.particles_per_ring;
         for r in 0..membrane.layout.rings {

@@ -179,6 +179,12 @@ impl<L: SpringLaw> SpringNetwork<L> {
     /// For a ring this is exact (`4k/m`, the zigzag mode); for the tube (z = 4) it is √2 above
     /// the docs/model.md estimate `√(zk/m)` (see [`explicit_time_step_limit`]).
     pub fn max_angular_frequency<const D: usize>(&self, membrane: &Membrane<D>) -> f64 {
+        let row = self.gershgorin_rows(membrane);
+        row.iter().zip(&membrane.masses).map(|(s, m)| (2.0 * s / m).sqrt()).fold(0.0, f64::max)
+    }
+
+    /// Σ of the stiffness bounds of the bonds (and bending angles) at each particle, N/m.
+    fn gershgorin_rows<const D: usize>(&self, membrane: &Membrane<D>) -> Vec<f64> {
         let mut row = vec![0.0; membrane.len()];
         let mut shortest = f64::INFINITY;
         for b in &membrane.bonds {
@@ -195,7 +201,7 @@ impl<L: SpringLaw> SpringNetwork<L> {
                 }
             }
         }
-        row.iter().zip(&membrane.masses).map(|(s, m)| (2.0 * s / m).sqrt()).fold(0.0, f64::max)
+        row
     }
 
     /// The explicit stability limit `2/ω_max`, s, with the conservative ω_max of
@@ -246,6 +252,13 @@ impl<L: SpringLaw> SpringNetwork<L> {
 impl<const D: usize, L: SpringLaw> ForceTerm<D, Membrane<D>> for SpringNetwork<L> {
     fn name(&self) -> &str {
         "lattice-springs"
+    }
+
+    /// The Gershgorin row bound of [`SpringNetwork::max_angular_frequency`] as a stiffness:
+    /// `max_p ω_p² m_p` with `ω_p² = 2 Σ_bonds k / m_p` (the world's check uses the
+    /// network's per-particle ω_max itself, which is sharper where masses differ).
+    fn max_stiffness(&self, membrane: &Membrane<D>) -> f64 {
+        self.gershgorin_rows(membrane).iter().map(|s| 2.0 * s).fold(0.0, f64::max)
     }
 
     fn add_accelerations(&self, membrane: &Membrane<D>, accelerations: &mut [Vector<D>]) {

@@ -103,6 +103,11 @@ impl<const D: usize> ForceTerm<D, Membrane<D>> for TransverseAnchor {
         "transverse-anchor"
     }
 
+    /// k_t: each particle's spring to its rest line.
+    fn max_stiffness(&self, _membrane: &Membrane<D>) -> f64 {
+        self.stiffness
+    }
+
     fn add_accelerations(&self, membrane: &Membrane<D>, accelerations: &mut [Vector<D>]) {
         for (p, a) in accelerations.iter_mut().enumerate() {
             a[1] -= self.stiffness * (membrane.positions[p][1] - self.rest[p]) / membrane.masses[p];

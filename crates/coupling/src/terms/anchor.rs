@@ -21,6 +21,11 @@ impl<const D: usize> ForceTerm<D, Membrane<D>> for AxialAnchor<'_> {
         "axial-anchor"
     }
 
+    /// k: each particle's axial spring.
+    fn max_stiffness(&self, _membrane: &Membrane<D>) -> f64 {
+        self.stiffness
+    }
+
     fn add_accelerations(&self, m: &Membrane<D>, acc: &mut [Vector<D>]) {
         let k = self.stiffness;
         for p in 0..m.len() {

@@ -15,7 +15,7 @@
 //! them, so the result is the same, bit for bit, on any number of threads (chunks and blocks
 //! are fixed by the data, never by the thread count).
 
-use super::CoupledState;
+use super::{BodyStiffness, CoupledState};
 use crate::CosineContact;
 use peristalsis_core::{ForceTerm, Vector};
 use peristalsis_sph::neighbour::CloseSearch;
@@ -75,9 +75,21 @@ pub struct FluidMembraneContact {
     pub depth: f64,
 }
 
+impl FluidMembraneContact {
+    /// Its stiffness on each body: Aπ²/r_c² on both (a pair's two ends).
+    pub fn body_stiffness(&self) -> BodyStiffness {
+        BodyStiffness::both(self.law.max_stiffness())
+    }
+}
+
 impl<const D: usize> ForceTerm<D, CoupledState<'_, D>> for FluidMembraneContact {
     fn name(&self) -> &str {
         "fluid-membrane-contact"
+    }
+
+    /// The law's largest slope Aπ²/r_c², on the liquid and on the wall alike.
+    fn max_stiffness(&self, _state: &CoupledState<'_, D>) -> f64 {
+        self.law.max_stiffness()
     }
 
     fn add_accelerations(&self, state: &CoupledState<'_, D>, accelerations: &mut [Vector<D>]) {

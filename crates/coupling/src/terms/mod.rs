@@ -84,6 +84,28 @@ use peristalsis_sph::neighbour::CellList;
 use peristalsis_sph::Particles;
 use std::sync::Mutex;
 
+/// The stiffness a two-body term gives the particles of each body, N/m (the
+/// [`ForceTerm::max_stiffness`](peristalsis_core::ForceTerm::max_stiffness) of each side):
+/// the world's time-step check sums the liquid's shares over the lightest liquid particle
+/// and the membrane's over the lightest membrane particle
+/// ([`World::stability_limits`](crate::World::stability_limits)). A term registered with
+/// [`World::add_coupled_term`](crate::World::add_coupled_term) counts its `max_stiffness` on
+/// both bodies.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct BodyStiffness {
+    /// On each liquid particle, N/m.
+    pub liquid: f64,
+    /// On each membrane particle, N/m.
+    pub membrane: f64,
+}
+
+impl BodyStiffness {
+    /// The same stiffness on both bodies.
+    pub fn both(stiffness: f64) -> Self {
+        Self { liquid: stiffness, membrane: stiffness }
+    }
+}
+
 /// Per-step scratch of the two-body terms, owned by the world so that a step does not
 /// allocate and the terms stay `&self`.
 #[derive(Debug, Default)]

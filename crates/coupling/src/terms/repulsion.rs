@@ -6,7 +6,7 @@
 //! a_p += Σ_q F(r_pq) r̂_pq / m_p over membrane particles q ≠ p, not bonded to p, with
 //! r_pq < r_c, summed in cell order (so the result does not depend on the thread count).
 
-use super::CoupledState;
+use super::{BodyStiffness, CoupledState};
 use crate::CosineContact;
 use peristalsis_core::{ForceTerm, Vector};
 use peristalsis_sph::neighbour::CloseSearch;
@@ -20,9 +20,21 @@ pub struct MembraneRepulsion {
     pub law: CosineContact,
 }
 
+impl MembraneRepulsion {
+    /// Its stiffness on each body: the membrane's only (it does not touch the liquid).
+    pub fn body_stiffness(&self) -> BodyStiffness {
+        BodyStiffness { liquid: 0.0, membrane: self.law.max_stiffness() }
+    }
+}
+
 impl<const D: usize> ForceTerm<D, CoupledState<'_, D>> for MembraneRepulsion {
     fn name(&self) -> &str {
         "membrane-repulsion"
+    }
+
+    /// The law's largest slope Aπ²/r_c² (membrane particles only, [`MembraneRepulsion::body_stiffness`]).
+    fn max_stiffness(&self, _state: &CoupledState<'_, D>) -> f64 {
+        self.law.max_stiffness()
     }
 
     fn add_accelerations(&self, state: &CoupledState<'_, D>, accelerations: &mut [Vector<D>]) {
