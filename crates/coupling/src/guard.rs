@@ -58,7 +58,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
     /// [`StepError::Crossing`]), then the liquid's density error and (when it stops runs) the
     /// leak.
     pub(crate) fn guard(&mut self) -> Result<StepStats, StepError> {
-        let step = self.step;
+        let step = self.steps();
         let limit = self.params.guard.max_speed;
         let m = &self.membrane;
         if let Some(bad) = first_non_finite(&m.positions, &m.velocities, &[]) {

@@ -88,7 +88,8 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
             name: term.name().to_string(),
             stiffness: BodyStiffness { liquid: 0.0, membrane: term.max_stiffness(m) },
         };
-        let mut shares = Vec::with_capacity(4 + self.wall_terms.len() + self.coupled_terms.len());
+        let (supports, registered) = (&self.forces.supports, &self.forces.registered);
+        let mut shares = Vec::with_capacity(4 + supports.len() + registered.wall.len() + registered.coupled.len());
         shares.push(match self.sealed_contact() {
             Some(sealed) => TermStiffness { name: sealed.name().to_string(), stiffness: sealed.body_stiffness(&state) },
             None => {
@@ -107,9 +108,10 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
             shares.push(wall(&self.axial_anchor()));
         }
         shares.push(wall(&self.actuator));
-        shares.extend(self.wall_terms.iter().map(|t| wall(t.as_ref())));
+        shares.extend(supports.iter().chain(&registered.wall).map(|t| wall(t.as_ref())));
         shares.extend(
-            self.coupled_terms
+            registered
+                .coupled
                 .iter()
                 .map(|t| TermStiffness { name: t.name().to_string(), stiffness: BodyStiffness::both(t.max_stiffness(&state)) }),
         );

@@ -72,7 +72,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         let domain = &self.sph.domain;
         let (mut mx, mut m) = (0.0, 0.0);
         for i in 0..self.fluid.len() {
-            if self.luminal[i] {
+            if self.observers.luminal[i] {
                 mx += self.fluid.masses[i] * self.fluid.unwrapped_position(domain, i)[0];
                 m += self.fluid.masses[i];
             }
@@ -93,7 +93,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
 
     /// Axial drift of the wall since the start (it recoils when not anchored), m.
     fn wall_drift(&self) -> f64 {
-        self.wall_com() - self.wall_origin
+        self.wall_com() - self.observers.wall_origin
     }
 
     /// Luminal particles outside the local deformed wall: farther from the axis than the
@@ -104,7 +104,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         let mut envelope = Vec::new();
         self.wall_envelope(&mut envelope);
         let drift = self.wall_drift();
-        (0..self.fluid.len()).into_par_iter().filter(|&i| self.luminal[i] && self.outside_wall(&envelope, drift, i)).collect()
+        (0..self.fluid.len()).into_par_iter().filter(|&i| self.observers.luminal[i] && self.outside_wall(&envelope, drift, i)).collect()
     }
 
     /// The wall's envelope per ring: its farthest particle from the axis (a folded ring's
@@ -179,7 +179,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
                 count += 1;
                 fluid_ke += 0.5 * fluid.masses[i] * fluid.velocities[i].norm_squared();
             }
-            if self.luminal[i] {
+            if self.observers.luminal[i] {
                 mv += fluid.masses[i] * fluid.velocities[i][0];
                 mx += fluid.masses[i] * fluid.unwrapped_position(&domain, i)[0];
                 m += fluid.masses[i];
@@ -194,13 +194,13 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         let density_error_mean = if count > 0 { esum / count as f64 } else { 0.0 };
         let wm: f64 = self.membrane.masses.iter().sum();
         let wall_velocity = (0..self.membrane.len()).map(|p| self.membrane.masses[p] * self.membrane.velocities[p][0]).sum::<f64>() / wm;
-        let mut strains = std::mem::take(&mut self.strains);
+        let mut strains = std::mem::take(&mut self.scratch.strains);
         self.receiving_strains(&mut strains);
         let strain = strains.iter().sum::<f64>() / strains.len().max(1) as f64;
         let r0 = self.membrane.reference_radius;
         // ε against the settled radius: (r − R_s)/R_s = (1 + ε)R/R_s − 1.
-        let strain_settled = (1.0 + strain) * r0 / self.settled_radius - 1.0;
-        self.strains = strains;
+        let strain_settled = (1.0 + strain) * r0 / self.observers.settled_radius - 1.0;
+        self.scratch.strains = strains;
         let (mut tension_sum, mut tension_max) = (0.0, f64::NEG_INFINITY);
         self.springs.for_each_tension(&self.membrane, |t| {
             tension_sum += t;
@@ -211,13 +211,13 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         let first = self.actuator.receiving_ring(&self.membrane);
         let receiving_reached_closed = (0..self.actuator.section_rings).any(|k| {
             let r = (first + k) % self.membrane.layout.rings;
-            self.visited[r] && self.closed(r, r0)
+            self.observers.visited[r] && self.closed(r, r0)
         });
         let fluid_ke = self.fluid_mass_factor() * fluid_ke;
-        let leaked_fraction = if self.luminal_count > 0 { leaks as f64 / self.luminal_count as f64 } else { 0.0 };
+        let leaked_fraction = if self.observers.luminal_count > 0 { leaks as f64 / self.observers.luminal_count as f64 } else { 0.0 };
         StepStats {
-            step: self.step,
-            time: self.time,
+            step: self.clock().steps,
+            time: self.clock().time,
             wave_speed: self.actuator.wave_speed,
             wave_position: self.actuator.position,
             luminal_velocity,

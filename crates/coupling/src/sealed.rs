@@ -334,7 +334,9 @@ pub fn seal<const D: usize, K: Kernel, V: Viscosity>(
     options: &SealOptions,
 ) -> Result<(World<D, K, V>, usize), CouplingError> {
     options.validate()?;
-    let World { fluid, sph, membrane, springs, mut actuator, mut params, .. } = world;
+    // Every part of the world is either carried over or rebuilt from the parameters.
+    let World { fluid, sph, membrane, springs, mut actuator, mut params, clock: _, forces, observers: _, scratch: _ } = world;
+    let registered = forces.into_registered();
     let surface = options
         .surface
         .unwrap_or(SurfaceContactParameters { range: 0.5 * membrane.layout.axial_pitch, ..SurfaceContactParameters::default() });
@@ -384,5 +386,8 @@ pub fn seal<const D: usize, K: Kernel, V: Viscosity>(
         params.membrane_repulsion = None;
     }
     params.time_step = options.time_step;
-    Ok((World::new(fluid, sph, membrane, springs, actuator, params)?, remove.len()))
+    let mut sealed = World::new(fluid, sph, membrane, springs, actuator, params)?;
+    sealed.forces.registered = registered;
+    sealed.check_time_step()?;
+    Ok((sealed, remove.len()))
 }

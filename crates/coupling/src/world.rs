@@ -50,33 +50,91 @@ pub struct World<const D: usize, K: Kernel, V: Viscosity> {
     pub actuator: PeristalticActuator,
     /// Parameters.
     pub params: WorldParameters,
-    pub(crate) luminal: Vec<bool>,
-    pub(crate) luminal_count: usize,
+    /// The one clock: steps and time since it started (settling excluded). The membrane's
+    /// and the SPH solver's own clocks are set from it after every step and every restart
+    /// ([`World::clock`]).
+    pub(crate) clock: Clock,
+    /// The interactions' state: the accelerations, the terms and what they read.
+    pub(crate) forces: Forces<D>,
+    /// What the observables and the guard read: the luminal set, the settled radius, the
+    /// visited rings, the wall's origin, the swept check's surface.
+    pub(crate) observers: Observers<D>,
+    /// Scratch of the per-step observables and forces (kept so a step does not allocate).
+    pub(crate) scratch: StepScratch<D>,
+}
+
+/// The world's clock.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Clock {
+    /// Steps since the clock started.
+    pub steps: u64,
+    /// Time since the clock started, s.
+    pub time: f64,
+}
+
+impl Clock {
+    /// One step of `dt` seconds.
+    fn tick(&mut self, dt: f64) {
+        self.steps += 1;
+        self.time += dt;
+    }
+}
+
+/// The interactions of a world beyond its springs and actuator (which are public fields).
+pub(crate) struct Forces<const D: usize> {
     /// Accelerations of the last force evaluation, liquid first, then membrane (the layout
     /// of the [`CoupledState`] terms), m/s². The liquid's part is the SPH solver's, copied in
     /// before and back after the two-body terms; the membrane's part is the wall's own.
     accelerations: Vec<Vector<D>>,
+    /// Unwrapped initial axial position of each membrane particle (the axial anchor's), m.
     anchor_origin: Vec<f64>,
+    /// Membrane particles bonded to each membrane particle (excluded from the repulsion).
     bonded: Vec<Vec<u32>>,
-    pub(crate) settled_radius: f64,
-    pub(crate) visited: Vec<bool>,
+    /// Whether the stored accelerations are those of the current state.
     initialized: bool,
-    pub(crate) step: u64,
-    pub(crate) time: f64,
-    pub(crate) wall_origin: f64,
-    pub(crate) strains: Vec<f64>,
-    /// Scratch of the per-step observables and forces (kept so a step does not allocate).
-    pub(crate) scratch: StepScratch<D>,
-    /// Further terms of the wall, added after the anchor ([`World::add_wall_term`]).
-    pub(crate) wall_terms: Vec<Box<dyn ForceTerm<D, Membrane<D>>>>,
+    /// The wall's support terms the parameters ask for ([`LumenSupport`], [`TransverseAnchor`]),
+    /// after the anchor.
+    pub(crate) supports: Vec<Box<dyn ForceTerm<D, Membrane<D>>>>,
+    /// The terms registered through [`World::add_wall_term`] and [`World::add_coupled_term`].
+    pub(crate) registered: RegisteredTerms<D>,
+    /// The sealed wall's contact ([`WorldParameters::surface`]), in place of the cosine one.
+    sealed_contact: Option<SealedWallContact<D>>,
+}
+
+impl<const D: usize> Forces<D> {
+    /// The registered terms; the rest (accelerations, anchor origin, bonds, supports, sealed
+    /// contact) is what a world rebuilds from its bodies and parameters.
+    pub(crate) fn into_registered(self) -> RegisteredTerms<D> {
+        let Self { accelerations: _, anchor_origin: _, bonded: _, initialized: _, supports: _, registered, sealed_contact: _ } = self;
+        registered
+    }
+}
+
+/// The force terms registered on a world, in registration order (what [`crate::sealed::seal`]
+/// carries over to the sealed world).
+#[derive(Default)]
+pub(crate) struct RegisteredTerms<const D: usize> {
+    /// Further terms of the wall, added after the supports ([`World::add_wall_term`]).
+    pub(crate) wall: Vec<Box<dyn ForceTerm<D, Membrane<D>>>>,
     /// Further two-body terms, added after the contact ([`World::add_coupled_term`]).
-    pub(crate) coupled_terms: Vec<Box<CoupledTerm<D>>>,
+    pub(crate) coupled: Vec<Box<CoupledTerm<D>>>,
+}
+
+/// What the observables and the guard read, fixed at the build or at the end of settling.
+pub(crate) struct Observers<const D: usize> {
+    /// Whether each fluid particle counts as luminal liquid.
+    pub(crate) luminal: Vec<bool>,
+    pub(crate) luminal_count: usize,
+    /// The radius the membrane settled at (R before settling), m.
+    pub(crate) settled_radius: f64,
+    /// Rings the propulsive segment has covered since the clock started.
+    pub(crate) visited: Vec<bool>,
+    /// Unwrapped axial centre of mass of the wall at the build, m.
+    pub(crate) wall_origin: f64,
     /// The wall as a surface, for the swept crossing check (`None` where it does not run:
     /// no surface contact, guard not sealed, `count_crossings` off, or a lattice without a
     /// surface; the count then stays 0).
     wall_surface: Option<WallSurface<D>>,
-    /// The sealed wall's contact ([`WorldParameters::surface`]), in place of the cosine one.
-    sealed_contact: Option<SealedWallContact<D>>,
 }
 
 /// A two-body force term as the world stores it: one that reads a [`CoupledState`] of any
@@ -87,6 +145,8 @@ pub type CoupledTerm<const D: usize> = dyn for<'a> ForceTerm<D, CoupledState<'a,
 /// cell lists and contact pairs.
 pub(crate) struct StepScratch<const D: usize> {
     pub(crate) envelope: Vec<f64>,
+    /// Radial strains of the receiving segment (the observables').
+    pub(crate) strains: Vec<f64>,
     contact: ContactScratch<D>,
     /// Liquid and membrane positions before the step's drift (the swept check's start).
     liquid_start: Vec<Vector<D>>,
@@ -125,40 +185,30 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         let anchor_origin = (0..membrane.len()).map(|p| membrane.domain.unwrap(&membrane.positions[p], &membrane.images[p])[0]).collect();
         let settled_radius = membrane.reference_radius;
         let rings = membrane.layout.rings;
-        let mut world = Self {
+        let forces = Forces {
             accelerations: vec![Vector::<D>::zeros(); fluid.len() + membrane.len()],
-            fluid,
-            sph,
-            membrane,
-            springs,
-            actuator,
-            params,
-            luminal,
-            luminal_count,
             anchor_origin,
             bonded,
-            settled_radius,
-            visited: vec![false; rings],
             initialized: false,
-            step: 0,
-            time: 0.0,
-            wall_origin: 0.0,
-            strains: Vec::new(),
-            scratch: StepScratch {
-                envelope: Vec::new(),
-                contact: ContactScratch::default(),
-                liquid_start: Vec::new(),
-                membrane_start: Vec::new(),
-                crossings: Vec::new(),
-                surface: SurfacePass::default(),
-            },
-            wall_terms: Vec::new(),
-            coupled_terms: Vec::new(),
-            wall_surface: None,
+            supports: Vec::new(),
+            registered: RegisteredTerms::default(),
             sealed_contact: None,
         };
+        let observers =
+            Observers { luminal, luminal_count, settled_radius, visited: vec![false; rings], wall_origin: 0.0, wall_surface: None };
+        let scratch = StepScratch {
+            envelope: Vec::new(),
+            strains: Vec::new(),
+            contact: ContactScratch::default(),
+            liquid_start: Vec::new(),
+            membrane_start: Vec::new(),
+            crossings: Vec::new(),
+            surface: SurfacePass::default(),
+        };
+        let mut world = Self { fluid, sph, membrane, springs, actuator, params, clock: Clock::default(), forces, observers, scratch };
+        world.sync_clocks();
         world.build_sealed_wall()?;
-        world.wall_origin = world.wall_com();
+        world.observers.wall_origin = world.wall_com();
         world.check_time_step()?;
         Ok(world)
     }
@@ -174,7 +224,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
             let surface = surface.clone()?;
             let heaviest = self.fluid.masses.iter().cloned().fold(0.0, f64::max) * self.fluid_mass_factor();
             let law = WallForceLaw::from_rule(p, heaviest)?;
-            self.sealed_contact = Some(SealedWallContact {
+            self.forces.sealed_contact = Some(SealedWallContact {
                 contact: SurfaceContact::new(law),
                 surface,
                 depth: self.params.depth,
@@ -183,13 +233,13 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         }
         // The swept check's surface: only where it runs (see `count_crossings`).
         let check = self.params.surface.is_some() || self.params.crossing_guard.sealed || self.params.count_crossings;
-        self.wall_surface = surface.ok().filter(|_| check);
+        self.observers.wall_surface = surface.ok().filter(|_| check);
         let hoop = self.springs.law.stiffness;
         if let Some(p) = &self.params.lumen {
-            self.wall_terms.push(Box::new(LumenSupport::from_rule(p, &self.membrane, hoop)?));
+            self.forces.supports.push(Box::new(LumenSupport::from_rule(p, &self.membrane, hoop)?));
         }
         if let Some(p) = &self.params.transverse_anchor {
-            self.wall_terms.push(Box::new(TransverseAnchor::new(p, &self.membrane, hoop)?));
+            self.forces.supports.push(Box::new(TransverseAnchor::new(p, &self.membrane, hoop)?));
         }
         Ok(())
     }
@@ -200,7 +250,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
             fluid: &self.fluid,
             membrane: &self.membrane,
             domain: &self.sph.domain,
-            bonded: &self.bonded,
+            bonded: &self.forces.bonded,
             scratch: &self.scratch.contact,
         }
     }
@@ -212,18 +262,18 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
 
     /// The axial anchor of `params.anchor_stiffness`.
     pub(crate) fn axial_anchor(&self) -> AxialAnchor<'_> {
-        AxialAnchor { stiffness: self.params.anchor_stiffness, origin: &self.anchor_origin }
+        AxialAnchor { stiffness: self.params.anchor_stiffness, origin: &self.forces.anchor_origin }
     }
 
     /// The wall's surface of the swept check (`None` where the check does not run, see
     /// [`WorldParameters::count_crossings`]).
     pub fn wall_surface(&self) -> Option<&WallSurface<D>> {
-        self.wall_surface.as_ref()
+        self.observers.wall_surface.as_ref()
     }
 
     /// The sealed wall's contact, when [`WorldParameters::surface`] is set.
     pub fn sealed_contact(&self) -> Option<&SealedWallContact<D>> {
-        self.sealed_contact.as_ref()
+        self.forces.sealed_contact.as_ref()
     }
 
     /// The liquid particles the last step's swept check found crossing the wall, sorted by
@@ -234,27 +284,42 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
 
     /// Number of luminal liquid particles.
     pub fn luminal_count(&self) -> usize {
-        self.luminal_count
+        self.observers.luminal_count
     }
 
     /// Whether fluid particle `i` counts as luminal liquid.
     pub fn is_luminal(&self, i: usize) -> bool {
-        self.luminal[i]
+        self.observers.luminal[i]
     }
 
     /// The radius the membrane settled at (R before [`World::settle`]), m.
     pub fn settled_radius(&self) -> f64 {
-        self.settled_radius
+        self.observers.settled_radius
+    }
+
+    /// The world's clock: the one reader of steps and time. The membrane's
+    /// (`Membrane::time`, `Membrane::steps`) and the SPH solver's (`Solver::time`,
+    /// `Solver::steps`) read the same after every step and restart.
+    pub fn clock(&self) -> Clock {
+        self.clock
     }
 
     /// Time since the clock started, s.
     pub fn time(&self) -> f64 {
-        self.time
+        self.clock.time
     }
 
     /// Steps since the clock started.
     pub fn steps(&self) -> u64 {
-        self.step
+        self.clock.steps
+    }
+
+    /// Sets the membrane's and the SPH solver's clocks from the world's.
+    fn sync_clocks(&mut self) {
+        let Clock { steps, time } = self.clock;
+        self.membrane.steps = steps;
+        self.membrane.time = time;
+        self.sph.set_clock(steps, time);
     }
 
     /// Total particles (liquid + membrane).
@@ -274,22 +339,22 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
     /// Registers a further force term of the wall; it adds into the membrane's accelerations
     /// after the springs, the actuator and the anchor, from the next force evaluation on.
     pub fn add_wall_term(&mut self, term: Box<dyn ForceTerm<D, Membrane<D>>>) {
-        self.wall_terms.push(term);
+        self.forces.registered.wall.push(term);
     }
 
     /// Registers a further two-body force term; it adds into the liquid-then-membrane
     /// accelerations of the [`CoupledState`] after the repulsion and the contact, from the
     /// next force evaluation on.
     pub fn add_coupled_term(&mut self, term: Box<CoupledTerm<D>>) {
-        self.coupled_terms.push(term);
+        self.forces.registered.coupled.push(term);
     }
 
     /// Evaluates all forces at the current state (done automatically before the first step).
     pub fn initialize(&mut self) -> Result<(), StepError> {
-        let step = self.step;
+        let step = self.clock.steps;
         self.sph.compute_forces(&mut self.fluid).map_err(|source| StepError::Sph { step, source })?;
         self.evaluate_interactions(false);
-        self.initialized = true;
+        self.forces.initialized = true;
         Ok(())
     }
 
@@ -306,15 +371,15 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
     /// anchor (when its stiffness is positive), then the registered wall terms.
     fn add_wall_terms(&mut self) {
         let n = self.fluid.len();
-        let wall = &mut self.accelerations[n..];
+        let wall = &mut self.forces.accelerations[n..];
         wall.iter_mut().for_each(|a| *a = Vector::<D>::zeros());
         let m = &self.membrane;
         self.springs.add_accelerations(m, wall);
         self.actuator.add_accelerations(m, wall);
         if self.params.anchor_stiffness > 0.0 {
-            AxialAnchor { stiffness: self.params.anchor_stiffness, origin: &self.anchor_origin }.add_accelerations(m, wall);
+            AxialAnchor { stiffness: self.params.anchor_stiffness, origin: &self.forces.anchor_origin }.add_accelerations(m, wall);
         }
-        for term in &self.wall_terms {
+        for term in self.forces.supports.iter().chain(&self.forces.registered.wall) {
             term.add_accelerations(m, wall);
         }
     }
@@ -327,7 +392,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         let domain = &self.sph.domain;
         let cells = &mut self.scratch.contact;
         let cutoff = self.params.contact.cutoff;
-        let liquid_read = self.sealed_contact.is_none() || !self.coupled_terms.is_empty();
+        let liquid_read = self.forces.sealed_contact.is_none() || !self.forces.registered.coupled.is_empty();
         let fits = if liquid_read {
             rebin(&mut cells.fluid_cells, domain, &self.fluid.positions, cutoff);
             cells.fluid_cells.is_some()
@@ -354,21 +419,22 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
     /// step's drift runs in the contact's pass over the liquid ([`SurfacePass`]).
     fn evaluate_interactions(&mut self, sweep: bool) {
         let n = self.fluid.len();
-        self.accelerations.resize(n + self.membrane.len(), Vector::<D>::zeros());
+        self.forces.accelerations.resize(n + self.membrane.len(), Vector::<D>::zeros());
         self.add_wall_terms();
         self.bin_for_contact();
-        self.accelerations[..n].copy_from_slice(self.sph.accelerations());
+        let forces = &mut self.forces;
+        forces.accelerations[..n].copy_from_slice(self.sph.accelerations());
         let state = CoupledState {
             fluid: &self.fluid,
             membrane: &self.membrane,
             domain: &self.sph.domain,
-            bonded: &self.bonded,
+            bonded: &forces.bonded,
             scratch: &self.scratch.contact,
         };
         if let Some(law) = self.params.membrane_repulsion {
-            MembraneRepulsion { law }.add_accelerations(&state, &mut self.accelerations);
+            MembraneRepulsion { law }.add_accelerations(&state, &mut forces.accelerations);
         }
-        match &self.sealed_contact {
+        match &forces.sealed_contact {
             Some(sealed) => {
                 let input = PassInput {
                     surface: &sealed.surface,
@@ -378,20 +444,21 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
                 };
                 let (pass, crossings) = (&mut self.scratch.surface, &mut self.scratch.crossings);
                 let (liquid_start, membrane_start) = (&self.scratch.liquid_start, &self.scratch.membrane_start);
-                let swept = (sweep && self.wall_surface.is_some()).then_some((&liquid_start[..], &membrane_start[..]));
+                let swept = (sweep && self.observers.wall_surface.is_some()).then_some((&liquid_start[..], &membrane_start[..]));
                 let kinds = &self.fluid.kinds;
                 pass.run(&input, Some(&sealed.contact), swept, |i| kinds[i] == ParticleKind::Fluid);
                 if swept.is_some() {
                     std::mem::swap(crossings, &mut pass.crossings);
                 }
-                sealed.apply(&pass.hits, &state, &mut self.accelerations);
+                sealed.apply(&pass.hits, &state, &mut forces.accelerations);
             }
-            None => self.cosine_contact().add_accelerations(&state, &mut self.accelerations),
+            None => FluidMembraneContact { law: self.params.contact, depth: self.params.depth }
+                .add_accelerations(&state, &mut forces.accelerations),
         }
-        for term in &self.coupled_terms {
-            term.add_accelerations(&state, &mut self.accelerations);
+        for term in &forces.registered.coupled {
+            term.add_accelerations(&state, &mut forces.accelerations);
         }
-        self.sph.accelerations_mut().copy_from_slice(&self.accelerations[..n]);
+        self.sph.accelerations_mut().copy_from_slice(&forces.accelerations[..n]);
     }
 
     /// The membrane's half kick (v += ½dt a) and, when `drift`, its drift x += dt v (wrapped
@@ -399,7 +466,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
     fn kick_membrane(&mut self, dt: f64, drift: bool) {
         let n = self.fluid.len();
         let m = &mut self.membrane;
-        for (p, a) in self.accelerations[n..].iter().enumerate() {
+        for (p, a) in self.forces.accelerations[n..].iter().enumerate() {
             m.velocities[p] += *a * (0.5 * dt);
             if drift {
                 let v = m.velocities[p];
@@ -417,7 +484,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
             let first = self.actuator.propulsive_ring(&self.membrane);
             for k in 0..self.actuator.section_rings {
                 let r = (first + k) % self.membrane.layout.rings;
-                self.visited[r] = true;
+                self.observers.visited[r] = true;
             }
             self.actuator.advance(&self.membrane, dt);
         }
@@ -425,37 +492,35 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
 
     /// Advances the world by one time step: the pipeline of the module docs.
     pub fn step(&mut self) -> Result<StepStats, StepError> {
-        if !self.initialized {
+        if !self.forces.initialized {
             self.initialize()?;
         }
         let dt = self.params.time_step;
-        let step = self.step + 1;
-        if self.wall_surface.is_some() {
+        let step = self.clock.steps + 1;
+        if self.observers.wall_surface.is_some() {
             self.scratch.liquid_start.clone_from(&self.fluid.positions);
             self.scratch.membrane_start.clone_from(&self.membrane.positions);
         }
         self.sph.initial_integrate(&mut self.fluid, dt).map_err(|source| StepError::Sph { step, source })?;
         self.kick_membrane(dt, true);
         // With the sealed contact the swept check runs in its pass (same crossings).
-        if self.sealed_contact.is_none() {
+        if self.forces.sealed_contact.is_none() {
             self.sweep();
         }
         self.sph.compute_forces_extrapolated(&mut self.fluid).map_err(|source| StepError::Sph { step, source })?;
         self.evaluate_interactions(true);
         self.sph.final_integrate(&mut self.fluid, dt);
         self.kick_membrane(dt, false);
-        self.membrane.time += dt;
-        self.membrane.steps += 1;
         self.advance_wave(dt);
-        self.step = step;
-        self.time += dt;
+        self.clock.tick(dt);
+        self.sync_clocks();
         self.guard()
     }
 
     /// The swept crossing check of the drift just made (docs/sealed-wall.md §1): the liquid
     /// and the membrane moved on straight lines from the saved start positions.
     fn sweep(&mut self) {
-        let Some(surface) = &self.wall_surface else { return };
+        let Some(surface) = &self.observers.wall_surface else { return };
         let s = &mut self.scratch;
         let input = PassInput { surface, domain: &self.sph.domain, liquid: &self.fluid.positions, membrane: &self.membrane.positions };
         let kinds = &self.fluid.kinds;
@@ -475,10 +540,10 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         self.actuator.enabled = enabled;
         // The actuator force is part of the stored accelerations: re-evaluate them.
         self.initialize()?;
-        self.settled_radius = self.membrane.mean_radius();
-        self.visited.iter_mut().for_each(|v| *v = false);
-        self.step = 0;
-        self.time = 0.0;
+        self.observers.settled_radius = self.membrane.mean_radius();
+        self.observers.visited.iter_mut().for_each(|v| *v = false);
+        self.clock = Clock::default();
+        self.sync_clocks();
         Ok(())
     }
 

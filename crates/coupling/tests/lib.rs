@@ -7,3 +7,4 @@ mod sealed;
 mod sealed_diagnostics;
 mod surface;
 mod world;
+mod world_state;

@@ -300,6 +300,14 @@ impl<const D: usize, K: Kernel, V: Viscosity> Solver<D, K, V> {
         self.time
     }
 
+    /// Sets the clock (steps taken, simulated time, s) for a caller that advances the
+    /// particles with [`Solver::initial_integrate`] and [`Solver::final_integrate`] and keeps
+    /// the clock itself (the coupled world): [`Solver::step`] alone advances it.
+    pub fn set_clock(&mut self, steps: u64, time: f64) {
+        self.step = steps;
+        self.time = time;
+    }
+
     /// Marks the stored forces stale (call after editing particles by hand).
     pub fn invalidate(&mut self) {
         self.forces_current = false;
