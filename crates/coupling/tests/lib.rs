@@ -3,6 +3,6 @@
 mod laws;
 mod reference;
 mod sealed;
-mod sealed_diagnostics;
+mod sealed_scene;
 mod surface;
 mod world;

@@ -12,22 +12,7 @@ use peristalsis_coupling::{StepError, World, WorldParameters};
 use peristalsis_sph::kernel::AnyKernel;
 use peristalsis_sph::viscosity::AnyViscosity;
 
-pub(super) type Tube = World<3, AnyKernel, AnyViscosity>;
-
-pub(super) fn coarse(rings: usize) -> SceneParameters {
-    SceneParameters { particles_per_ring: 12, rings: Some(rings), ..SceneParameters::default() }
-}
-
-pub(super) fn sealed(p: &SceneParameters, liquid: Liquid) -> (Tube, usize) {
-    seal(tube(p, liquid).unwrap(), &SealOptions::default()).unwrap()
-}
-
-/// Sealed with the occlusion at `occlusion_fraction` (0: the statics rule's default) rather
-/// than searched: for the tests of the rule itself, which need no search to build.
-pub(super) fn sealed_at(p: &SceneParameters, liquid: Liquid, occlusion_fraction: f64) -> (Tube, usize) {
-    let o = SealOptions { occlusion_fraction: (occlusion_fraction > 0.0).then_some(occlusion_fraction), ..SealOptions::default() };
-    seal(tube(p, liquid).unwrap(), &o).unwrap()
-}
+use crate::sealed_scene::{coarse, sealed, sealed_at, static_shoulder, Tube};
 
 pub(super) fn noise(seed: &mut u64) -> f64 {
     *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -423,16 +408,6 @@ fn sealed_tube_quick_case_passes() {
     assert!(r.passed(), "{r:?}");
     // The coarse runs have no liquid outside the surface either (by the inside test).
     assert!(r.details.iter().filter(|(k, _)| k.starts_with("outside_c")).all(|(_, v)| *v == 0.0), "{r:?}");
-}
-
-/// [`peristalsis_coupling::sealed::static_shoulder`] of the sealed paper tube at
-/// `occlusion_fraction` (`None`: the lattice rule, 0.3757), and the axial pitch (m).
-pub(super) fn static_shoulder(occlusion_fraction: Option<f64>) -> (Vec<f64>, f64) {
-    let (world, _) = sealed_at(&SceneParameters::default(), Liquid::LumenOnly, 0.0);
-    let m = &world.membrane;
-    let lattice = peristalsis_coupling::sealed::occlusion_fraction(0.25, 0.5 * m.layout.axial_pitch, m.reference_radius);
-    let fraction = occlusion_fraction.unwrap_or(lattice);
-    (peristalsis_coupling::sealed::static_shoulder(&world, fraction).unwrap(), world.membrane.layout.axial_pitch)
 }
 
 /// The static shoulder leaves room for the 1 s criterion at 1 cm/s (docs/sealed-wall.md §2,

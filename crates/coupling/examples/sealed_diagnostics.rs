@@ -1,15 +1,56 @@
-//! Diagnostics of the sealed wall (ignored: measurements, run by name with `--ignored`,
-//! some read environment variables), kept beside the tests whose helpers they use.
+//! Measurements of the sealed wall (docs/sealed-wall.md): one diagnostic per run, named by
+//! its first argument; `DIAG_*` environment variables set the case (defaults in brackets).
+//!
+//! `cargo run --release -p peristalsis-coupling --example sealed_diagnostics -- NAME`
+//!
+//! - `volume-budget`: the open rings' radii against the volume-conservation estimate, every
+//!   250 steps (coarse tube, 48 rings). `DIAG_SPEED` (0.05 m/s), `DIAG_T` (3 s), `DIAG_C0`
+//!   (0.5 m/s), `DIAG_OCC` (1: the bounded occlusion, 0: unbounded).
+//! - `recovery-worst-ring`: which ring fails the recovery criterion, and when. `DIAG_SPEED`
+//!   (0.05), `DIAG_C0` (0.5), `DIAG_OCC` (1; in (0, 1): the occlusion fraction), `DIAG_PAPER`
+//!   (set: the paper scene with its bath instead of the coarse tube).
+//! - `recovery-table`: the coarse tube's recovery times for every combination of the
+//!   comma-separated lists `DIAG_C0` (0.5), `DIAG_OCC` (0), `DIAG_SPEEDS` (0.05).
+//! - `paper-recovery`: the paper scene's recovery (bath, 30 pitches, 3 s more); minutes.
+//!   `DIAG_C0` (0.5), `DIAG_SPEED` (0.05), `DIAG_OCC` (1), `DIAG_SUBPITCH` (0: whole rings).
+//! - `paper-ring-history`: one ring's history behind the wave on the paper scene; minutes.
+//!   `DIAG_C0` (0.5), `DIAG_SPEED` (0.01), `DIAG_RING` (10), `DIAG_END` (16 s).
+//! - `static-shoulder-occlusion`: the static shoulder against the occlusion depth.
+//! - `outside-surface-cost`: the cost of the ray-parity inside test on the sealed paper bath.
 
-use super::sealed::*;
+#[path = "../tests/sealed_scene.rs"]
+mod sealed_scene;
+
 use peristalsis_coupling::scenes::{tube, Liquid, SceneParameters};
 use peristalsis_coupling::sealed::{seal, SealOptions};
 use peristalsis_coupling::validation_sealed::{luminal_outside_surface, recovery_behind_wave};
+use sealed_scene::{coarse, sealed, static_shoulder};
+
+/// The diagnostics by name.
+const DIAGNOSTICS: [(&str, fn()); 7] = [
+    ("volume-budget", volume_budget),
+    ("recovery-worst-ring", recovery_worst_ring),
+    ("recovery-table", recovery_table),
+    ("paper-recovery", paper_recovery),
+    ("paper-ring-history", paper_ring_history),
+    ("static-shoulder-occlusion", static_shoulder_occlusion),
+    ("outside-surface-cost", outside_surface_cost),
+];
+
+fn main() {
+    let name = std::env::args().nth(1).unwrap_or_default();
+    match DIAGNOSTICS.iter().find(|(n, _)| *n == name) {
+        Some((_, run)) => run(),
+        None => {
+            let names: Vec<&str> = DIAGNOSTICS.iter().map(|(n, _)| *n).collect();
+            eprintln!("usage: sealed_diagnostics NAME, one of {} (the DIAG_* variables: the example's header)", names.join(", "));
+            std::process::exit(2);
+        }
+    }
+}
 
 /// Diagnostic: the open rings' radii against the volume-conservation estimate.
-#[test]
-#[ignore = "diagnostic"]
-fn volume_budget_diagnostic() {
+fn volume_budget() {
     let speed: f64 = std::env::var("DIAG_SPEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0.05);
     let dur: f64 = std::env::var("DIAG_T").ok().and_then(|s| s.parse().ok()).unwrap_or(3.0);
     let mut p = coarse(48);
@@ -52,9 +93,7 @@ fn volume_budget_diagnostic() {
 }
 
 /// Diagnostic: which ring fails the recovery criterion, and when.
-#[test]
-#[ignore = "diagnostic"]
-fn recovery_worst_ring_diagnostic() {
+fn recovery_worst_ring() {
     let speed: f64 = std::env::var("DIAG_SPEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0.05);
     let paper = std::env::var("DIAG_PAPER").is_ok();
     let mut p = if paper { SceneParameters::default() } else { coarse(48) };
@@ -106,9 +145,7 @@ fn recovery_worst_ring_diagnostic() {
 }
 
 /// Diagnostic: the recovery times for DIAG_OCC × DIAG_SPEEDS.
-#[test]
-#[ignore = "diagnostic"]
-fn recovery_table_diagnostic() {
+fn recovery_table() {
     let list = |k: &str, d: &str| -> Vec<f64> { std::env::var(k).unwrap_or(d.into()).split(',').map(|s| s.parse().unwrap()).collect() };
     for c0 in list("DIAG_C0", "0.5") {
         for occ in list("DIAG_OCC", "0") {
@@ -129,9 +166,7 @@ fn recovery_table_diagnostic() {
 /// Diagnostic: the paper scene's recovery (bath, 30 pitches, 3 s more);
 /// `DIAG_C0`, `DIAG_SPEED`, `DIAG_OCC` (1 = the rule, 0 = unbounded), `DIAG_SUBPITCH`
 /// (0 = whole rings).
-#[test]
-#[ignore = "diagnostic, minutes"]
-fn paper_recovery_diagnostic() {
+fn paper_recovery() {
     let c0: f64 = std::env::var("DIAG_C0").ok().and_then(|s| s.parse().ok()).unwrap_or(0.5);
     let v: f64 = std::env::var("DIAG_SPEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0.05);
     let occ: f64 = std::env::var("DIAG_OCC").ok().and_then(|s| s.parse().ok()).unwrap_or(1.0);
@@ -152,9 +187,7 @@ fn paper_recovery_diagnostic() {
 /// Diagnostic: one ring's history behind the wave on the paper scene (bath,
 /// sealed defaults): every 0.02 s the rings the section's rear is past it, r̄/R and the
 /// transmural pressure. DIAG_C0, DIAG_SPEED, DIAG_RING, DIAG_END (s).
-#[test]
-#[ignore = "diagnostic, minutes"]
-fn paper_ring_history_diagnostic() {
+fn paper_ring_history() {
     use peristalsis_coupling::validation_sealed::transmural_pressure;
     let env = |k: &str, d: f64| std::env::var(k).ok().and_then(|s| s.parse().ok()).unwrap_or(d);
     let (c0, v, ring, end) = (env("DIAG_C0", 0.5), env("DIAG_SPEED", 0.01), env("DIAG_RING", 10.0) as usize, env("DIAG_END", 16.0));
@@ -182,9 +215,7 @@ fn paper_ring_history_diagnostic() {
 }
 
 /// Diagnostic: the static shoulder against the occlusion depth.
-#[test]
-#[ignore = "diagnostic"]
-fn static_shoulder_occlusion_diagnostic() {
+fn static_shoulder_occlusion() {
     for occ in [0.3757, 0.45, 0.5, 0.55, 0.6] {
         let (p, _) = static_shoulder(Some(occ));
         println!("r_occ {occ} R: |r/R - 1| behind the rear {:.4?}", &p[..5]);
@@ -192,9 +223,7 @@ fn static_shoulder_occlusion_diagnostic() {
 }
 
 /// Diagnostic: the cost of the ray-parity inside test on the sealed paper bath.
-#[test]
-#[ignore = "diagnostic"]
-fn outside_surface_cost_diagnostic() {
+fn outside_surface_cost() {
     let (w, _) = sealed(&SceneParameters::default(), Liquid::Bath);
     let clock = std::time::Instant::now();
     let n = luminal_outside_surface(&w);
