@@ -20,13 +20,48 @@ fn assert_contract(v: &Value) {
     assert!(v["steps"].as_u64().unwrap() > 0);
 }
 
+/// The cases `validate all` runs (`validate --list` marks the others "not in `all`").
+const IN_ALL: [&str; 6] = ["poiseuille", "couette", "hydrostatic", "shear-wave", "ring-laplace", "ring-breathing"];
+
+/// `validate all` selects the documented cases, and the cheap ones (under a CPU-second each)
+/// pass one by one and follow the contract. The expensive cases pass at these sizes in
+/// their crates' tests, which run the same functions: `poiseuille`, `couette`, `hydrostatic`
+/// and the channel pumping in crates/sph/tests/validation.rs and pumping.rs (the pumping
+/// at 6 spacings per a, the full size ignored), `sealed-tube` and `ring-reopens` quick in
+/// crates/coupling/tests/sealed.rs; `validate all` itself is the ignored test below.
 #[test]
+fn validate_selects_every_case_and_the_cheap_ones_pass() {
+    let out = peristalsis(&["validate", "--list"]);
+    assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
+    let list = String::from_utf8_lossy(&out.stdout);
+    for expected in IN_ALL {
+        let line =
+            list.lines().find(|l| l.split_whitespace().next() == Some(expected)).unwrap_or_else(|| panic!("{expected} not listed: {list}"));
+        assert!(!line.contains("not in `all`"), "`all` must include {expected}: {line}");
+    }
+    for case in ["shear-wave", "ring-laplace", "ring-breathing", "channel-stretch"] {
+        let out = peristalsis(&["validate", case, "--json"]);
+        assert!(out.status.success(), "{case}: stderr: {}", String::from_utf8_lossy(&out.stderr));
+        let lines = json_lines(&out);
+        assert_eq!(lines.len(), 1, "{case}");
+        assert_eq!(lines[0]["case"], case);
+        assert_contract(&lines[0]);
+        assert_eq!(lines[0]["passed"], Value::Bool(true), "{}", lines[0]);
+    }
+}
+
+/// `validate all --json`: every case it runs passes and follows the contract, and the
+/// Poiseuille line reports the effective viscosity (~100 CPU-s in release: the
+/// CI-sized plate flows, hydrostatic column and channel pumping at 12 spacings per a; run with
+/// `--ignored`).
+#[test]
+#[ignore = "every case at its default size: ~100 CPU-s"]
 fn validate_all_json_passes_and_follows_the_contract() {
     let out = peristalsis(&["validate", "all", "--json"]);
     assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
     let lines = json_lines(&out);
     let cases: Vec<&str> = lines.iter().map(|v| v["case"].as_str().unwrap()).collect();
-    for expected in ["poiseuille", "couette", "hydrostatic", "shear-wave", "ring-laplace", "ring-breathing"] {
+    for expected in IN_ALL {
         assert!(cases.contains(&expected), "`all` must include {expected}: {cases:?}");
     }
     for v in &lines {
@@ -46,6 +81,10 @@ fn a_failing_case_gives_a_nonzero_exit() {
     let lines = json_lines(&out);
     assert_eq!(lines.len(), 1);
     assert_eq!(lines[0]["passed"], Value::Bool(false));
+    // The line carries the case's details, the effective viscosity among them (measured
+    // 4.1e-7 m²/s at this resolution: finite and positive like the label's 1e-6).
+    let nu = lines[0]["monaghan_effective_viscosity"].as_f64().expect("effective viscosity reported");
+    assert!(nu.is_finite() && nu > 0.0, "ν_eff = {nu}");
 }
 
 #[test]

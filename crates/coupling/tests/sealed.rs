@@ -1,7 +1,7 @@
 //! The sealed wall wired into the coupled world (docs/sealed-wall.md §4): the
 //! coarse tube (12 particles per ring) sealed by `sealed::seal`, CI-sized.
 
-use peristalsis_core::Vector;
+use peristalsis_core::{ValidationReport, Vector};
 use peristalsis_coupling::scenes::{channel, tube, Liquid, SceneParameters};
 use peristalsis_coupling::sealed::{seal, SealOptions};
 use peristalsis_coupling::surface::{SurfaceState, WallForceLaw};
@@ -11,6 +11,7 @@ use peristalsis_coupling::validation_sealed::{
 use peristalsis_coupling::{StepError, World, WorldParameters};
 use peristalsis_sph::kernel::AnyKernel;
 use peristalsis_sph::viscosity::AnyViscosity;
+use std::sync::OnceLock;
 
 use crate::sealed_scene::{coarse, sealed, sealed_at, static_shoulder, Tube};
 
@@ -345,24 +346,45 @@ pub(super) fn coupled_recovery(speed: f64) -> Recovery {
     r
 }
 
-#[test]
-fn rings_reopen_behind_a_5_cm_per_s_wave_coupled() {
-    let r = coupled_recovery(0.05);
-    assert!(r.passed.settled_running <= 1.0 && r.left.settled_running <= 1.0, "{r:?}");
-    assert!(r.steps > 0 && r.passed.settled.is_finite(), "{r:?}");
+/// The `ring-reopens` quick case, run once for the tests that read it: it is
+/// [`recovery_behind_wave`] on `coarse(48)` (c₀ = 0.5 m/s, lumen liquid, 20 pitches, a 2 s
+/// window, the sealed defaults) at 5 and 10 cm/s, exactly what `coupled_recovery` runs, and
+/// it reports each speed's recovery times in its details.
+fn quick_ring_reopens() -> &'static ValidationReport {
+    static REPORT: OnceLock<ValidationReport> = OnceLock::new();
+    REPORT.get_or_init(|| {
+        let r = ring_reopens(true).unwrap();
+        println!("{r:?}");
+        r
+    })
 }
 
+/// `name` of the quick `ring-reopens` report at wave speed `speed` (c₀ = 0.5 m/s).
+fn quick_detail(name: &str, speed: f64) -> f64 {
+    let key = format!("{name}_v{speed}_c0.5");
+    quick_ring_reopens().details.iter().find(|(k, _)| *k == key).unwrap_or_else(|| panic!("no {key}")).1
+}
+
+/// Every ring back within 5% of R within 1 s of the section passing it and of leaving it
+/// (the recovery criterion, docs/sealed-wall.md), at 5 cm/s.
+#[test]
+fn rings_reopen_behind_a_5_cm_per_s_wave_coupled() {
+    let (passed, left) = (quick_detail("settled_running", 0.05), quick_detail("left_settled_running", 0.05));
+    assert!(passed <= 1.0 && left <= 1.0, "{passed} {left}");
+    assert!(quick_ring_reopens().steps > 0 && quick_detail("settled_with_release", 0.05).is_finite());
+}
+
+/// The same at 10 cm/s.
 #[test]
 fn rings_reopen_behind_a_10_cm_per_s_wave_coupled() {
-    let r = coupled_recovery(0.1);
-    assert!(r.passed.settled_running <= 1.0 && r.left.settled_running <= 1.0, "{r:?}");
+    let (passed, left) = (quick_detail("settled_running", 0.1), quick_detail("left_settled_running", 0.1));
+    assert!(passed <= 1.0 && left <= 1.0, "{passed} {left}");
 }
 
 /// The `ring-reopens` case, quick variant (the CI's): passes, and reports its steps.
 #[test]
 fn ring_reopens_quick_case_passes() {
-    let r = ring_reopens(true).unwrap();
-    println!("{r:?}");
+    let r = quick_ring_reopens();
     assert!(r.passed(), "{r:?}");
     assert!(r.steps > 0);
 }

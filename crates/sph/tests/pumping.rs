@@ -101,31 +101,65 @@ fn check_case(geometry: Geometry, amplitude: f64, resolution: Option<usize>) {
     assert!(report.passed(), "error {} above tolerance {} or a failed check", report.error, report.tolerance);
 }
 
-// Tolerances (10% channel, 15% tube) are the issue's: they budget the O((2πa/λ)²) long-wave
-// and O(Re) inertia corrections at λ = 10a, Re = 0.5 that the Stokes theory omits, the
-// compressibility at c₀ = 40c and the resolution of the throat. Measured at the defaults
-// (12 spacings per a, background pressure 0.05ρ₀c₀², summed fluid density): +6.7% (φ = 0.4)
-// and +0.3% (φ = 0.6); with integrated densities +6.7% and +0.04%, and without the
-// background pressure −2.8% and −1.7%, so the spread is the method's, not noise. Tube:
-// −1.1% at 6 spacings per a, −0.5% at 8.
+// Tolerances (10% channel, 15% tube) budget the O((2πa/λ)²) long-wave and O(Re) inertia
+// corrections at λ = 10a, Re = 0.5 that the Stokes theory omits, the compressibility at
+// c₀ = 40c and the resolution of the throat. Measured at the defaults (12 spacings per a,
+// background pressure 0.05ρ₀c₀², summed fluid density): +6.7% (φ = 0.4) and +0.3% (φ = 0.6);
+// with integrated densities +6.7% and +0.04%, and without the background pressure −2.8% and
+// −1.7%, so the spread is the method's, not noise. Tube: −1.1% at 6 spacings per a, −0.5% at 8.
+//
+// The channel runs by default at 6 spacings per a (1.1k particles, 4.6k steps, ~4 CPU-s
+// each on one thread; 12 per a has 3.3x the particles and twice the steps): the same 10% holds there because the error is the method's
+// long-wave and inertia terms, not the resolution's. Measured (`peristalsis validate
+// peristaltic-pumping --amplitude φ --resolution n`): φ = 0.4 +5.4% (6 per a), +7.3% (8),
+// +6.7% (12); φ = 0.6 −0.9%, +0.003%, +0.3%, with no fluid outside the wall and the fluid
+// volume within 0.45% (6 per a) of its start. At φ = 0.6 the throat is 2.4 spacings wide at
+// 6 per a and the error still within 1%; the full-size runs are ignored below.
 
-/// Planar channel at φ = 0.4 (CI-sized: 3.6k particles, 9.1k steps).
+/// Planar channel at φ = 0.4, 6 spacings per a (1.1k particles, 4.6k steps).
 #[test]
+fn channel_pumping_at_amplitude_0_4_coarse() {
+    check_case(Geometry::Channel, 0.4, Some(6));
+}
+
+/// Planar channel at φ = 0.6, where the throat is 0.4a wide, 6 spacings per a.
+#[test]
+fn channel_pumping_at_amplitude_0_6_coarse() {
+    check_case(Geometry::Channel, 0.6, Some(6));
+}
+
+/// Planar channel at φ = 0.4 at the default 12 spacings per a (3.6k particles, 9.1k steps,
+/// ~30 CPU-s in release: run with `--ignored`; `peristalsis validate peristaltic-pumping`
+/// runs it too). Measured +6.7%.
+#[test]
+#[ignore = "full size: ~30 CPU-s"]
 fn channel_pumping_at_amplitude_0_4() {
     check_case(Geometry::Channel, 0.4, None);
 }
 
-/// Planar channel at φ = 0.6, where the throat is 0.4a wide.
+/// Planar channel at φ = 0.6 at the default 12 spacings per a (as above). Measured +0.3%.
 #[test]
+#[ignore = "full size: ~30 CPU-s"]
 fn channel_pumping_at_amplitude_0_6() {
     check_case(Geometry::Channel, 0.6, None);
 }
 
-/// Axisymmetric tube at φ = 0.4, coarse: 6 spacings per a (3D, ~16k particles, ~4.6k steps,
-/// ~2 minutes in release on 2 cores). Measured: Θ = 0.5055 against Θ₀ = 0.5110 (−1.1%), no
-/// fluid outside the wall, volume within 0.41% of its start; 134 s beside the channel cases.
+/// Axisymmetric tube at φ = 0.4, coarse: 4 spacings per a (3D, 7.6k particles, 3.0k steps,
+/// ~70 CPU-s on one thread). Measured: Θ = 0.4932 against Θ₀ = 0.5110 (−3.5%, against −1.1%
+/// at 6 per a and −0.5% at 8: the resolution error of the throat, 2.4 spacings wide here,
+/// grows as the lattice coarsens, and the 15% budget keeps 4x margin), no fluid outside the wall, volume
+/// within 0.42% of its start (the 1% check keeps 2.4x margin).
 #[test]
 fn tube_pumping_at_amplitude_0_4_coarse() {
+    check_case(Geometry::Tube, 0.4, Some(4));
+}
+
+/// Axisymmetric tube at φ = 0.4, 6 spacings per a (3D, ~16k particles, ~4.6k steps, several
+/// CPU-minutes in release: run with `--ignored`). Measured: Θ = 0.5055 against Θ₀ = 0.5110
+/// (−1.1%), no fluid outside the wall, volume within 0.41% of its start.
+#[test]
+#[ignore = "6 spacings per a: several CPU-minutes"]
+fn tube_pumping_at_amplitude_0_4_six_per_radius() {
     check_case(Geometry::Tube, 0.4, Some(6));
 }
 
@@ -133,7 +167,7 @@ fn tube_pumping_at_amplitude_0_4_coarse() {
 /// steps, ~5 minutes in release on 2 cores: run with `--ignored`). Measured: Θ = 0.5086
 /// against Θ₀ = 0.5110 (−0.5%), no fluid outside the wall, fluid volume within 0.47% of its start; 318–340 s.
 #[test]
-#[ignore]
+#[ignore = "full size: ~5 minutes on 2 cores"]
 fn tube_pumping_at_amplitude_0_4() {
     check_case(Geometry::Tube, 0.4, None);
 }
