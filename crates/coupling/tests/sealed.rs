@@ -8,9 +8,7 @@ use peristalsis_coupling::surface::{SurfaceState, WallForceLaw};
 use peristalsis_coupling::validation_sealed::{
     channel_stretch, luminal_outside_surface, luminal_outside_wall, recovery_behind_wave, ring_reopens, sealed_tube, Recovery,
 };
-use peristalsis_coupling::{StepError, World, WorldParameters};
-use peristalsis_sph::kernel::AnyKernel;
-use peristalsis_sph::viscosity::AnyViscosity;
+use peristalsis_coupling::{StepError, WorldParameters};
 use std::sync::OnceLock;
 
 use crate::sealed_scene::{coarse, sealed, sealed_at, static_shoulder, Tube};
