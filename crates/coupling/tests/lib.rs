@@ -4,7 +4,7 @@ mod laws;
 mod limits;
 mod reference;
 mod sealed;
-mod sealed_diagnostics;
+mod sealed_scene;
 mod surface;
 mod terms;
 mod world;

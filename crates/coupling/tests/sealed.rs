@@ -1,33 +1,17 @@
 //! The sealed wall wired into the coupled world (docs/sealed-wall.md §4): the
 //! coarse tube (12 particles per ring) sealed by `sealed::seal`, CI-sized.
 
-use peristalsis_core::Vector;
+use peristalsis_core::{ValidationReport, Vector};
 use peristalsis_coupling::scenes::{channel, tube, Liquid, SceneParameters};
 use peristalsis_coupling::sealed::{seal, SealOptions};
 use peristalsis_coupling::surface::{SurfaceState, WallForceLaw};
 use peristalsis_coupling::validation_sealed::{
     channel_stretch, luminal_outside_surface, luminal_outside_wall, recovery_behind_wave, ring_reopens, sealed_tube, Recovery,
 };
-use peristalsis_coupling::{StepError, World, WorldParameters};
-use peristalsis_sph::kernel::AnyKernel;
-use peristalsis_sph::viscosity::AnyViscosity;
+use peristalsis_coupling::{StepError, WorldParameters};
+use std::sync::OnceLock;
 
-pub(super) type Tube = World<3, AnyKernel, AnyViscosity>;
-
-pub(super) fn coarse(rings: usize) -> SceneParameters {
-    SceneParameters { particles_per_ring: 12, rings: Some(rings), ..SceneParameters::default() }
-}
-
-pub(super) fn sealed(p: &SceneParameters, liquid: Liquid) -> (Tube, usize) {
-    seal(tube(p, liquid).unwrap(), &SealOptions::default()).unwrap()
-}
-
-/// Sealed with the occlusion at `occlusion_fraction` (0: the statics rule's default) rather
-/// than searched: for the tests of the rule itself, which need no search to build.
-pub(super) fn sealed_at(p: &SceneParameters, liquid: Liquid, occlusion_fraction: f64) -> (Tube, usize) {
-    let o = SealOptions { occlusion_fraction: (occlusion_fraction > 0.0).then_some(occlusion_fraction), ..SealOptions::default() };
-    seal(tube(p, liquid).unwrap(), &o).unwrap()
-}
+use crate::sealed_scene::{coarse, sealed, sealed_at, static_shoulder, Tube};
 
 pub(super) fn noise(seed: &mut u64) -> f64 {
     *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -360,24 +344,45 @@ pub(super) fn coupled_recovery(speed: f64) -> Recovery {
     r
 }
 
-#[test]
-fn rings_reopen_behind_a_5_cm_per_s_wave_coupled() {
-    let r = coupled_recovery(0.05);
-    assert!(r.passed.settled_running <= 1.0 && r.left.settled_running <= 1.0, "{r:?}");
-    assert!(r.steps > 0 && r.passed.settled.is_finite(), "{r:?}");
+/// The `ring-reopens` quick case, run once for the tests that read it: it is
+/// [`recovery_behind_wave`] on `coarse(48)` (c₀ = 0.5 m/s, lumen liquid, 20 pitches, a 2 s
+/// window, the sealed defaults) at 5 and 10 cm/s, exactly what `coupled_recovery` runs, and
+/// it reports each speed's recovery times in its details.
+fn quick_ring_reopens() -> &'static ValidationReport {
+    static REPORT: OnceLock<ValidationReport> = OnceLock::new();
+    REPORT.get_or_init(|| {
+        let r = ring_reopens(true).unwrap();
+        println!("{r:?}");
+        r
+    })
 }
 
+/// `name` of the quick `ring-reopens` report at wave speed `speed` (c₀ = 0.5 m/s).
+fn quick_detail(name: &str, speed: f64) -> f64 {
+    let key = format!("{name}_v{speed}_c0.5");
+    quick_ring_reopens().details.iter().find(|(k, _)| *k == key).unwrap_or_else(|| panic!("no {key}")).1
+}
+
+/// Every ring back within 5% of R within 1 s of the section passing it and of leaving it
+/// (the recovery criterion, docs/sealed-wall.md), at 5 cm/s.
+#[test]
+fn rings_reopen_behind_a_5_cm_per_s_wave_coupled() {
+    let (passed, left) = (quick_detail("settled_running", 0.05), quick_detail("left_settled_running", 0.05));
+    assert!(passed <= 1.0 && left <= 1.0, "{passed} {left}");
+    assert!(quick_ring_reopens().steps > 0 && quick_detail("settled_with_release", 0.05).is_finite());
+}
+
+/// The same at 10 cm/s.
 #[test]
 fn rings_reopen_behind_a_10_cm_per_s_wave_coupled() {
-    let r = coupled_recovery(0.1);
-    assert!(r.passed.settled_running <= 1.0 && r.left.settled_running <= 1.0, "{r:?}");
+    let (passed, left) = (quick_detail("settled_running", 0.1), quick_detail("left_settled_running", 0.1));
+    assert!(passed <= 1.0 && left <= 1.0, "{passed} {left}");
 }
 
 /// The `ring-reopens` case, quick variant (the CI's): passes, and reports its steps.
 #[test]
 fn ring_reopens_quick_case_passes() {
-    let r = ring_reopens(true).unwrap();
-    println!("{r:?}");
+    let r = quick_ring_reopens();
     assert!(r.passed(), "{r:?}");
     assert!(r.steps > 0);
 }
@@ -423,16 +428,6 @@ fn sealed_tube_quick_case_passes() {
     assert!(r.passed(), "{r:?}");
     // The coarse runs have no liquid outside the surface either (by the inside test).
     assert!(r.details.iter().filter(|(k, _)| k.starts_with("outside_c")).all(|(_, v)| *v == 0.0), "{r:?}");
-}
-
-/// [`peristalsis_coupling::sealed::static_shoulder`] of the sealed paper tube at
-/// `occlusion_fraction` (`None`: the lattice rule, 0.3757), and the axial pitch (m).
-pub(super) fn static_shoulder(occlusion_fraction: Option<f64>) -> (Vec<f64>, f64) {
-    let (world, _) = sealed_at(&SceneParameters::default(), Liquid::LumenOnly, 0.0);
-    let m = &world.membrane;
-    let lattice = peristalsis_coupling::sealed::occlusion_fraction(0.25, 0.5 * m.layout.axial_pitch, m.reference_radius);
-    let fraction = occlusion_fraction.unwrap_or(lattice);
-    (peristalsis_coupling::sealed::static_shoulder(&world, fraction).unwrap(), world.membrane.layout.axial_pitch)
 }
 
 /// The static shoulder leaves room for the 1 s criterion at 1 cm/s (docs/sealed-wall.md §2,
