@@ -26,7 +26,7 @@ use crate::{CosineContact, CouplingError, PeristalticActuator, World, WorldParam
 use peristalsis_core::{paper, Domain, Vector};
 use peristalsis_lsm::{ChannelParameters, SpringNetwork, TubeParameters};
 use peristalsis_sph::kernel::{AnyKernel, KernelKind};
-use peristalsis_sph::viscosity::{AnyViscosity, Monaghan, Morris1997};
+use peristalsis_sph::viscosity::{AnyViscosity, Monaghan, Viscosity};
 use peristalsis_sph::{ParticleKind, Particles, Solver, Tait};
 use serde::{Deserialize, Serialize};
 
@@ -98,32 +98,6 @@ impl Geometry {
     }
 }
 
-/// Which viscosity model the liquid uses (docs/model.md §2).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case", tag = "model")]
-pub enum ViscosityModel {
-    /// LAMMPS `sph/taitwater`: Monaghan Π with α; the viscosity is set by the sound speed
-    /// (label μ = ρ₀αHc₀/8).
-    LammpsCompatible {
-        /// α, dimensionless, default 1.
-        alpha: f64,
-    },
-    /// Morris 1997 laminar viscosity with an explicit dynamic viscosity, Pa·s.
-    Physical {
-        /// μ, Pa·s.
-        dynamic_viscosity: f64,
-    },
-}
-
-impl ViscosityModel {
-    fn build(&self) -> Result<AnyViscosity, CouplingError> {
-        Ok(match *self {
-            ViscosityModel::LammpsCompatible { alpha } => AnyViscosity::Monaghan(Monaghan::new(alpha)?),
-            ViscosityModel::Physical { dynamic_viscosity } => AnyViscosity::Morris1997(Morris1997::new(dynamic_viscosity)?),
-        })
-    }
-}
-
 /// Where the liquid is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -152,8 +126,12 @@ pub struct SceneParameters {
     pub rest_density: f64,
     /// Sound speed c₀, m/s. Default 0.5 (the paper's: 0.005, 0.05, 0.5).
     pub sound_speed: f64,
-    /// Viscosity model. Default LAMMPS-compatible with α = 1.
-    pub viscosity: ViscosityModel,
+    /// SPH kernel (the sph crate's registry), built with support H = 2·dL. Default Lucy (LAMMPS
+    /// `sph/taitwater`, docs/model.md §2.1).
+    pub kernel: KernelKind,
+    /// Viscosity model (the sph crate's registry, docs/model.md §2). Default Monaghan with α = 1
+    /// (LAMMPS-compatible).
+    pub viscosity: AnyViscosity,
     /// Spring stiffness k (F = k(r − r₀)), N/m. Default 0.5 (docs/model.md §1.2).
     pub spring_stiffness: f64,
     /// Axial length of the luminal bolus, m: luminal liquid is placed only at
@@ -180,7 +158,8 @@ impl Default for SceneParameters {
             bath_pitches: BATH_PITCHES,
             rest_density: paper::REST_DENSITY,
             sound_speed: 0.5,
-            viscosity: ViscosityModel::LammpsCompatible { alpha: paper::LAMMPS_ALPHA },
+            kernel: KernelKind::Lucy,
+            viscosity: AnyViscosity::Monaghan(Monaghan { alpha: paper::LAMMPS_ALPHA }),
             spring_stiffness: paper::SPRING_CONSTANT,
             bolus_length: None,
             neighbour_skin: 0.1,
@@ -225,6 +204,18 @@ impl SceneParameters {
             return Err(CouplingError::Invalid { field: "bath_pitches", value: self.bath_pitches as f64, limit: "must be ≥ 5" });
         }
         Ok(())
+    }
+
+    /// The liquid's solver: the kernel of support `support_radius` (m), Tait with ρ₀ and c₀, the
+    /// viscosity (checked against its ranges), the neighbour skin.
+    fn liquid_solver<const D: usize>(
+        &self,
+        support_radius: f64,
+        domain: Domain<D>,
+    ) -> Result<Solver<D, AnyKernel, AnyViscosity>, CouplingError> {
+        self.viscosity.validate()?;
+        let kernel = AnyKernel::new(self.kernel, support_radius, D)?;
+        Ok(Solver::new(kernel, Tait::new(self.rest_density, self.sound_speed)?, self.viscosity, domain)?.with_skin(self.neighbour_skin)?)
     }
 
     /// The scene's [`Geometry`].
@@ -319,9 +310,7 @@ pub fn tube(params: &SceneParameters, liquid: Liquid) -> Result<World<3, AnyKern
             }
         }
     }
-    let kernel = AnyKernel::new(KernelKind::Lucy, geometry.support_radius(), 3)?;
-    let sph =
-        Solver::new(kernel, Tait::new(rho0, params.sound_speed)?, params.viscosity.build()?, domain)?.with_skin(params.neighbour_skin)?;
+    let sph = params.liquid_solver(geometry.support_radius(), domain)?;
     let (world, actuator) = params.scaled();
     World::new(fluid, sph, membrane, SpringNetwork::hookean(params.spring_stiffness)?, actuator, world)
 }
@@ -358,9 +347,7 @@ pub fn channel(params: &SceneParameters) -> Result<World<2, AnyKernel, AnyViscos
             fluid.push(ParticleKind::Fluid, x, Vector::<2>::zeros(), rho0 * dl * dl, rho0);
         }
     }
-    let kernel = AnyKernel::new(KernelKind::Lucy, geometry.support_radius(), 2)?;
-    let sph =
-        Solver::new(kernel, Tait::new(rho0, params.sound_speed)?, params.viscosity.build()?, domain)?.with_skin(params.neighbour_skin)?;
+    let sph = params.liquid_solver(geometry.support_radius(), domain)?;
     let (world, actuator) = params.scaled();
     World::new(fluid, sph, membrane, SpringNetwork::hookean(params.spring_stiffness)?, actuator, world)
 }

@@ -101,9 +101,9 @@ pub fn support_radius() -> impl Strategy<Value = f64> {
     (-4.0f64..1.0).prop_map(|e| 10f64.powf(e))
 }
 
-/// The shipped kernel kinds.
+/// The shipped kernel kinds ([`KernelKind::ALL`]).
 pub fn kernel_kind() -> impl Strategy<Value = KernelKind> {
-    prop_oneof![Just(KernelKind::Lucy), Just(KernelKind::CubicSpline), Just(KernelKind::WendlandC2), Just(KernelKind::LammpsQuartic),]
+    proptest::sample::select(KernelKind::ALL)
 }
 
 /// A shipped kernel of any kind in `dimension` (2 or 3) with a [`support_radius`].

@@ -4,7 +4,7 @@ use peristalsis_sph::kernel::KernelKind;
 use proptest::test_runner::{Config, FileFailurePersistence};
 
 /// Every shipped kernel.
-pub const KINDS: [KernelKind; 4] = [KernelKind::Lucy, KernelKind::CubicSpline, KernelKind::WendlandC2, KernelKind::LammpsQuartic];
+pub const KINDS: &[KernelKind] = KernelKind::ALL;
 
 /// A proptest configuration with `cases` cases (the default 256 is more than the cheap
 /// properties need and too many for the ones that run a solver). Failing seeds are kept

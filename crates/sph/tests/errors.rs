@@ -21,7 +21,7 @@ fn kernel_parameters_are_checked() {
         assert_eq!(field(CubicSpline::new(h, 3)), "support_radius");
         assert_eq!(field(WendlandC2::new(h, 2)), "support_radius");
         assert_eq!(field(LammpsQuartic::new(h, 2)), "support_radius");
-        for kind in crate::common::KINDS {
+        for &kind in crate::common::KINDS {
             assert_eq!(field(AnyKernel::new(kind, h, 2)), "support_radius");
         }
     }

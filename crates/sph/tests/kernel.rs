@@ -22,7 +22,7 @@ fn derivative_scale(k: &impl Kernel) -> f64 {
 fn normalisation_of_every_kernel_is_one() {
     let mut worst = 0.0f64;
     for d in [2, 3] {
-        for kind in KINDS {
+        for &kind in KINDS {
             let k = AnyKernel::new(kind, 0.0125, d).unwrap();
             let e = (kernel_integral(&k, d) - 1.0).abs();
             // NORMALISATION_TOLERANCE = 1e-9 (see its docs); measured ≤ 1e-13.
@@ -144,7 +144,7 @@ proptest! {
 fn check_kernel_accepts_every_shipped_kernel() {
     let mut worst_gradient = 0.0f64;
     for d in [2, 3] {
-        for kind in KINDS {
+        for &kind in KINDS {
             for h in [1e-3, 0.012566, 2.0] {
                 let k = AnyKernel::new(kind, h, d).unwrap();
                 if let Err(e) = check_kernel(&k) {
@@ -297,7 +297,7 @@ fn any_kernel_dispatches() {
 #[test]
 fn derivative_is_zero_at_infinite_distance() {
     for d in [2, 3] {
-        for kind in KINDS {
+        for &kind in KINDS {
             let k = AnyKernel::new(kind, 0.1, d).unwrap();
             assert_eq!(k.derivative(f64::INFINITY), 0.0, "{kind:?} {d}D");
         }
@@ -312,7 +312,7 @@ fn derivative_is_zero_at_infinite_distance() {
 fn value_is_exactly_zero_at_the_support() {
     let mut failures = Vec::new();
     for d in [2, 3] {
-        for kind in KINDS {
+        for &kind in KINDS {
             for i in 0..1000 {
                 let h = 1e-4 * 1.0137f64.powi(i);
                 let k = AnyKernel::new(kind, h, d).unwrap();

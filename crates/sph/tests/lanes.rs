@@ -121,7 +121,7 @@ fn both_paths(kind: KernelKind, viscosity: AnyViscosity) -> (Vec<u64>, Vec<u64>)
 
 #[test]
 fn solver_runs_give_the_same_bits_on_both_paths() {
-    for kind in [KernelKind::Lucy, KernelKind::CubicSpline, KernelKind::WendlandC2, KernelKind::LammpsQuartic] {
+    for &kind in KernelKind::ALL {
         for viscosity in [AnyViscosity::Monaghan(Monaghan::new(1.0).unwrap()), AnyViscosity::Morris1997(Morris1997::new(1e-3).unwrap())] {
             let (portable, detected) = both_paths(kind, viscosity);
             assert!(portable == detected, "{kind:?} with {viscosity:?}: the AVX2 path differs from the portable one");

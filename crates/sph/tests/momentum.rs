@@ -88,7 +88,7 @@ fn momentum_conserved_every_combination() {
     use proptest::strategy::ValueTree;
     let mut runner = proptest::test_runner::TestRunner::deterministic();
     let mut worst = 0.0f64;
-    for kind in crate::common::KINDS {
+    for &kind in crate::common::KINDS {
         let p3 = cloud::<3>(216).new_tree(&mut runner).unwrap().current();
         let p2 = cloud::<2>(36).new_tree(&mut runner).unwrap().current();
         let drifts = [

@@ -60,7 +60,7 @@ fn max_norm<const D: usize>(xs: &[Vector<D>]) -> f64 {
 /// first evaluation (cancellation of ~30–90 terms costs a few ulp: measured ~1e-15), and after
 /// 20 steps the speed is ≤ 1e-12·scale·t and the density still uniform to 1e-12.
 fn continuity_at_rest<const D: usize>(sites: usize) {
-    for kind in KINDS {
+    for &kind in KINDS {
         let (mut p, mut s) = setup::<D, _>(kind, sites, Monaghan::default(), 1010.0);
         s.compute_forces(&mut p).unwrap();
         let scale = pressure_scale(&p, &s);
@@ -82,7 +82,7 @@ fn continuity_at_rest<const D: usize>(sites: usize) {
 /// Summation density: every particle gets the same ρ = Σ mW (to 1e-13 relative: the same
 /// terms summed in different orders) and the forces cancel as above.
 fn summation_at_rest<const D: usize>(sites: usize) {
-    for kind in KINDS {
+    for &kind in KINDS {
         let (mut p, s) = setup::<D, _>(kind, sites, Morris1997::default(), 1000.0);
         let mut s = s.with_density_method(DensityMethod::Summation);
         s.compute_forces(&mut p).unwrap();

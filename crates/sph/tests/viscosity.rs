@@ -62,6 +62,9 @@ fn check_viscosity_rejects_asymmetric_and_anti_dissipative_models() {
         fn name(&self) -> &'static str {
             "one-sided"
         }
+        fn validate(&self) -> Result<(), peristalsis_sph::SphError> {
+            Ok(()) // no parameters
+        }
     }
     struct Negative;
     impl Viscosity for Negative {
@@ -73,6 +76,9 @@ fn check_viscosity_rejects_asymmetric_and_anti_dissipative_models() {
         }
         fn name(&self) -> &'static str {
             "negative"
+        }
+        fn validate(&self) -> Result<(), peristalsis_sph::SphError> {
+            Ok(()) // no parameters
         }
     }
     let k = peristalsis_sph::kernel::Lucy::new(1.0, 2).unwrap();

@@ -162,10 +162,8 @@ impl DeckWave {
 fn write_interactions(s: &mut String, world: &TubeWorld, name: &str) {
     let h = world.sph.kernel.support_radius();
     let eos = world.sph.eos;
-    let alpha = match world.sph.viscosity {
-        AnyViscosity::Monaghan(v) => v.alpha,
-        AnyViscosity::Morris1997(_) => f64::NAN, // refused by check_world
-    };
+    // Any other viscosity is refused by check_world.
+    let alpha = if let AnyViscosity::Monaghan(v) = world.sph.viscosity { v.alpha } else { f64::NAN };
     let contact = world.params.contact;
     let dt = world.params.time_step;
     let domain = world.sph.domain;

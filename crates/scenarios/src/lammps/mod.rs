@@ -40,7 +40,7 @@ use crate::output::OutputError;
 use crate::scenario::{LiquidModel, Scenario, ScenarioError, SceneKind, WaveSpec};
 use peristalsis_coupling::{StepError, World};
 use peristalsis_lsm::RadialAxis;
-use peristalsis_sph::kernel::AnyKernel;
+use peristalsis_sph::kernel::{AnyKernel, KernelKind};
 use peristalsis_sph::viscosity::AnyViscosity;
 use peristalsis_sph::{DensityMethod, ParticleKind};
 use std::path::{Path, PathBuf};
@@ -213,6 +213,12 @@ pub fn check_scenario(scenario: &Scenario) -> Result<(), LammpsError> {
         return Err(unsupported(
             "Morris viscosity (liquid.model = physical)",
             "LAMMPS sph/taitwater has Monaghan's artificial viscosity only; use liquid.model = lammps-compatible",
+        ));
+    }
+    if scenario.liquid.kernel != KernelKind::Lucy {
+        return Err(unsupported(
+            "a kernel other than Lucy (liquid.kernel)",
+            format!("LAMMPS sph/taitwater uses the Lucy kernel; use liquid.kernel = {}", KernelKind::Lucy),
         ));
     }
     if scenario.membrane.repulsion {

@@ -1,9 +1,9 @@
 //! From a validated scenario to a world: scene parameters, time step, settling.
 
 use super::error::invalid;
-use super::{LiquidModel, Scenario, ScenarioError, TimeStep, AUTO_TIME_STEP_FRACTION, AUTO_TIME_STEP_MAX, LAMMPS_ALPHA, REST_DENSITY};
+use super::{LiquidModel, Scenario, ScenarioError, TimeStep, AUTO_TIME_STEP_FRACTION, AUTO_TIME_STEP_MAX, REST_DENSITY};
 use crate::control::start_episode;
-use peristalsis_coupling::scenes::{self, SceneParameters, ViscosityModel, PAPER_RADIUS};
+use peristalsis_coupling::scenes::{self, SceneParameters, PAPER_RADIUS};
 use peristalsis_coupling::sealed::seal;
 use peristalsis_coupling::{CosineContact, Simulation, StabilityLimits, World};
 use peristalsis_sph::kernel::{AnyKernel, Kernel};
@@ -20,10 +20,8 @@ impl Scenario {
             radius: PAPER_RADIUS,
             rest_density: REST_DENSITY,
             sound_speed: self.sound_speed(),
-            viscosity: match self.liquid.model {
-                LiquidModel::LammpsCompatible => ViscosityModel::LammpsCompatible { alpha: LAMMPS_ALPHA },
-                LiquidModel::Physical => ViscosityModel::Physical { dynamic_viscosity: self.liquid.viscosity },
-            },
+            kernel: self.liquid.kernel,
+            viscosity: self.liquid.model.viscosity(self.liquid.viscosity),
             spring_stiffness: self.membrane.stiffness,
             bolus_length: self.scene.bolus_length,
             ..SceneParameters::default()

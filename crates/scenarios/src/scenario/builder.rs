@@ -3,6 +3,7 @@
 use super::{
     ActuatorSpec, InflammationSpec, LiquidModel, MembraneSpec, OutputSpec, Scenario, ScenarioError, SceneKind, TimeStep, WaveSpec,
 };
+use peristalsis_sph::kernel::KernelKind;
 use std::path::PathBuf;
 
 /// Writes a [`Scenario`] in code; every setter takes the field's unit as documented on the
@@ -66,6 +67,11 @@ impl ScenarioBuilder {
     /// `liquid.model`.
     pub fn liquid_model(mut self, model: LiquidModel) -> Self {
         self.scenario.liquid.model = model;
+        self
+    }
+    /// `liquid.kernel`.
+    pub fn kernel(mut self, kernel: KernelKind) -> Self {
+        self.scenario.liquid.kernel = kernel;
         self
     }
     /// `liquid.sound_speed`, m/s (override of the model's rule).

@@ -4,6 +4,8 @@
 pub use crate::inflammation::InflammationSpec;
 use peristalsis_core::paper;
 use peristalsis_coupling::scenes::Liquid;
+use peristalsis_sph::kernel::KernelKind;
+use peristalsis_sph::viscosity::{AnyViscosity, Monaghan, Morris1997};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::fmt;
 
@@ -156,6 +158,34 @@ pub enum LiquidModel {
     Physical,
 }
 
+impl LiquidModel {
+    /// The name in scenario files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::LammpsCompatible => "lammps-compatible",
+            Self::Physical => "physical",
+        }
+    }
+
+    /// The viscosity of this model for the scenario's `liquid.viscosity` μ (Pa·s): Monaghan Π
+    /// with the LAMMPS α (μ is only a label of c₀ there), or Morris 1997 with μ itself.
+    pub fn viscosity(self, dynamic_viscosity: f64) -> AnyViscosity {
+        match self {
+            Self::LammpsCompatible => AnyViscosity::Monaghan(Monaghan { alpha: paper::LAMMPS_ALPHA }),
+            Self::Physical => AnyViscosity::Morris1997(Morris1997 { dynamic_viscosity, regularisation: 0.0 }),
+        }
+    }
+
+    /// The kernels the model can use: `lammps-compatible` is LAMMPS `sph/taitwater`, whose kernel
+    /// is Lucy (docs/model.md §2.1); `physical` takes any kernel of the registry.
+    pub fn kernels(self) -> &'static [KernelKind] {
+        match self {
+            Self::LammpsCompatible => &[KernelKind::Lucy],
+            Self::Physical => KernelKind::ALL,
+        }
+    }
+}
+
 /// `[liquid]`: the luminal content (and bath).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -165,6 +195,10 @@ pub struct LiquidSpec {
     /// Viscosity model. Default `"lammps-compatible"`.
     #[serde(default)]
     pub model: LiquidModel,
+    /// SPH kernel, any name of the sph crate's registry (`lucy`, `cubic-spline`, `wendland-c2`,
+    /// `lammps-quartic`), support H = 2·dL. Default `"lucy"`; `lammps-compatible` takes `lucy` only.
+    #[serde(default)]
+    pub kernel: KernelKind,
     /// Sound speed c₀, m/s, overriding the model's rule (module docs). Default none; range (0, 1000].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sound_speed: Option<f64>,
@@ -172,7 +206,7 @@ pub struct LiquidSpec {
 
 impl Default for LiquidSpec {
     fn default() -> Self {
-        Self { viscosity: paper::VISCOSITIES[0], model: LiquidModel::LammpsCompatible, sound_speed: None }
+        Self { viscosity: paper::VISCOSITIES[0], model: LiquidModel::LammpsCompatible, kernel: KernelKind::Lucy, sound_speed: None }
     }
 }
 

@@ -48,6 +48,12 @@ impl Scenario {
         if let Some(c0) = self.liquid.sound_speed {
             check("liquid.sound_speed", c0, "m/s", "(0, 1000] m/s", |v| v > 0.0 && v <= 1000.0)?;
         }
+        let kernels = self.liquid.model.kernels();
+        if !kernels.contains(&self.liquid.kernel) {
+            let names: Vec<&str> = kernels.iter().map(|k| k.name()).collect();
+            let range = format!("{} (with liquid.model = {})", names.join(", "), self.liquid.model.name());
+            return Err(invalid("liquid.kernel", self.liquid.kernel, "", &range));
+        }
 
         check("membrane.stiffness", self.membrane.stiffness, "N/m", "(0, 1000] N/m", |v| v > 0.0 && v <= 1000.0)?;
         check("membrane.anchor_stiffness", self.membrane.anchor_stiffness, "N/m", "[0, 1000] N/m", |v| (0.0..=1000.0).contains(&v))?;

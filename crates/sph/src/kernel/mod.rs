@@ -13,6 +13,10 @@
 //!
 //! The pair forces use `F(r) = W'(r)/r` (LAMMPS' `wfd`), so `∇ᵢWᵢⱼ = F(rᵢⱼ)·rᵢⱼ`; every
 //! kernel gives `F` in closed form so that `r = 0` is harmless.
+//!
+//! The registry ([`KernelKind`], [`AnyKernel`], declared by [`kernel_registry!`]) lists each
+//! kernel once, by its parameter-file name; adding a kernel is its file plus one registry line
+//! (docs/adding-a-kernel.md).
 
 mod cubic_spline;
 mod lammps_quartic;
@@ -27,7 +31,6 @@ pub use wendland_c2::WendlandC2;
 use crate::lanes::Lanes;
 use crate::SphError;
 use peristalsis_core::Vector;
-use serde::{Deserialize, Serialize};
 
 /// A radially symmetric smoothing kernel with compact support.
 pub trait Kernel: Send + Sync {
@@ -71,20 +74,6 @@ pub trait Kernel: Send + Sync {
     }
 }
 
-/// The kernels shipped with the crate, by name (for parameter files).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum KernelKind {
-    /// [`Lucy`], the kernel of LAMMPS `sph/taitwater`.
-    Lucy,
-    /// [`CubicSpline`] (Monaghan 1992).
-    CubicSpline,
-    /// [`WendlandC2`].
-    WendlandC2,
-    /// [`LammpsQuartic`], the density kernel of LAMMPS `sph/rhosum`.
-    LammpsQuartic,
-}
-
 pub(crate) fn check(support_radius: f64, dimension: usize) -> Result<(), SphError> {
     if !(support_radius.is_finite() && support_radius > 0.0) {
         return Err(SphError::InvalidParameter {
@@ -103,40 +92,11 @@ pub(crate) fn check(support_radius: f64, dimension: usize) -> Result<(), SphErro
     Ok(())
 }
 
-/// A kernel of any shipped kind, dispatched by `match` (for run-time choice from a file).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum AnyKernel {
-    /// See [`Lucy`].
-    Lucy(Lucy),
-    /// See [`CubicSpline`].
-    CubicSpline(CubicSpline),
-    /// See [`WendlandC2`].
-    WendlandC2(WendlandC2),
-    /// See [`LammpsQuartic`].
-    LammpsQuartic(LammpsQuartic),
-}
-
-impl AnyKernel {
-    /// Builds the kernel `kind` with the given support radius (m) and dimension.
-    pub fn new(kind: KernelKind, support_radius: f64, dimension: usize) -> Result<Self, SphError> {
-        Ok(match kind {
-            KernelKind::Lucy => Self::Lucy(Lucy::new(support_radius, dimension)?),
-            KernelKind::CubicSpline => Self::CubicSpline(CubicSpline::new(support_radius, dimension)?),
-            KernelKind::WendlandC2 => Self::WendlandC2(WendlandC2::new(support_radius, dimension)?),
-            KernelKind::LammpsQuartic => Self::LammpsQuartic(LammpsQuartic::new(support_radius, dimension)?),
-        })
+impl Default for KernelKind {
+    /// [`Lucy`], the kernel of the paper's LAMMPS runs (docs/model.md §2.1).
+    fn default() -> Self {
+        Self::Lucy
     }
-}
-
-macro_rules! dispatch {
-    ($self:ident, $k:ident => $e:expr) => {
-        match $self {
-            AnyKernel::Lucy($k) => $e,
-            AnyKernel::CubicSpline($k) => $e,
-            AnyKernel::WendlandC2($k) => $e,
-            AnyKernel::LammpsQuartic($k) => $e,
-        }
-    };
 }
 
 /// Work run with a concrete kernel type (see [`Kernel::visit`]).
@@ -147,29 +107,126 @@ pub trait KernelVisitor {
     fn visit<K: Kernel>(self, kernel: &K) -> Self::Output;
 }
 
-impl Kernel for AnyKernel {
-    #[inline]
-    fn visit<T: KernelVisitor>(&self, visitor: T) -> T::Output {
-        dispatch!(self, k => visitor.visit(k))
-    }
-    #[inline]
-    fn support_radius(&self) -> f64 {
-        dispatch!(self, k => k.support_radius())
-    }
-    #[inline]
-    fn dimension(&self) -> usize {
-        dispatch!(self, k => k.dimension())
-    }
-    #[inline]
-    fn value(&self, r: f64) -> f64 {
-        dispatch!(self, k => k.value(r))
-    }
-    #[inline]
-    fn derivative(&self, r: f64) -> f64 {
-        dispatch!(self, k => k.derivative(r))
-    }
-    #[inline]
-    fn derivative_over_r(&self, r: f64) -> f64 {
-        dispatch!(self, k => k.derivative_over_r(r))
-    }
+/// Declares a kernel registry: an enum of kernel names (serde, one name per kernel), an enum
+/// holding a kernel of any listed type, its constructor and its [`Kernel`] implementation,
+/// all from one line per kernel. The crate's own registry is [`KernelKind`] / [`AnyKernel`];
+/// another crate adds a kernel by declaring its own registry with the shipped lines plus its
+/// own (docs/adding-a-kernel.md, `crates/sph/examples/custom_kernel.rs`).
+///
+/// Each line is `"name" => Variant(Type)`: `name` the serde name, `Type` a [`Kernel`] with
+/// `Type::new(support_radius: f64, dimension: usize) -> Result<Type, E>`, `E: Into<SphError>`,
+/// and `Clone + Copy + Debug + PartialEq`. The calling crate needs `serde` (with `derive`).
+///
+/// The one `match` from the enum to the concrete type is here: [`Kernel::visit`] of the
+/// registry's enum calls the visitor with the variant's type, so a hot loop written against
+/// [`KernelVisitor`] is compiled for each kernel type.
+///
+/// [`SphError`]: crate::SphError
+#[macro_export]
+macro_rules! kernel_registry {
+    (
+        $(#[$kind_attr:meta])* $kind_vis:vis enum $Kind:ident;
+        $(#[$any_attr:meta])* $any_vis:vis enum $Any:ident;
+        $( $(#[$doc:meta])* $name:literal => $Variant:ident($Type:ty) ),+ $(,)?
+    ) => {
+        $(#[$kind_attr])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+        $kind_vis enum $Kind {
+            $( $(#[$doc])* #[serde(rename = $name)] $Variant, )+
+        }
+
+        impl $Kind {
+            /// Every kernel of the registry, in registry order.
+            pub const ALL: &'static [$Kind] = &[$($Kind::$Variant),+];
+
+            /// The name in parameter files.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $( $Kind::$Variant => $name, )+
+                }
+            }
+        }
+
+        impl ::std::fmt::Display for $Kind {
+            fn fmt(&self, f: &mut ::std::fmt::Formatter<'_>) -> ::std::fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+
+        $(#[$any_attr])*
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        $any_vis enum $Any {
+            $( $(#[$doc])* $Variant($Type), )+
+        }
+
+        impl $Any {
+            /// Builds the kernel `kind` with the given support radius (m) and dimension.
+            pub fn new(kind: $Kind, support_radius: f64, dimension: usize) -> ::std::result::Result<Self, $crate::SphError> {
+                ::std::result::Result::Ok(match kind {
+                    $( $Kind::$Variant => Self::$Variant(<$Type>::new(support_radius, dimension)?), )+
+                })
+            }
+
+            /// The name of the kernel this holds.
+            pub fn kind(&self) -> $Kind {
+                match self {
+                    $( Self::$Variant(_) => $Kind::$Variant, )+
+                }
+            }
+        }
+
+        impl $crate::kernel::Kernel for $Any {
+            #[inline]
+            fn visit<T: $crate::kernel::KernelVisitor>(&self, visitor: T) -> T::Output {
+                match self {
+                    $( Self::$Variant(k) => visitor.visit(k), )+
+                }
+            }
+            #[inline]
+            fn support_radius(&self) -> f64 {
+                match self {
+                    $( Self::$Variant(k) => $crate::kernel::Kernel::support_radius(k), )+
+                }
+            }
+            #[inline]
+            fn dimension(&self) -> usize {
+                match self {
+                    $( Self::$Variant(k) => $crate::kernel::Kernel::dimension(k), )+
+                }
+            }
+            #[inline]
+            fn value(&self, r: f64) -> f64 {
+                match self {
+                    $( Self::$Variant(k) => $crate::kernel::Kernel::value(k, r), )+
+                }
+            }
+            #[inline]
+            fn derivative(&self, r: f64) -> f64 {
+                match self {
+                    $( Self::$Variant(k) => $crate::kernel::Kernel::derivative(k, r), )+
+                }
+            }
+            #[inline]
+            fn derivative_over_r(&self, r: f64) -> f64 {
+                match self {
+                    $( Self::$Variant(k) => $crate::kernel::Kernel::derivative_over_r(k, r), )+
+                }
+            }
+        }
+    };
+}
+
+kernel_registry! {
+    /// The kernels shipped with the crate, by name (`[liquid] kernel` of a scenario file).
+    pub enum KernelKind;
+    /// A kernel of any shipped kind, dispatched by `match` (for run-time choice from a file).
+    pub enum AnyKernel;
+    /// [`Lucy`], the kernel of LAMMPS `sph/taitwater`.
+    "lucy" => Lucy(Lucy),
+    /// [`CubicSpline`] (Monaghan 1992).
+    "cubic-spline" => CubicSpline(CubicSpline),
+    /// [`WendlandC2`].
+    "wendland-c2" => WendlandC2(WendlandC2),
+    /// [`LammpsQuartic`], the density kernel of LAMMPS `sph/rhosum`.
+    "lammps-quartic" => LammpsQuartic(LammpsQuartic),
 }

@@ -11,6 +11,9 @@
 //!
 //! * [`Monaghan`]: the artificial viscosity exactly as LAMMPS `sph/taitwater` computes it.
 //! * [`Morris1997`]: laminar viscosity with an explicit dynamic viscosity.
+//!
+//! The registry ([`AnyViscosity`], declared by [`viscosity_registry!`]) lists each model once,
+//! by its parameter-file name; adding a model is its file plus one registry line.
 
 mod monaghan;
 mod morris1997;
@@ -19,6 +22,7 @@ pub use monaghan::Monaghan;
 pub use morris1997::Morris1997;
 
 use crate::lanes::Lanes;
+use crate::SphError;
 use peristalsis_core::Vector;
 
 /// What a viscosity model sees of one pair i–j.
@@ -84,6 +88,8 @@ pub trait Viscosity: Send + Sync {
     fn kinematic_viscosity(&self, rest_density: f64, sound_speed: f64, support_radius: f64) -> f64;
     /// A short name for reports.
     fn name(&self) -> &'static str;
+    /// Checks the parameters against their documented ranges; the error names the field.
+    fn validate(&self) -> Result<(), SphError>;
     /// [`ViscousPair::radial`] and [`ViscousPair::along_velocity`] of four pairs at once;
     /// the default applies [`Viscosity::pair`] lane by lane. An override must give, lane by
     /// lane, the same value for every [`Lanes`] implementation.
@@ -138,43 +144,79 @@ pub trait ViscosityVisitor {
     fn visit<V: Viscosity>(self, viscosity: &V) -> Self::Output;
 }
 
-/// A viscosity chosen at run time (from a scenario file): dispatches by `match`.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum AnyViscosity {
-    /// [`Monaghan`] as LAMMPS computes it ("lammps-compatible").
-    Monaghan(Monaghan),
-    /// [`Morris1997`] laminar viscosity ("physical").
-    Morris1997(Morris1997),
+/// Declares a viscosity registry: an enum holding a model of any listed type (serde: one
+/// name per model, externally tagged, e.g. `{ monaghan = { alpha = 1.0 } }`) and its
+/// [`Viscosity`] implementation, from one line per model. The crate's own registry is
+/// [`AnyViscosity`]; another crate adds a model by declaring its own registry with the shipped
+/// lines plus its own (docs/adding-a-kernel.md shows the same for kernels).
+///
+/// Each line is `"name" => Variant(Type)`: `name` the serde name, `Type` a [`Viscosity`] that is
+/// `Clone + Copy + Debug + PartialEq + Serialize + Deserialize`. The calling crate needs `serde`
+/// (with `derive`).
+///
+/// The one `match` from the enum to the concrete type is here: [`Viscosity::visit`] of the
+/// registry's enum calls the visitor with the variant's type, so a hot loop written against
+/// [`ViscosityVisitor`] is compiled for each model type.
+#[macro_export]
+macro_rules! viscosity_registry {
+    (
+        $(#[$any_attr:meta])* $any_vis:vis enum $Any:ident;
+        $( $(#[$doc:meta])* $name:literal => $Variant:ident($Type:ty) ),+ $(,)?
+    ) => {
+        $(#[$any_attr])*
+        #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+        $any_vis enum $Any {
+            $( $(#[$doc])* #[serde(rename = $name)] $Variant($Type), )+
+        }
+
+        impl $Any {
+            /// The model's name in parameter files.
+            pub fn registry_name(&self) -> &'static str {
+                match self {
+                    $( Self::$Variant(_) => $name, )+
+                }
+            }
+        }
+
+        impl $crate::viscosity::Viscosity for $Any {
+            #[inline]
+            fn visit<T: $crate::viscosity::ViscosityVisitor>(&self, visitor: T) -> T::Output {
+                match self {
+                    $( Self::$Variant(v) => visitor.visit(v), )+
+                }
+            }
+            #[inline]
+            fn pair<const D: usize>(&self, pair: &$crate::viscosity::PairContext<D>) -> $crate::viscosity::ViscousPair {
+                match self {
+                    $( Self::$Variant(v) => $crate::viscosity::Viscosity::pair(v, pair), )+
+                }
+            }
+            #[inline]
+            fn kinematic_viscosity(&self, rest_density: f64, sound_speed: f64, support_radius: f64) -> f64 {
+                match self {
+                    $( Self::$Variant(v) => $crate::viscosity::Viscosity::kinematic_viscosity(v, rest_density, sound_speed, support_radius), )+
+                }
+            }
+            #[inline]
+            fn name(&self) -> &'static str {
+                match self {
+                    $( Self::$Variant(v) => $crate::viscosity::Viscosity::name(v), )+
+                }
+            }
+            fn validate(&self) -> ::std::result::Result<(), $crate::SphError> {
+                match self {
+                    $( Self::$Variant(v) => $crate::viscosity::Viscosity::validate(v), )+
+                }
+            }
+        }
+    };
 }
 
-impl Viscosity for AnyViscosity {
-    #[inline]
-    fn visit<T: ViscosityVisitor>(&self, visitor: T) -> T::Output {
-        match self {
-            AnyViscosity::Monaghan(v) => visitor.visit(v),
-            AnyViscosity::Morris1997(v) => visitor.visit(v),
-        }
-    }
-    #[inline]
-    fn pair<const D: usize>(&self, pair: &PairContext<D>) -> ViscousPair {
-        match self {
-            AnyViscosity::Monaghan(v) => v.pair(pair),
-            AnyViscosity::Morris1997(v) => v.pair(pair),
-        }
-    }
-    #[inline]
-    fn kinematic_viscosity(&self, rest_density: f64, sound_speed: f64, support_radius: f64) -> f64 {
-        match self {
-            AnyViscosity::Monaghan(v) => v.kinematic_viscosity(rest_density, sound_speed, support_radius),
-            AnyViscosity::Morris1997(v) => v.kinematic_viscosity(rest_density, sound_speed, support_radius),
-        }
-    }
-    #[inline]
-    fn name(&self) -> &'static str {
-        match self {
-            AnyViscosity::Monaghan(v) => v.name(),
-            AnyViscosity::Morris1997(v) => v.name(),
-        }
-    }
+viscosity_registry! {
+    /// A viscosity chosen at run time (from a parameter file): dispatches by `match`.
+    pub enum AnyViscosity;
+    /// [`Monaghan`] as LAMMPS computes it (scenarios' `lammps-compatible` model).
+    "monaghan" => Monaghan(Monaghan),
+    /// [`Morris1997`] laminar viscosity (scenarios' `physical` model).
+    "morris1997" => Morris1997(Morris1997),
 }

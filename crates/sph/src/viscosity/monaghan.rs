@@ -34,10 +34,9 @@ impl Default for Monaghan {
 impl Monaghan {
     /// A Monaghan viscosity with coefficient `alpha`.
     pub fn new(alpha: f64) -> Result<Self, SphError> {
-        if !(alpha.is_finite() && (0.0..=10.0).contains(&alpha)) {
-            return Err(SphError::InvalidParameter { field: "alpha", value: alpha, reason: "must lie in [0, 10]".into() });
-        }
-        Ok(Self { alpha })
+        let model = Self { alpha };
+        model.validate()?;
+        Ok(model)
     }
 }
 
@@ -68,5 +67,13 @@ impl Viscosity for Monaghan {
 
     fn name(&self) -> &'static str {
         "monaghan-lammps"
+    }
+
+    fn validate(&self) -> Result<(), SphError> {
+        let alpha = self.alpha;
+        if !(alpha.is_finite() && (0.0..=10.0).contains(&alpha)) {
+            return Err(SphError::InvalidParameter { field: "alpha", value: alpha, reason: "must lie in [0, 10]".into() });
+        }
+        Ok(())
     }
 }

@@ -40,14 +40,9 @@ impl Default for Morris1997 {
 impl Morris1997 {
     /// A Morris viscosity of dynamic viscosity `dynamic_viscosity` (Pa·s).
     pub fn new(dynamic_viscosity: f64) -> Result<Self, SphError> {
-        if !(dynamic_viscosity.is_finite() && (0.0..=1e3).contains(&dynamic_viscosity)) {
-            return Err(SphError::InvalidParameter {
-                field: "dynamic_viscosity",
-                value: dynamic_viscosity,
-                reason: "must lie in [0, 1000] Pa·s".into(),
-            });
-        }
-        Ok(Self { dynamic_viscosity, regularisation: 0.0 })
+        let model = Self { dynamic_viscosity, regularisation: 0.0 };
+        model.validate()?;
+        Ok(model)
     }
 }
 
@@ -75,5 +70,17 @@ impl Viscosity for Morris1997 {
 
     fn name(&self) -> &'static str {
         "morris1997"
+    }
+
+    fn validate(&self) -> Result<(), SphError> {
+        let mu = self.dynamic_viscosity;
+        if !(mu.is_finite() && (0.0..=1e3).contains(&mu)) {
+            return Err(SphError::InvalidParameter { field: "dynamic_viscosity", value: mu, reason: "must lie in [0, 1000] Pa·s".into() });
+        }
+        let eta = self.regularisation;
+        if !(eta.is_finite() && (0.0..=1.0).contains(&eta)) {
+            return Err(SphError::InvalidParameter { field: "regularisation", value: eta, reason: "must lie in [0, 1]".into() });
+        }
+        Ok(())
     }
 }

@@ -165,10 +165,7 @@ impl Rung {
 
     /// Name of the viscosity model.
     pub fn model_name(&self) -> &'static str {
-        match self.model {
-            LiquidModel::LammpsCompatible => "lammps-compatible",
-            LiquidModel::Physical => "physical",
-        }
+        self.model.name()
     }
 
     /// The sweep base scenario of this fidelity.

@@ -25,9 +25,10 @@ mod output;
 pub use output::{boundaries_text, csv_text, map_charts, summary_markdown, write_outputs, COLUMNS};
 
 use peristalsis_core::paper;
-use peristalsis_coupling::scenes::{tube, Liquid, SceneParameters, ViscosityModel};
+use peristalsis_coupling::scenes::{tube, Liquid, SceneParameters};
 use peristalsis_coupling::{CouplingError, StabilityLimits, StepError, StepStats};
 use peristalsis_scenarios::output::OutputError;
+use peristalsis_sph::viscosity::{AnyViscosity, Monaghan, Morris1997};
 use peristalsis_sph::ParticleKind;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -82,25 +83,29 @@ pub struct ModelSpec {
     /// Label in the outputs ("lammps", "morris-7.85e-2", ...).
     pub label: String,
     /// The viscosity model.
-    pub viscosity: ViscosityModel,
+    pub viscosity: AnyViscosity,
 }
 
 impl ModelSpec {
     /// LAMMPS-compatible Monaghan Π with α = 1.
     pub fn lammps() -> Self {
-        Self { label: "lammps".into(), viscosity: ViscosityModel::LammpsCompatible { alpha: 1.0 } }
+        Self { label: "lammps".into(), viscosity: AnyViscosity::Monaghan(Monaghan { alpha: 1.0 }) }
     }
 
     /// Physical Morris 1997 viscosity μ, Pa·s.
     pub fn morris(mu: f64) -> Self {
-        Self { label: format!("morris-{mu:.2e}"), viscosity: ViscosityModel::Physical { dynamic_viscosity: mu } }
+        Self {
+            label: format!("morris-{mu:.2e}"),
+            viscosity: AnyViscosity::Morris1997(Morris1997 { dynamic_viscosity: mu, regularisation: 0.0 }),
+        }
     }
 
-    /// μ of a physical model, NaN for the LAMMPS one (set by c₀).
+    /// μ of a Morris model, NaN for the others (Monaghan's is set by c₀).
     pub fn dynamic_viscosity(&self) -> f64 {
-        match self.viscosity {
-            ViscosityModel::Physical { dynamic_viscosity } => dynamic_viscosity,
-            ViscosityModel::LammpsCompatible { .. } => f64::NAN,
+        if let AnyViscosity::Morris1997(m) = self.viscosity {
+            m.dynamic_viscosity
+        } else {
+            f64::NAN
         }
     }
 }
