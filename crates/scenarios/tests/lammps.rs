@@ -4,6 +4,7 @@
 
 use peristalsis_scenarios::lammps::{check_scenario, export_world, read_dump, AtomIds, Body, DeckSpec, DumpSchedule, LammpsError};
 use peristalsis_scenarios::scenario::{LiquidModel, Scenario, SceneKind, WaveSpec};
+use peristalsis_sph::kernel::KernelKind;
 
 fn coarse() -> Scenario {
     let mut s = Scenario::builder().name("coarse").scene(SceneKind::Coarse3d).fixed_wave(0.05).duration(0.02).build().unwrap();
@@ -24,6 +25,9 @@ fn features_without_a_lammps_equivalent_are_refused_by_name() {
     let mut s = coarse();
     s.liquid.model = LiquidModel::Physical;
     assert!(refused(&s).contains("Morris viscosity"));
+    let mut s = coarse();
+    s.liquid.kernel = KernelKind::CubicSpline;
+    assert!(refused(&s).contains("a kernel other than Lucy (liquid.kernel)"));
     let mut s = coarse();
     s.membrane.repulsion = true;
     assert!(refused(&s).contains("membrane self-repulsion"));

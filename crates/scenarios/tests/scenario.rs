@@ -1,12 +1,14 @@
 //! Scenario files: presets, validation errors, TOML round trips, the sound-speed rule and
 //! the builder.
 
+use peristalsis_coupling::scenes;
 use peristalsis_scenarios::execute::{execute, read_timeseries, ExecuteOptions};
 use peristalsis_scenarios::presets;
 use peristalsis_scenarios::scenario::{
     lammps_sound_speed, physical_sound_speed, LiquidModel, Scenario, ScenarioError, SceneKind, TimeStep, WaveSpec, AUTO_TIME_STEP_MAX,
     REST_DENSITY,
 };
+use peristalsis_sph::kernel::{AnyKernel, KernelKind};
 
 /// A small valid file; the invalid cases below edit one line of it.
 const BASE: &str = r#"
@@ -44,6 +46,31 @@ fn minimal_file_gets_the_documented_defaults() {
     assert!(s.inflammation.is_none());
     assert_eq!(s.particles_per_ring(), 25);
     assert_eq!(s.ring_count(), 100);
+}
+
+/// `[liquid] kernel`: `lucy` when absent (every existing file means what it meant) and written
+/// back; any registry name with `model = "physical"`, built into the scene's solver; `lucy` only
+/// with `lammps-compatible` (an error naming the field and the valid names); an unknown name is
+/// refused by the parser, naming it.
+#[test]
+fn the_kernel_is_chosen_in_the_liquid_section() {
+    let s = Scenario::from_toml_str(BASE).unwrap();
+    assert_eq!((s.liquid.kernel, s.scene_parameters().kernel), (KernelKind::Lucy, KernelKind::Lucy));
+    assert!(s.to_toml_string().unwrap().contains("kernel = \"lucy\""));
+    let with = |lines: &str| BASE.replace("viscosity = 7.85e-3", &format!("viscosity = 7.85e-3\n{lines}"));
+    for &kind in KernelKind::ALL {
+        let s = Scenario::from_toml_str(&with(&format!("model = \"physical\"\nkernel = \"{kind}\""))).unwrap();
+        assert_eq!(s.liquid.kernel, kind);
+        assert_eq!(Scenario::from_toml_str(&s.to_toml_string().unwrap()).unwrap(), s);
+        let mut params = s.scene_parameters();
+        params.world.allow_unstable_time_step = true;
+        let world = scenes::channel(&params).unwrap();
+        assert_eq!(world.sph.kernel, AnyKernel::new(kind, s.support_radius(), 2).unwrap());
+    }
+    let err = expect_field(&with("kernel = \"cubic-spline\""), "liquid.kernel");
+    assert!(err.to_string().contains("lucy (with liquid.model = lammps-compatible)"), "{err}");
+    let err = Scenario::from_toml_str(&with("model = \"physical\"\nkernel = \"gaussian\"")).unwrap_err();
+    assert!(err.to_string().contains("gaussian"), "{err}");
 }
 
 #[test]

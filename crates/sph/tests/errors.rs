@@ -2,7 +2,7 @@
 
 use peristalsis_core::{Domain, DomainError, Vector};
 use peristalsis_sph::kernel::{AnyKernel, CubicSpline, Kernel, LammpsQuartic, Lucy, WendlandC2};
-use peristalsis_sph::viscosity::{Monaghan, Morris1997};
+use peristalsis_sph::viscosity::{AnyViscosity, Monaghan, Morris1997, Viscosity};
 use peristalsis_sph::{ParticleKind, Particles, Solver, SphError, Tait};
 
 fn field<T: std::fmt::Debug>(r: Result<T, SphError>) -> &'static str {
@@ -166,7 +166,14 @@ fn model_parameters_are_checked() {
     }
     for mu in [-1e-3, 1e3 + 1.0, f64::NAN] {
         assert_eq!(field(Morris1997::new(mu)), "dynamic_viscosity");
+        let any = AnyViscosity::Morris1997(Morris1997 { dynamic_viscosity: mu, regularisation: 0.0 });
+        assert_eq!(field(any.validate()), "dynamic_viscosity");
     }
+    for eta in [-0.1, 1.1, f64::NAN] {
+        assert_eq!(field(Morris1997 { regularisation: eta, ..Morris1997::default() }.validate()), "regularisation");
+    }
+    assert_eq!(field(AnyViscosity::Monaghan(Monaghan { alpha: -1.0 }).validate()), "alpha");
+    assert!(AnyViscosity::Monaghan(Monaghan::default()).validate().is_ok());
     for skin in [-0.1, 1.5, f64::NAN] {
         assert_eq!(field(solver2().with_skin(skin).map(|_| ())), "skin");
     }

@@ -13,6 +13,7 @@ mod lanes;
 mod momentum;
 mod neighbour;
 mod pumping;
+mod registry;
 mod rest;
 mod threads;
 mod timestep;

@@ -74,7 +74,9 @@ pub trait Kernel: Send + Sync {
     }
 }
 
-pub(crate) fn check(support_radius: f64, dimension: usize) -> Result<(), SphError> {
+/// Checks a kernel constructor's arguments: a positive finite support radius (m) and a dimension
+/// of 2 or 3; the error names `support_radius` or `dimension`.
+pub fn check(support_radius: f64, dimension: usize) -> Result<(), SphError> {
     if !(support_radius.is_finite() && support_radius > 0.0) {
         return Err(SphError::InvalidParameter {
             field: "support_radius",
