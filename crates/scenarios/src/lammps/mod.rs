@@ -20,7 +20,7 @@
 //! through [`AtomIds`], the one mapping between our particles and LAMMPS atoms.
 //!
 //! What has no LAMMPS equivalent in this deck is refused by name ([`LammpsError::Unsupported`]):
-//! Morris viscosity (`physical` mode), membrane–membrane repulsion, the axial anchor,
+//! Morris viscosity (`physical` mode), a kernel other than Lucy, membrane–membrane repulsion, the axial anchor,
 //! bending springs, a ramp or policy-controlled wave, summation density, body forces,
 //! boundary particles, 2D scenes.
 //!
