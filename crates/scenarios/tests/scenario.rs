@@ -71,6 +71,12 @@ fn the_kernel_is_chosen_in_the_liquid_section() {
     assert!(err.to_string().contains("lucy (with liquid.model = lammps-compatible)"), "{err}");
     let err = Scenario::from_toml_str(&with("model = \"physical\"\nkernel = \"gaussian\"")).unwrap_err();
     assert!(err.to_string().contains("gaussian"), "{err}");
+    // The field table of docs/scenarios.md lists every kernel of the registry.
+    let docs = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/scenarios.md")).unwrap();
+    let row = docs.lines().find(|l| l.starts_with("| `kernel` |")).expect("docs/scenarios.md has a `kernel` row");
+    for &kind in KernelKind::ALL {
+        assert!(row.contains(&format!("`{kind}`")), "docs/scenarios.md's kernel row lacks {kind}");
+    }
 }
 
 #[test]

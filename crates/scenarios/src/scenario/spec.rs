@@ -195,8 +195,8 @@ pub struct LiquidSpec {
     /// Viscosity model. Default `"lammps-compatible"`.
     #[serde(default)]
     pub model: LiquidModel,
-    /// SPH kernel, any name of the sph crate's registry (`lucy`, `cubic-spline`, `wendland-c2`,
-    /// `lammps-quartic`), support H = 2·dL. Default `"lucy"`; `lammps-compatible` takes `lucy` only.
+    /// SPH kernel, support H = 2·dL: a name of the sph crate's registry ([`KernelKind::ALL`]).
+    /// Default `"lucy"`; [`LiquidModel::kernels`] are the ones the model admits.
     #[serde(default)]
     pub kernel: KernelKind,
     /// Sound speed c₀, m/s, overriding the model's rule (module docs). Default none; range (0, 1000].
