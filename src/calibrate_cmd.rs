@@ -54,6 +54,10 @@ pub struct CalibrateArgs {
     /// Ridge λ of the fit.
     #[arg(long, default_value_t = DEFAULT_RIDGE)]
     ridge: f64,
+    /// The model form to fit (a JSON file of the form's fields, as a calibration file holds
+    /// them under `model.form`) instead of the default one.
+    #[arg(long)]
+    form: Option<PathBuf>,
 }
 
 /// Records, fits and qualifies.
@@ -101,8 +105,15 @@ pub fn calibrate_cmd(args: &CalibrateArgs) -> Result<bool> {
     if args.record_only {
         return Ok(true);
     }
+    let form = match &args.form {
+        Some(path) => {
+            let text = std::fs::read_to_string(path).with_context(|| format!("reading --form {}", path.display()))?;
+            serde_json::from_str(&text).with_context(|| format!("--form {}: not a model form", path.display()))?
+        }
+        None => default_form(),
+    };
     if args.cross_validate {
-        let rows = cross_validate(&traces, &default_form(), args.ridge)?;
+        let rows = cross_validate(&traces, &form, args.ridge)?;
         println!("leave-one-run-out over the {} fitting runs (ridge {:e})\n\n{}", rows.len(), args.ridge, held_out_table(&rows));
         let mut strain: Vec<f64> = rows.iter().map(|r| r.strain_rms_pp).collect();
         strain.sort_by(f64::total_cmp);
@@ -116,7 +127,7 @@ pub fn calibrate_cmd(args: &CalibrateArgs) -> Result<bool> {
         );
         return Ok(true);
     }
-    let mut calibration = fit_and_qualify(args.model, &traces, &default_form(), args.ridge)?;
+    let mut calibration = fit_and_qualify(args.model, &traces, &form, args.ridge)?;
     if let Some(out) = &args.out {
         // A refit of the same model keeps the transfer rows measured for it.
         if let Ok(previous) = Calibration::load(out, Some(args.model.name())) {

@@ -19,7 +19,8 @@ use peristalsis_rl::{ActionSelection, EntericPolicy, EvaluationConfig};
 use peristalsis_scenarios::calibrated::environment::CalibratedSettings;
 use peristalsis_scenarios::calibrated::file::{HeldOutRow, OptimumRow, Qualification, TransferRow};
 use peristalsis_scenarios::calibrated::CalibratedFactory;
-use peristalsis_scenarios::calibrated::{fit, ActionPlan, Calibration, ModelForm, ReducedModel, RunPlan, Trace};
+use peristalsis_scenarios::calibrated::{fit, ActionPlan, ActionSegment, Calibration, ModelForm, ReducedModel, RunPlan, Trace};
+use peristalsis_scenarios::control::{DECREASE, KEEP};
 use peristalsis_scenarios::environment::Viscosity;
 use peristalsis_scenarios::environment::{InitialSpeed, PeristalsisEnvironment};
 use rayon::prelude::*;
@@ -75,7 +76,8 @@ pub const RUN_DURATION: f64 = 10.0;
 /// action sequences (from rest and from 3 cm/s) and fixed waves at 3, 6 and 9 cm/s (below, at
 /// and past the sweep's optima, so the fixed-wave curve is fitted over the range the policy
 /// can reach rather than extrapolated); held out: three random sequences with other seeds
-/// (from rest, 2 and 5 cm/s). 10 s each: 24 runs (docs/learning.md gives their cost).
+/// (from rest, 2 and 5 cm/s). 10 s each: 24 runs (docs/learning.md gives their cost), and the
+/// fitting runs of [`coverage_runs`].
 pub fn plan() -> Vec<RunPlan> {
     let mut runs = Vec::new();
     let tags = ["low", "mid", "high"];
@@ -106,6 +108,38 @@ pub fn plan() -> Vec<RunPlan> {
             }
         }
     }
+    runs.extend(coverage_runs());
+    runs
+}
+
+/// Fitting runs for the regions of (speed, history) the runs above leave out: per viscosity,
+/// random sequences from 5 and 8 cm/s (seeds 1002 + 10·i and 1003 + 10·i; no other run
+/// starts faster than 3 cm/s); fixed waves at 1 cm/s (high viscosity) and 4 cm/s (middle
+/// viscosity, between the fixed 3 and 6 cm/s); a slow-down from 4 to 1 cm/s held for 7 s at
+/// the high viscosity; a wave at 5 cm/s brought to rest and held there at the middle one.
+pub fn coverage_runs() -> Vec<RunPlan> {
+    let tags = ["low", "mid", "high"];
+    let [_, mid, high] = paper::VISCOSITIES;
+    let run = |name: String, viscosity: f64, initial_speed: f64, actions: ActionPlan| RunPlan {
+        name,
+        viscosity,
+        duration: RUN_DURATION,
+        initial_speed,
+        actions,
+        held_out: false,
+    };
+    let mut runs = Vec::new();
+    for (i, &viscosity) in paper::VISCOSITIES.iter().enumerate() {
+        for (j, v0) in [(2, 0.05), (3, 0.08)] {
+            let seed = 1000 + 10 * i as u64 + j;
+            runs.push(run(format!("fit-{}-{seed}", tags[i]), viscosity, v0, ActionPlan::Random { seed }));
+        }
+    }
+    runs.push(run("fixed-high-1cm".into(), high, 0.01, ActionPlan::Fixed));
+    runs.push(run("fixed-mid-4cm".into(), mid, 0.04, ActionPlan::Fixed));
+    let segment = |action, decisions| ActionSegment { action, decisions };
+    runs.push(run("slow-high-4to1cm".into(), high, 0.04, ActionPlan::Scripted { segments: vec![segment(DECREASE, 30)] }));
+    runs.push(run("stop-mid-5cm".into(), mid, 0.05, ActionPlan::Scripted { segments: vec![segment(KEEP, 20), segment(DECREASE, 50)] }));
     runs
 }
 

@@ -41,3 +41,46 @@ fn cross_validation_leaves_each_fitting_run_out_in_turn_and_never_reads_the_held
     let model = peristalsis_scenarios::calibrated::fit(&default_form(), &others, DEFAULT_RIDGE).expect("a fit");
     assert_eq!(rows[1], held_out_row(&model, &runs[1]));
 }
+
+#[test]
+fn coverage_runs_reach_their_speeds_and_reuse_no_held_out_seed() {
+    use peristalsis_core::paper::WAVE_SPEED_STEP;
+    use peristalsis_scenarios::calibrated::{ActionPlan, RunPlan};
+    use peristalsis_scenarios::control::{DECREASE, INCREASE};
+    use peristalsis_studies::calibrate::{coverage_runs, plan};
+    let runs = plan();
+    let mut names: Vec<&str> = runs.iter().map(|r| r.name.as_str()).collect();
+    names.sort_unstable();
+    names.dedup();
+    assert_eq!(names.len(), runs.len(), "run names are cache file stems and must be unique");
+    let seed = |r: &RunPlan| match r.actions {
+        ActionPlan::Random { seed } => Some(seed),
+        _ => None,
+    };
+    let held: Vec<u64> = runs.iter().filter(|r| r.held_out).filter_map(seed).collect();
+    assert_eq!(held.len(), 9);
+    let coverage = coverage_runs();
+    assert_eq!(coverage.len(), 10);
+    for run in &coverage {
+        assert!(!run.held_out && runs.contains(run), "{}", run.name);
+        assert!(seed(run).is_none_or(|s| !held.contains(&s)), "{} reuses a held-out seed", run.name);
+    }
+    // The wave speed after each decision (the schedules stay inside [0, 10] cm/s, so no clamp).
+    let speeds = |name: &str| -> Vec<f64> {
+        let run = coverage.iter().find(|r| r.name == name).expect("a coverage run");
+        let mut v = run.initial_speed;
+        run.action_sequence(100)
+            .iter()
+            .map(|&a| {
+                v += WAVE_SPEED_STEP * f64::from(u8::from(a == INCREASE)) - WAVE_SPEED_STEP * f64::from(u8::from(a == DECREASE));
+                v
+            })
+            .collect()
+    };
+    // Tolerance: 100 sums of 1e-3 m/s carry rounding of order 1e-15 m/s.
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+    let stop = speeds("stop-mid-5cm");
+    assert!(close(stop[19], 0.05) && close(stop[69], 0.0) && close(stop[99], 0.0), "{stop:?}");
+    let slow = speeds("slow-high-4to1cm");
+    assert!(close(slow[29], 0.01) && close(slow[99], 0.01), "{slow:?}");
+}

@@ -19,4 +19,4 @@ pub use environment::{CalibratedEnvironment, CalibratedFactory};
 pub use file::{Calibration, CalibrationError, CALIBRATION_FORMAT, CALIBRATION_VERSION};
 pub use fit::{fit, FitError};
 pub use model::{ModelForm, ModelState, ReducedModel};
-pub use trace::{random_actions, ActionPlan, RunPlan, Trace};
+pub use trace::{random_actions, ActionPlan, ActionSegment, RunPlan, Trace};

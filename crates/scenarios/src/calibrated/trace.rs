@@ -18,6 +18,21 @@ pub enum ActionPlan {
         /// Seed of the sequence.
         seed: u64,
     },
+    /// A scripted sequence: each segment repeats one action; the decisions after the last
+    /// segment keep the speed.
+    Scripted {
+        /// The segments, in order.
+        segments: Vec<ActionSegment>,
+    },
+}
+
+/// A stretch of a scripted action sequence: one action repeated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ActionSegment {
+    /// The action ([`INCREASE`], [`KEEP`] or [`DECREASE`]).
+    pub action: usize,
+    /// How many decisions it is repeated for.
+    pub decisions: usize,
 }
 
 /// One paper-scene run to record.
@@ -40,9 +55,14 @@ pub struct RunPlan {
 impl RunPlan {
     /// The action of every decision of the run (`decisions` of them).
     pub fn action_sequence(&self, decisions: usize) -> Vec<usize> {
-        match self.actions {
+        match &self.actions {
             ActionPlan::Fixed => vec![KEEP; decisions],
-            ActionPlan::Random { seed } => random_actions(seed, decisions),
+            ActionPlan::Random { seed } => random_actions(*seed, decisions),
+            ActionPlan::Scripted { segments } => {
+                let mut out: Vec<usize> = segments.iter().flat_map(|s| std::iter::repeat_n(s.action, s.decisions)).collect();
+                out.resize(decisions, KEEP);
+                out
+            }
         }
     }
 }
