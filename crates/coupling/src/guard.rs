@@ -15,13 +15,13 @@ use serde::{Deserialize, Serialize};
 pub struct GuardParameters {
     /// Largest tolerated |ρ/ρ₀ − 1| of any fluid particle. Default 5 — a runaway detector,
     /// not an accuracy bound: the paper's low-viscosity liquid (c₀ = 0.005 m/s, Mach 20) is a
-    /// compressible gas, and its scene measured max |ρ/ρ₀ − 1| ≈ 3 (mean 0.5) in its first
-    /// second (docs/model.md §2.2); range (0, ∞).
+    /// compressible gas whose density errors are of order one (docs/model.md §2.2; the measured
+    /// figures in docs/coupling.md, "Guard defaults"); range (0, ∞).
     pub max_density_error: f64,
     /// Largest tolerated fraction of the luminal liquid outside the membrane. Default 0.15:
     /// the paper's scene leaks through the mesh where the section closes (docs/model.md §1.4;
-    /// measured 5–7% in the first second at each paper sound speed), so the guard stops a
-    /// wall that no longer holds its contents, not the first leak; range [0, 1].
+    /// the measured leak in docs/coupling.md, "Guard defaults"), so the guard stops a wall that no longer holds its
+    /// contents, not the first leak; range [0, 1].
     pub max_leak_fraction: f64,
     /// Largest tolerated speed of any liquid or membrane particle, m/s. Default 10: a
     /// runaway detector (the paper's scene moves the wall at up to ~0.4 m/s and the wave at

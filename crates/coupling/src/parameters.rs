@@ -45,8 +45,8 @@ pub struct WorldParameters {
     pub crossing_guard: CrossingGuard,
     /// Run the swept crossing check even without a `surface` (the paper's model: its
     /// crossings become an observable). The check runs whenever `surface` is set or the guard
-    /// is sealed; otherwise only with this flag, as it costs ≈ 3 ms of a 13 ms paper step
-    /// (docs/sealed-wall.md §4). Default false ([`StepStats::crossings`] then stays 0).
+    /// is sealed; otherwise only with this flag, for its cost on the paper scene (measured in
+    /// docs/sealed-wall.md §4, "The step"). Default false ([`StepStats::crossings`] then stays 0).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub count_crossings: bool,
     /// Rings that reopen (docs/sealed-wall.md §2): [`LumenSupport`] from these parameters and

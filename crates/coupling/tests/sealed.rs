@@ -333,11 +333,9 @@ fn the_statics_search_is_cached_per_tube() {
 
 /// Rings behind a moving contraction in the coupled sealed tube (bounded occlusion on): the
 /// coarse lumen-only tube of 48 rings, the 10-ring section moving 20 pitches and then
-/// released, 2 s more. Measured with the session-6 defaults (r_occ = 0.5118 R, the sub-pitch
-/// section): worst ring within 5% of R for good while the wave runs 0.33 s (5 cm/s) and
-/// 0.39 s (10 cm/s) after the section passed it (its rear one pitch past the ring), 0.59 s
-/// and 0.52 s after the ring left the section. Session 3 (whole rings): 0.41 s and 0.23 s;
-/// without the bounded occlusion 1.57 s and 0.81 s (passed), 1.83 s and 0.94 s (left).
+/// released, 2 s more, with the sealed defaults (the statics rule's depth, the sub-pitch
+/// section). The times it measures, against whole rings and the unbounded occlusion, are in
+/// docs/sealed-wall.md §2 and §4.
 pub(super) fn coupled_recovery(speed: f64) -> Recovery {
     let r = recovery_behind_wave(&coarse(48), Liquid::LumenOnly, speed, 20, 2.0, &SealOptions::default()).unwrap();
     println!("coupled coarse sealed tube, wave {speed} m/s: {r:?}");

@@ -1,7 +1,7 @@
 //! The statics rule's occlusion depth, computed once per distinct tube.
 //!
 //! [`statics_occlusion_fraction`](super::statics_occlusion_fraction) relaxes the membrane up
-//! to 13 times (≈ 8 s of one core on the paper tube); a sweep, a training or `reproduce`
+//! to 13 times (seconds of one core on the paper tube, docs/sealed-wall.md §2); a sweep, a training or `reproduce`
 //! builds the same sealed tube many times, often on several threads at once. The result is a
 //! pure function of its inputs, so [`OcclusionCache`] keeps it under a 128-bit FNV-1a digest
 //! of every input the search reads, bit for bit:

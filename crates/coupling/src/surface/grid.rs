@@ -47,7 +47,7 @@ impl<const D: usize> ElementGrid<D> {
         let boxes = &self.boxes;
         // Cells a third of the largest box (but not below the margin): an element is
         // listed in up to 4^D cells, a query scans ~1/3^D of what one cell per box would give
-        // (the paper scene: 38 ms per evaluation with box-sized cells, see docs/sealed-wall.md).
+        // (box-sized cells measured against these in docs/sealed-wall.md §1).
         let extent = boxes.iter().map(|(lo, hi)| (hi - lo).max()).fold(0.0, f64::max);
         let h = (extent / 3.0).max(min_cell).max(1e-9);
         for a in 0..D {

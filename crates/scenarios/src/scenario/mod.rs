@@ -71,9 +71,9 @@ use std::path::Path;
 
 /// The auto time step as a fraction of the binding stability limit.
 pub const AUTO_TIME_STEP_FRACTION: f64 = 0.9;
-/// The auto time step never exceeds the paper's, s: stable is not accurate (measured on the
-/// 2D channel at c₀ = 0.005 m/s: ε after 3 s is 0.111, 0.118, 0.142 and 0.197 at dt = 1, 2, 4
-/// and 8.9 ms, the last being 0.9 × its stability limit).
+/// The auto time step never exceeds the paper's, s: stable is not accurate (the strain's
+/// dependence on the step near the stability limit is measured in docs/scenarios.md,
+/// "Decisions", the "auto" time step).
 pub const AUTO_TIME_STEP_MAX: f64 = 2e-3;
 
 fn default_settle() -> f64 {

@@ -7,7 +7,8 @@
 //! factors of ½ cancelled, so LAMMPS' α equals the textbook α.
 //!
 //! The label viscosity is ν = αHc₀/8 (docs/model.md §2.2); the effective shear viscosity of this Π
-//! is lower (measured by `peristalsis validate poiseuille`, see `docs/performance.md`).
+//! is lower (measured by `peristalsis validate poiseuille`, docs/validation.md, "The effective
+//! viscosity of the LAMMPS-compatible viscosity").
 //!
 //! References: J. J. Monaghan, Annu. Rev. Astron. Astrophys. 30 (1992) 543;
 //! LAMMPS `src/SPH/pair_sph_taitwater.cpp`.

@@ -8,8 +8,8 @@
 //! form, finite at r = 0, so η = 0 is safe and is the default (it is also what LAMMPS
 //! `sph/taitwater/morris` computes). Morris et al. used η = 0.1h with h their smoothing
 //! length (a third of the support); docs/model.md §2.3 writes 0.01h² with h the *support*, which
-//! lowers the viscosity of nearest neighbours by ~8% at support = 3 spacings (measured: the
-//! Poiseuille profile then comes out 5.6% too fast). Set [`Morris1997::regularisation`] to
+//! lowers the viscosity of nearest neighbours at support = 3 spacings (the Poiseuille error it
+//! causes is measured in docs/decisions.md, "Morris viscosity without the regulariser"). Set [`Morris1997::regularisation`] to
 //! reproduce either.
 //!
 //! Reference: J. P. Morris, P. J. Fox & Y. Zhu, J. Comput. Phys. 136 (1997) 214, eq. (8).
