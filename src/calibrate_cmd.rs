@@ -5,8 +5,8 @@
 use anyhow::{Context, Result};
 use peristalsis_scenarios::calibrated::Calibration;
 use peristalsis_studies::calibrate::{
-    cached, cross_validate, default_form, fit_and_qualify, held_out_table, plan, qualification_tables, record, record_on, save_trace,
-    transfer_rows, WallModel, DEFAULT_RIDGE,
+    cached, check_options, cross_validate, default_form, fit_and_qualify, held_out_table, plan, qualification_tables, record, record_on,
+    save_trace, transfer_rows, WallModel, DEFAULT_RIDGE,
 };
 use std::path::PathBuf;
 
@@ -58,6 +58,7 @@ pub struct CalibrateArgs {
 
 /// Records, fits and qualifies.
 pub fn calibrate_cmd(args: &CalibrateArgs) -> Result<bool> {
+    check_options(args.ridge, args.transfer_initial_speed)?;
     if !args.transfer.is_empty() {
         let out = args.out.as_ref().context("--transfer needs --out: the calibration file to check and update")?;
         let mut calibration = Calibration::load(out, Some(args.model.name()))?;

@@ -13,7 +13,7 @@ pub struct Args {
     #[arg(long)]
     json: bool,
     /// Resolution (particles across the gap / column height / ring size; case-specific).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1000))]
     resolution: Option<u64>,
     /// `sealed-tube`, `ring-reopens`: the full-size case (paper scene, every viscosity).
     #[arg(long)]

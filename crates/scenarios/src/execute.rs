@@ -107,20 +107,31 @@ pub fn execute(scenario: &Scenario, out: &Path, options: &ExecuteOptions) -> Res
 /// tube's searches its occlusion depth, ~8 s of one core on the paper tube), and the run's
 /// own bar starts after it.
 fn with_build_progress<T>(show: bool, scenario: &Scenario, build: impl FnOnce() -> T) -> T {
-    if !show {
-        return build();
-    }
     let searches = scenario.scene.kind.liquid().is_some()
         && scenario.sealed.as_ref().is_some_and(|o| o.bounded_occlusion && o.occlusion_fraction.is_none());
     let what = if searches { "building the world (the sealed tube's occlusion depth: the statics search)" } else { "building the world" };
-    let spinner = indicatif::ProgressBar::new_spinner();
-    spinner.set_message(what);
-    spinner.enable_steady_tick(std::time::Duration::from_millis(200));
-    let start = std::time::Instant::now();
-    let built = build();
-    spinner.finish_with_message(format!("{what}: {:.1} s", start.elapsed().as_secs_f64()));
-    built
+    with_spinner(show, what, build)
 }
+
+/// Runs `work` under a spinner on stderr saying `what` when `show`, then leaves the line
+/// with its wall time: for a step that may take over a second before any bar can move (a
+/// world's build, its settling).
+pub fn with_spinner<T>(show: bool, what: &str, work: impl FnOnce() -> T) -> T {
+    if !show {
+        return work();
+    }
+    let spinner = indicatif::ProgressBar::new_spinner();
+    spinner.set_message(what.to_string());
+    spinner.enable_steady_tick(STEADY_TICK);
+    let start = std::time::Instant::now();
+    let done = work();
+    spinner.finish_with_message(format!("{what}: {:.1} s", start.elapsed().as_secs_f64()));
+    done
+}
+
+/// How often a progress bar redraws by itself, so that its elapsed time moves while a long
+/// item (a sweep point, a training iteration) runs.
+pub const STEADY_TICK: std::time::Duration = std::time::Duration::from_millis(200);
 
 /// One point of the fixed-wave sweep.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -176,6 +187,9 @@ pub fn sweep(base: &Scenario, speeds: &[f64], viscosities: &[f64], out: &Path, p
         indicatif::ProgressStyle::with_template("sweep [{bar:40}] {pos}/{len} points  elapsed {elapsed}  ETA {eta}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
+    if progress {
+        bar.enable_steady_tick(STEADY_TICK);
+    }
     let points: Vec<Result<SweepPoint, ExecuteError>> = jobs
         .par_iter()
         .map(|&(mu, v)| {

@@ -1,8 +1,9 @@
 //! Every numeric field has a range in which the world builds and a run ends in bounded time
 //! and output; a value outside it is refused naming the field.
 
+use peristalsis_coupling::scenes::BATH_PITCHES;
 use peristalsis_scenarios::presets;
-use peristalsis_scenarios::scenario::{Scenario, MAX_PARTICLES};
+use peristalsis_scenarios::scenario::{Scenario, MAX_PARTICLES, MAX_TUBE_PARTICLES_PER_RING};
 
 /// A small valid file (the 2D channel builds in milliseconds); each case edits one line.
 const BASE: &str = r#"
@@ -59,6 +60,9 @@ const CASES: &[(&str, &str, &str)] = &[
     ("time_step = \"auto\"", "time_step = 1.0", "time_step"),
     (SCENE, "kind = \"channel-2d\"\nparticles_per_ring = 4", "scene.particles_per_ring"),
     (SCENE, "kind = \"channel-2d\"\nparticles_per_ring = 500", "scene.particles_per_ring"),
+    // The paper tube's box is 11 pitches a side: 35 per ring make it narrower than the tube.
+    (SCENE, "kind = \"paper-3d\"\nparticles_per_ring = 35", "scene.particles_per_ring"),
+    (SCENE, "kind = \"lumen-3d\"\nparticles_per_ring = 200", "scene.particles_per_ring"),
     (SCENE, "kind = \"channel-2d\"\nrings = 2", "scene.rings"),
     (SCENE, "kind = \"channel-2d\"\nrings = 200000", "scene.rings"),
     // 10,000 rings of the paper tube hold up to 1.46e6 particles.
@@ -92,6 +96,11 @@ const CASES: &[(&str, &str, &str)] = &[
     (FIXED, "control = \"policy\"\ninitial_speed = 0.5", "wave.initial_speed"),
     ("snapshots = 0", "snapshots = 0\n[inflammation]\ndegree = 100.0", "inflammation.degree"),
     ("snapshots = 0", "snapshots = 0\n[inflammation]\ndegree = 50.0\nonset = -1.0", "inflammation.onset"),
+    ("snapshots = 0", "snapshots = 0\n[sealed]\nclearance_margin = 2.0", "sealed.clearance_margin"),
+    ("snapshots = 0", "snapshots = 0\n[sealed]\nclearance_margin = nan", "sealed.clearance_margin"),
+    ("snapshots = 0", "snapshots = 0\n[sealed]\ntime_step = -1e-3", "sealed.time_step"),
+    ("snapshots = 0", "snapshots = 0\n[sealed]\nmax_density_error = 0.0", "sealed.max_density_error"),
+    ("snapshots = 0", "snapshots = 0\n[sealed]\nocclusion_fraction = 1.0", "sealed.occlusion_fraction"),
     ("every = 10", "every = 0", "outputs.every"),
     ("snapshots = 0", "snapshots = 2000000000", "outputs.snapshots"),
     ("snapshots = 0", "snapshots = 0\nplateau = 0.0", "outputs.plateau"),
@@ -144,4 +153,17 @@ fn the_particle_bound_holds_and_every_preset_is_within_the_bounds() {
         // and snapshot bounds (`every_preset_builds` checks each at its own step).
         s.check_run_length(1e-4).unwrap_or_else(|e| panic!("{name}: {e}"));
     }
+}
+
+/// The tube's particles-per-ring bound is the largest N whose box of `BATH_PITCHES` pitches
+/// 2πR/N is wider than the tube's diameter 2R (N < 11π), and the largest such tube builds.
+#[test]
+fn the_tube_bound_is_the_largest_ring_that_fits_its_box() {
+    let n = MAX_TUBE_PARTICLES_PER_RING;
+    let fits = |n: usize| BATH_PITCHES as f64 * 2.0 * std::f64::consts::PI / n as f64 > 2.0;
+    assert!(fits(n) && !fits(n + 1), "{n}");
+    let text = BASE.replacen(SCENE, &format!("kind = \"lumen-3d\"\nparticles_per_ring = {n}\nrings = 20"), 1);
+    let built = Scenario::from_toml_str(&text).unwrap().build().unwrap();
+    // 34 membrane particles a ring and liquid in the lumen: every ring holds some.
+    assert!(built.particle_count() > 20 * n, "{}", built.particle_count());
 }

@@ -50,23 +50,49 @@ pub struct BenchOptions {
     pub lammps: bool,
 }
 
+impl BenchOptions {
+    /// Checks every numeric option before any case runs (`all` would otherwise find a bad
+    /// `cem-paper` duration after minutes of the others); the error names the option and
+    /// its range.
+    pub fn validate(&self) -> Result<()> {
+        if let Some(c) = self.sound_speed {
+            if !PAPER_PRESETS.iter().any(|&(c0, _)| c0 == c) {
+                bail!("invalid --sound-speed {c}: the paper's scene is benchmarked at 0.005, 0.05 or 0.5 m/s");
+            }
+        }
+        // An episode holds at least the training config's decision interval (0.1 s) and at
+        // most its 1e6 s.
+        let interval = TrainConfig::default().decision_interval;
+        for (flag, value) in [("--episode-duration", Some(self.episode_duration)), ("--fast-episode-duration", self.fast_episode_duration)]
+        {
+            if let Some(d) = value {
+                if !(d.is_finite() && (interval..=1e6).contains(&d)) {
+                    bail!("invalid {flag} {d}: valid range [{interval}, 1e6] s");
+                }
+            }
+        }
+        if let Some(skin) = self.neighbour_skin {
+            if !(0.0..=1.0).contains(&skin) {
+                bail!("invalid --neighbour-skin {skin}: valid range [0, 1] (a fraction of the SPH support)");
+            }
+        }
+        if !(125..=20_000_000).contains(&self.particles) {
+            bail!("invalid --particles {}: valid range [125, 20000000]", self.particles);
+        }
+        for (flag, value, max) in [("--steps", self.steps, 1_000_000), ("--threads", self.threads, 1024)] {
+            if let Some(n) = value.filter(|n| !(1..=max).contains(n)) {
+                bail!("invalid {flag} {n}: valid range [1, {max}]");
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Runs the benchmark: every result (one JSON object per case and sound speed, with its
 /// `threads`) goes to `emit` as soon as it is measured ([`describe`] puts it in words).
 pub fn run(args: &BenchOptions, mut emit: impl FnMut(&Value)) -> Result<()> {
     let threads = args.threads.map(|t| t as usize).unwrap_or_else(rayon::current_num_threads);
-    if let Some(c) = args.sound_speed {
-        if !PAPER_PRESETS.iter().any(|&(c0, _)| c0 == c) {
-            bail!("--sound-speed {c}: the paper's scene is benchmarked at 0.005, 0.05 or 0.5 m/s");
-        }
-    }
-    if !(args.episode_duration.is_finite() && args.episode_duration > 0.0) {
-        bail!("--episode-duration {}: must be positive (s)", args.episode_duration);
-    }
-    if let Some(d) = args.fast_episode_duration {
-        if !(d.is_finite() && d > 0.0) {
-            bail!("--fast-episode-duration {d}: must be positive (s)");
-        }
-    }
+    args.validate()?;
     let lmp = if args.lammps {
         if !matches!(args.target.as_str(), "paper" | "all") {
             bail!("--lammps compares the `paper` case only (bench paper --lammps)");

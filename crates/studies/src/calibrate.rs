@@ -22,6 +22,7 @@ use peristalsis_scenarios::calibrated::CalibratedFactory;
 use peristalsis_scenarios::calibrated::{fit, ActionPlan, Calibration, ModelForm, ReducedModel, RunPlan, Trace};
 use peristalsis_scenarios::environment::Viscosity;
 use peristalsis_scenarios::environment::{InitialSpeed, PeristalsisEnvironment};
+use peristalsis_scenarios::execute::with_spinner;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -165,7 +166,7 @@ pub fn record_on(scenario: &str, run: &RunPlan, progress: bool) -> Result<Trace>
     let started = Instant::now();
     let mut env = PeristalsisEnvironment::new(setup.factory.builder.clone(), run.viscosity, settings.clone());
     let mean = |obs: &[f64]| obs.iter().sum::<f64>() / obs.len().max(1) as f64;
-    let obs = env.reset(0)?;
+    let obs = with_spinner(progress, &format!("{} [{scenario}]: building and settling the world", run.name), || env.reset(0))?;
     let sensors = obs.len();
     let sim = env.simulation().context("the environment has a world after reset")?;
     let axial_pitch = sim.axial_pitch();
@@ -238,6 +239,24 @@ pub fn default_form() -> ModelForm {
 /// The ridge λ `calibrate` fits with (relative to the scaled columns, fit module docs),
 /// chosen by leave-one-run-out cross-validation over the fitting runs ([`cross_validate`]).
 pub const DEFAULT_RIDGE: f64 = 1e-3;
+
+/// Largest ridge λ `calibrate` accepts: λ is relative to the unit-RMS columns, so past 1e6 the
+/// fit is the regularisation alone (every coefficient ~0).
+pub const MAX_RIDGE: f64 = 1e6;
+
+/// Checks `calibrate`'s numbers before any run is recorded (a recording takes minutes a
+/// run): the ridge λ in [0, 1e6] and the transfer episodes' initial speed in [0, 1] m/s
+/// (the training scenario's own range is checked when its episodes are built). The error
+/// names the option and the range.
+pub fn check_options(ridge: f64, transfer_initial_speed: f64) -> Result<()> {
+    if !(ridge.is_finite() && (0.0..=MAX_RIDGE).contains(&ridge)) {
+        bail!("invalid --ridge {ridge}: valid range [0, {MAX_RIDGE:e}]");
+    }
+    if !(transfer_initial_speed.is_finite() && (0.0..=1.0).contains(&transfer_initial_speed)) {
+        bail!("invalid --transfer-initial-speed {transfer_initial_speed}: valid range [0, 1] m/s");
+    }
+    Ok(())
+}
 
 /// Leave-one-run-out cross-validation over the runs of `traces` that are not held out: each
 /// is left out in turn, the model fitted on the others and run on it as on a held-out run.

@@ -116,34 +116,51 @@ impl TrainConfig {
         toml::from_str(&text).with_context(|| format!("parsing training config {}", path.display()))
     }
 
-    /// Checks the episode settings; the error names the field and its limit.
+    /// Checks every numeric field against its range, in which a run ends in bounded time; the
+    /// error names the field and the range. The counts' upper ends are far above any real run
+    /// and keep a typo from asking for a run that never ends (the default is 20 iterations
+    /// of 10 episodes).
     pub fn validate(&self) -> Result<()> {
-        if !(self.episode_duration.is_finite() && self.episode_duration > 0.0 && self.episode_duration <= 1e6) {
-            bail!("training config: episode_duration = {} s: must lie in (0, 1e6] s", self.episode_duration);
-        }
-        if !(self.decision_interval.is_finite() && self.decision_interval > 0.0 && self.decision_interval <= self.episode_duration) {
-            bail!(
-                "training config: decision_interval = {} s: must lie in (0, episode_duration = {}] s",
-                self.decision_interval,
-                self.episode_duration
-            );
-        }
-        if !(self.delta_v.is_finite() && self.delta_v > 0.0 && self.delta_v <= 1.0) {
-            bail!("training config: delta_v = {} m/s: must lie in (0, 1] m/s", self.delta_v);
-        }
-        if self.evaluation_episodes == 0 || self.checkpoint_every == 0 {
-            bail!(
-                "training config: evaluation_episodes = {} and checkpoint_every = {}: both must be at least 1",
-                self.evaluation_episodes,
-                self.checkpoint_every
-            );
-        }
-        if self.iterations == 0 || self.episodes < 2 {
-            bail!("training config: need iterations ≥ 1 and episodes ≥ 2 (found {} and {})", self.iterations, self.episodes);
+        let real = |field: &str, value: f64, range: String, ok: bool| -> Result<()> {
+            if value.is_finite() && ok {
+                Ok(())
+            } else {
+                bail!("training config: invalid {field} = {value}: valid range {range}")
+            }
+        };
+        real("episode_duration", self.episode_duration, "(0, 1e6] s".into(), self.episode_duration > 0.0 && self.episode_duration <= 1e6)?;
+        real(
+            "decision_interval",
+            self.decision_interval,
+            format!("(0, episode_duration = {}] s", self.episode_duration),
+            self.decision_interval > 0.0 && self.decision_interval <= self.episode_duration,
+        )?;
+        real("delta_v", self.delta_v, "(0, 1] m/s".into(), self.delta_v > 0.0 && self.delta_v <= 1.0)?;
+        real("percentile", self.percentile, "[0, 100]".into(), (0.0..=100.0).contains(&self.percentile))?;
+        for (field, value, min, max) in [
+            ("iterations", self.iterations, 1, MAX_ITERATIONS),
+            ("episodes", self.episodes, 2, MAX_EPISODES),
+            ("epochs", self.epochs, 1, MAX_EPOCHS),
+            ("patience", self.patience, 0, MAX_ITERATIONS),
+            ("evaluate_every", self.evaluate_every, 0, MAX_ITERATIONS),
+            ("evaluation_episodes", self.evaluation_episodes, 1, MAX_EPISODES),
+            ("checkpoint_every", self.checkpoint_every, 1, MAX_ITERATIONS),
+        ] {
+            if !(min..=max).contains(&value) {
+                bail!("training config: invalid {field} = {value}: valid range [{min}, {max}]");
+            }
         }
         Ok(())
     }
 }
+
+/// Most CEM iterations of a training run (and the most of `patience`, `evaluate_every`,
+/// `checkpoint_every`).
+pub const MAX_ITERATIONS: usize = 1_000_000;
+/// Most episodes of one iteration or one greedy evaluation.
+pub const MAX_EPISODES: usize = 100_000;
+/// Most fit epochs of one iteration.
+pub const MAX_EPOCHS: usize = 100_000;
 
 /// The episode set-up of a training config.
 pub struct TrainingSetup {
@@ -242,6 +259,7 @@ const INPUT_RANGES_FILE: &str = "input_ranges.json";
 /// curve CSV and plot, `policy.json`, and the policy map over the inputs the episodes saw.
 /// With `calibration` set in the config, on the calibrated environment ([`calibrated_factory`]).
 pub fn train(cfg: &TrainConfig, out: &Path, resume: bool, progress: bool) -> Result<TrainOutcome> {
+    cfg.validate()?;
     if cfg.calibration.is_some() {
         let (factory, scenario) = calibrated_factory(cfg)?;
         let sensors = factory.settings.sensors;
@@ -391,6 +409,7 @@ where
         "train [{bar:40}] iteration {pos}/{len}  {msg}  elapsed {elapsed}  ETA {eta}",
     );
     bar.set_position(trainer.completed_iterations() as u64);
+    bar.set_message(format!("{} episodes an iteration, each building and settling its world", cfg.episodes));
     let save = |trainer: &CemTrainer<EntericPolicy>, ranges: &InputRanges, greedy: &[GreedyRecord]| -> Result<()> {
         trainer.save_checkpoint(&checkpoint)?;
         write_atomic(&ranges_path, serde_json::to_string_pretty(ranges)?.as_bytes())?;

@@ -23,6 +23,28 @@ pub struct CaseOptions {
     pub full: bool,
 }
 
+/// Largest `resolution` of a case: ~30× each case's default (30 particles across a plate or
+/// along the shear wave, 25 a ring), so a 2D case holds at most ~1e6 particles.
+pub const MAX_RESOLUTION: usize = 1000;
+/// Most `steps` of the LAMMPS comparison (2000 s of the paper scene).
+pub const MAX_STEPS: u64 = 1_000_000;
+
+impl CaseOptions {
+    /// Checks the numbers before any case runs; the error names the option and its range.
+    pub fn validate(&self) -> Result<()> {
+        if let Some(r) = self.resolution.filter(|r| !(1..=MAX_RESOLUTION).contains(r)) {
+            bail!("invalid --resolution {r}: valid range [1, {MAX_RESOLUTION}]");
+        }
+        if let Some(phi) = self.amplitude.filter(|phi| !(0.0..=0.9).contains(phi)) {
+            bail!("invalid --amplitude {phi}: valid range [0, 0.9]");
+        }
+        if let Some(n) = self.steps.filter(|n| !(1..=MAX_STEPS).contains(n)) {
+            bail!("invalid --steps {n}: valid range [1, {MAX_STEPS}]");
+        }
+        Ok(())
+    }
+}
+
 type CaseFn = fn(&CaseOptions) -> Result<ValidationReport>;
 
 /// A validation case: name, what it checks, runner, whether `all` includes it.
@@ -244,11 +266,7 @@ pub fn list_text() -> String {
 /// Returns whether every case passed.
 pub fn run_selected(case: &str, options: &CaseOptions, json: bool, mut print: impl FnMut(String)) -> Result<bool> {
     let selected = select(case)?;
-    if let Some(phi) = options.amplitude {
-        if !(0.0..=0.9).contains(&phi) {
-            bail!("--amplitude {phi} is outside [0, 0.9]");
-        }
-    }
+    options.validate()?;
     if !json {
         print(format!("{}\n", table_header()));
     }

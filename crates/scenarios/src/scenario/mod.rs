@@ -60,7 +60,7 @@ use extends::Origin;
 /// ρ₀ and α of the liquid are the paper's (docs/model.md §2.1; not scenario fields).
 pub use peristalsis_core::paper::{LAMMPS_ALPHA, REST_DENSITY};
 pub use spec::{ActuatorSpec, InflammationSpec, LiquidModel, LiquidSpec, MembraneSpec, OutputSpec, SceneKind, SceneSpec, TimeStep};
-pub use validate::{MAX_PARTICLES, MAX_ROWS, MAX_SNAPSHOTS, MAX_STEPS};
+pub use validate::{MAX_PARTICLES, MAX_PARTICLES_PER_RING, MAX_ROWS, MAX_SNAPSHOTS, MAX_STEPS, MAX_TUBE_PARTICLES_PER_RING};
 pub use wave::WaveSpec;
 
 use peristalsis_core::paper;

@@ -122,8 +122,10 @@ pub struct SceneSpec {
     /// The scene. Required.
     pub kind: SceneKind,
     /// Membrane particles per ring (per wall column pitch in 2D). Default: the kind's (25, or
-    /// 12 for coarse-3d); range [8, 200]. Quantities given "at paper resolution" (forces,
-    /// contact) are rescaled by the scene builder.
+    /// 12 for coarse-3d); range [8, 34] in 3D (the tube fits its box of 11 pitches,
+    /// [`MAX_TUBE_PARTICLES_PER_RING`](super::MAX_TUBE_PARTICLES_PER_RING)), [8, 200] in 2D.
+    /// Quantities given "at paper resolution" (forces, contact) are rescaled by the scene
+    /// builder.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub particles_per_ring: Option<usize>,
     /// Rings along the axis. Default 4·particles_per_ring (keeps the paper's tube length

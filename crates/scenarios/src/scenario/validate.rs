@@ -2,6 +2,7 @@
 
 use super::error::{check, invalid};
 use super::{Scenario, ScenarioError, TimeStep, WaveSpec};
+use peristalsis_coupling::CouplingError;
 
 const NAME_RANGE: &str = "1–100 characters from A–Z a–z 0–9 - _ .";
 const SPEED_RANGE: &str = "[−1, 1] m/s";
@@ -21,6 +22,14 @@ pub const MAX_PARTICLES: usize = 1_000_000;
 pub const MAX_ROWS: f64 = 1e6;
 /// Most particle snapshots a run writes: one file each.
 pub const MAX_SNAPSHOTS: f64 = 1e4;
+/// Most particles per ring of a 3D tube scene: the tube must fit its box. The box across the
+/// tube is `BATH_PITCHES` = 11 lattice pitches a side (docs/model.md §1.1) and the pitch is
+/// the ring's circumference over its particles, dL = 2πR/N, so the box side is 11·2πR/N and
+/// it holds the tube's diameter 2R only while 11·2πR/N > 2R, i.e. N < 11π = 34.56: N ≤ 34.
+/// (The 2D channel has no such box: its bound is the general 200.)
+pub const MAX_TUBE_PARTICLES_PER_RING: usize = 34;
+/// Most particles per ring of any scene (the 2D channel's columns).
+pub const MAX_PARTICLES_PER_RING: usize = 200;
 
 impl Scenario {
     /// Checks every field; the error names the field (dotted path), its unit and the valid
@@ -42,8 +51,13 @@ impl Scenario {
         }
 
         if let Some(n) = self.scene.particles_per_ring {
-            if !(8..=200).contains(&n) {
-                return Err(invalid("scene.particles_per_ring", n, "", "[8, 200]"));
+            let (max, range) = if self.scene.kind.dimension() == 3 {
+                (MAX_TUBE_PARTICLES_PER_RING, "[8, 34] in 3D (the tube's diameter 2R within its box of 11 pitches 2πR/N: N < 11π)")
+            } else {
+                (MAX_PARTICLES_PER_RING, "[8, 200]")
+            };
+            if !(8..=max).contains(&n) {
+                return Err(invalid("scene.particles_per_ring", n, "", range));
             }
         }
         let rings = self.ring_count();
@@ -73,7 +87,7 @@ impl Scenario {
         }
         check("actuator.force", self.actuator.force, "N", "[0, 1] N", |v| (0.0..=1.0).contains(&v))?;
         if let Some(sealed) = &self.sealed {
-            sealed.validate()?;
+            sealed.validate().map_err(sealed_error)?;
         }
 
         match &self.wave {
@@ -199,5 +213,21 @@ impl Scenario {
             return Err(invalid("outputs.snapshots", self.outputs.snapshots, "steps", &range));
         }
         Ok(())
+    }
+}
+
+/// A `[sealed]` table's error as the scenario's: the coupling names its fields `seal.*`, the
+/// scenario file `sealed.*`.
+fn sealed_error(e: CouplingError) -> ScenarioError {
+    match e {
+        CouplingError::Invalid { field, value, limit } => {
+            let name = field.strip_prefix("seal.").unwrap_or(field);
+            let range = match limit.strip_prefix("must lie in ") {
+                Some(interval) => interval.to_string(),
+                None => limit.replacen("must be positive", "(0, ∞)", 1),
+            };
+            invalid(&format!("sealed.{name}"), value, "", &range)
+        }
+        other => ScenarioError::Build(other),
     }
 }

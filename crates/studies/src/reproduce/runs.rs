@@ -51,12 +51,7 @@ pub(super) fn transfer_policy(policy: &Path, scenario: &Scenario, moved: &Path) 
 
 /// A progress bar over the `n` runs of a stage.
 pub(super) fn stage_bar(n: usize, what: &str) -> indicatif::ProgressBar {
-    let bar = indicatif::ProgressBar::new(n as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(&format!("{what} [{{bar:40}}] {{pos}}/{{len}} runs  elapsed {{elapsed}}  ETA {{eta}}"))
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    bar
+    crate::progress::bar(true, n as u64, &format!("{what} [{{bar:40}}] {{pos}}/{{len}} runs  elapsed {{elapsed}}  ETA {{eta}}"))
 }
 
 /// One run of stage 3 or 4.
