@@ -31,4 +31,4 @@ pub use error::{CouplingError, StepError};
 /// (it needs only the liquid); re-exported so `peristalsis_coupling::pumping` still names it.
 pub use peristalsis_sph::validation::pumping;
 pub use simulation::{Simulation, Snapshot, SnapshotKind};
-pub use world::{Clock, CoupledTerm, GuardParameters, StabilityLimits, StepStats, TermStiffness, World, WorldParameters};
+pub use world::{Clock, CoupledTerm, GuardParameters, StabilityLimits, StepStats, TermStiffness, World, WorldBuilder, WorldParameters};

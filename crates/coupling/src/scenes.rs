@@ -22,7 +22,7 @@
 //! (rings = 4·particles_per_ring). [`Geometry`] is the one place these lengths and scale
 //! factors are computed; the scenario files and the LAMMPS export read them from it.
 
-use crate::{CosineContact, CouplingError, PeristalticActuator, World, WorldParameters};
+use crate::{CosineContact, CouplingError, PeristalticActuator, World, WorldBuilder, WorldParameters};
 use peristalsis_core::{paper, Domain, Vector};
 use peristalsis_lsm::{ChannelParameters, SpringNetwork, TubeParameters};
 use peristalsis_sph::kernel::{AnyKernel, KernelKind};
@@ -274,6 +274,12 @@ impl SceneParameters {
 
 /// The tube scene, in a bath or with liquid in the lumen only.
 pub fn tube(params: &SceneParameters, liquid: Liquid) -> Result<World<3, AnyKernel, AnyViscosity>, CouplingError> {
+    tube_builder(params, liquid)?.build()
+}
+
+/// The builder of the [`tube`] scene (its world not yet assembled, e.g. to be built
+/// [`WorldBuilder::sealed`]).
+pub fn tube_builder(params: &SceneParameters, liquid: Liquid) -> Result<WorldBuilder<3, AnyKernel, AnyViscosity>, CouplingError> {
     params.validate()?;
     let geometry = params.geometry();
     let (dl, rings, rho0) = (geometry.pitch(), geometry.rings, params.rest_density);
@@ -323,11 +329,17 @@ pub fn tube(params: &SceneParameters, liquid: Liquid) -> Result<World<3, AnyKern
     let sph =
         Solver::new(kernel, Tait::new(rho0, params.sound_speed)?, params.viscosity.build()?, domain)?.with_skin(params.neighbour_skin)?;
     let (world, actuator) = params.scaled();
-    World::new(fluid, sph, membrane, SpringNetwork::hookean(params.spring_stiffness)?, actuator, world)
+    Ok(World::builder(fluid, sph, membrane, SpringNetwork::hookean(params.spring_stiffness)?, actuator, world))
 }
 
 /// A 2D channel between two membrane walls at y = ±R, liquid between them.
 pub fn channel(params: &SceneParameters) -> Result<World<2, AnyKernel, AnyViscosity>, CouplingError> {
+    channel_builder(params)?.build()
+}
+
+/// The builder of the [`channel`] scene (its world not yet assembled, e.g. to be built
+/// [`WorldBuilder::sealed`]).
+pub fn channel_builder(params: &SceneParameters) -> Result<WorldBuilder<2, AnyKernel, AnyViscosity>, CouplingError> {
     params.validate()?;
     let geometry = params.geometry();
     let (dl, rings, rho0) = (geometry.pitch(), geometry.rings, params.rest_density);
@@ -362,5 +374,5 @@ pub fn channel(params: &SceneParameters) -> Result<World<2, AnyKernel, AnyViscos
     let sph =
         Solver::new(kernel, Tait::new(rho0, params.sound_speed)?, params.viscosity.build()?, domain)?.with_skin(params.neighbour_skin)?;
     let (world, actuator) = params.scaled();
-    World::new(fluid, sph, membrane, SpringNetwork::hookean(params.spring_stiffness)?, actuator, world)
+    Ok(World::builder(fluid, sph, membrane, SpringNetwork::hookean(params.spring_stiffness)?, actuator, world))
 }

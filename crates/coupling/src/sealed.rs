@@ -1,7 +1,8 @@
 //! Sealed scenes (docs/sealed-wall.md §4 "Wiring"): a world of [`crate::scenes`]
 //! turned into one whose wall liquid cannot cross.
 //!
-//! [`seal`] takes a built world and
+//! [`WorldBuilder::sealed`] (and [`seal`], its wrapper for a built world), before the world is
+//! assembled,
 //! * sets [`WorldParameters::surface`](crate::WorldParameters::surface) (the surface contact
 //!   in place of the cosine one; range r0 = dL/2 of the scene's lattice unless given), the
 //!   sealed [`CrossingGuard`] in place of the leak guard (`guard.stop_on_leak = false`), the lumen support (tubes) or the transverse anchor
@@ -16,11 +17,11 @@
 //!   and channels (docs/decisions.md "Rings that reopen: the full case");
 //! * removes every liquid particle that starts within the wall force's range of the surface
 //!   ([`liquid_within_range`]; the paper's bath has ~2,400 such sites, where U would be up to
-//!   10⁵ times the barrier) and rebuilds the world, which recomputes the luminal set.
+//!   10⁵ times the barrier), so the world's luminal set is that of the remaining liquid.
 
 use crate::surface::{CrossingGuard, SurfaceContact, SurfaceContactParameters, SurfaceState, WallForceLaw, WallSurface};
 use crate::PeristalticActuator;
-use crate::{CouplingError, World};
+use crate::{CouplingError, World, WorldBuilder};
 use peristalsis_core::{Domain, Vector};
 use peristalsis_lsm::{LatticeShape, LumenParameters, Membrane, SpringNetwork, TransverseAnchorParameters};
 use peristalsis_sph::kernel::Kernel;
@@ -31,7 +32,7 @@ use serde::{Deserialize, Serialize};
 mod cache;
 pub use cache::OcclusionCache;
 
-/// How [`seal`] makes a world sealed.
+/// How [`WorldBuilder::sealed`] makes a world sealed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SealOptions {
@@ -103,7 +104,7 @@ impl SealOptions {
         self.max_density_error.unwrap_or(fraction.powi(-2) - 1.0)
     }
 
-    /// Checks the fields (the rest is checked when the world is rebuilt).
+    /// Checks the fields (the rest is checked when the world is built).
     pub fn validate(&self) -> Result<(), CouplingError> {
         if !(self.clearance_margin.is_finite() && (0.0..=1.0).contains(&self.clearance_margin)) {
             return Err(CouplingError::Invalid {
@@ -185,7 +186,7 @@ pub fn static_shoulder<const D: usize, K: Kernel, V: Viscosity>(
 }
 
 /// What [`static_shoulder`] relaxes: a sealed tube's membrane, springs, actuator and lumen
-/// support, from a world or from the parts [`seal`] has before it rebuilds.
+/// support, from a world or from a [`WorldBuilder`]'s parts as the sealing sets them.
 struct ShoulderParts<'a, const D: usize> {
     membrane: &'a Membrane<D>,
     springs: &'a SpringNetwork,
@@ -326,68 +327,73 @@ fn without<const D: usize>(liquid: &Particles<D>, remove: &[usize]) -> Particles
     out
 }
 
-/// A sealed world from a built one (see the module docs) and the number of liquid particles
-/// removed from the wall force's range. Call it on a fresh world (before settling): the
-/// world is rebuilt, its clock and observables start again.
+/// A sealed world from a built one and the number of liquid particles removed from the wall
+/// force's range: `world.into_builder().sealed(options).build_counted()` ([`World::into_builder`],
+/// [`WorldBuilder::sealed`]), the world's registered terms carried over. Call it on a fresh
+/// world (before settling): its clock and observables start again. A world that is to be
+/// sealed from the start is built sealed by [`WorldBuilder::sealed`] instead.
 pub fn seal<const D: usize, K: Kernel, V: Viscosity>(
     world: World<D, K, V>,
     options: &SealOptions,
 ) -> Result<(World<D, K, V>, usize), CouplingError> {
-    options.validate()?;
-    // Every part of the world is either carried over or rebuilt from the parameters.
-    let World { fluid, sph, membrane, springs, mut actuator, mut params, clock: _, forces, observers: _, scratch: _ } = world;
-    let registered = forces.into_registered();
-    let surface = options
-        .surface
-        .unwrap_or(SurfaceContactParameters { range: 0.5 * membrane.layout.axial_pitch, ..SurfaceContactParameters::default() });
-    surface.validate()?;
-    let wall = WallSurface::from_membrane(&membrane)?;
-    let remove = liquid_within_range(&wall, &sph.domain, &fluid, &membrane.positions, surface.range * (1.0 + options.clearance_margin))?;
-    let fluid = without(&fluid, &remove);
-    params.surface = Some(surface);
-    params.crossing_guard = CrossingGuard { sealed: true };
-    // The crossing guard replaces the leak guard: the leak count assigns liquid to rings by
-    // axial position, and a sealed wall shears axially (paper scene, c0 = 0.05 m/s, 10 cm/s,
-    // 2,100 steps: rings up to 12 pitches from their slots, 558 "leaked", all inside the
-    // surface), so it stops sealed runs that hold. It is still measured (StepStats::leaks).
-    params.guard.stop_on_leak = false;
-    params.guard.max_density_error = options.density_limit();
-    let channel = membrane.layout.shape == LatticeShape::Channel;
-    // The lumen's design load is the actuator's force per particle, scaled with the
-    // resolution as the scenes scale the actuator: (dL_paper/dL)² (crate::scenes).
-    let load_scale = (peristalsis_core::paper::LATTICE_PITCH / membrane.layout.axial_pitch).powi(2);
-    params.lumen =
-        if channel { None } else { options.lumen.clone().map(|l| LumenParameters { design_force: l.design_force * load_scale, ..l }) };
-    if !channel && options.bounded_occlusion {
-        let r_min = options.lumen.as_ref().map_or(0.0, |l| l.minimum_lumen_fraction);
-        let rule = occlusion_fraction(r_min, surface.range, membrane.reference_radius);
-        // An explicit fraction was checked by `validate`; the lattice rule is the statics
-        // search's lower end, and is kept as is where no search fits above it.
-        let fraction = match (options.occlusion_fraction, &params.lumen) {
-            (Some(f), _) => f,
-            (None, Some(lumen)) if rule < STATICS_UPPER => {
-                let parts = ShoulderParts { membrane: &membrane, springs: &springs, actuator: &actuator, lumen };
-                OcclusionCache::shared().statics(&parts, STATICS_BEHIND, STATICS_TOLERANCE, rule)?
+    world.into_builder().sealed(options.clone()).build_counted()
+}
+
+impl<const D: usize, K: Kernel, V: Viscosity> WorldBuilder<D, K, V> {
+    /// The sealing of [`WorldBuilder::sealed`] applied to the parts (see the module docs);
+    /// returns the number of liquid particles removed.
+    pub(crate) fn apply_seal(&mut self, options: &SealOptions) -> Result<usize, CouplingError> {
+        options.validate()?;
+        let Self { fluid, sph, membrane, springs, actuator, params, .. } = self;
+        let surface = options
+            .surface
+            .unwrap_or(SurfaceContactParameters { range: 0.5 * membrane.layout.axial_pitch, ..SurfaceContactParameters::default() });
+        surface.validate()?;
+        let wall = WallSurface::from_membrane(membrane)?;
+        let remove = liquid_within_range(&wall, &sph.domain, fluid, &membrane.positions, surface.range * (1.0 + options.clearance_margin))?;
+        *fluid = without(fluid, &remove);
+        params.surface = Some(surface);
+        params.crossing_guard = CrossingGuard { sealed: true };
+        // The crossing guard replaces the leak guard: the leak count assigns liquid to rings by
+        // axial position, and a sealed wall shears axially (paper scene, c0 = 0.05 m/s, 10 cm/s,
+        // 2,100 steps: rings up to 12 pitches from their slots, 558 "leaked", all inside the
+        // surface), so it stops sealed runs that hold. It is still measured (StepStats::leaks).
+        params.guard.stop_on_leak = false;
+        params.guard.max_density_error = options.density_limit();
+        let channel = membrane.layout.shape == LatticeShape::Channel;
+        // The lumen's design load is the actuator's force per particle, scaled with the
+        // resolution as the scenes scale the actuator: (dL_paper/dL)² (crate::scenes).
+        let load_scale = (peristalsis_core::paper::LATTICE_PITCH / membrane.layout.axial_pitch).powi(2);
+        params.lumen =
+            if channel { None } else { options.lumen.clone().map(|l| LumenParameters { design_force: l.design_force * load_scale, ..l }) };
+        if !channel && options.bounded_occlusion {
+            let r_min = options.lumen.as_ref().map_or(0.0, |l| l.minimum_lumen_fraction);
+            let rule = occlusion_fraction(r_min, surface.range, membrane.reference_radius);
+            // An explicit fraction was checked by `validate`; the lattice rule is the statics
+            // search's lower end, and is kept as is where no search fits above it.
+            let fraction = match (options.occlusion_fraction, &params.lumen) {
+                (Some(f), _) => f,
+                (None, Some(lumen)) if rule < STATICS_UPPER => {
+                    let parts = ShoulderParts { membrane, springs, actuator, lumen };
+                    OcclusionCache::shared().statics(&parts, STATICS_BEHIND, STATICS_TOLERANCE, rule)?
+                }
+                (None, _) => rule,
+            };
+            if fraction >= 1.0 {
+                return Err(CouplingError::Invalid {
+                    field: "seal.occlusion_fraction",
+                    value: fraction,
+                    limit: "the occlusion radius must lie inside the tube (r_occ < R; the lattice is too coarse)",
+                });
             }
-            (None, _) => rule,
-        };
-        if fraction >= 1.0 {
-            return Err(CouplingError::Invalid {
-                field: "seal.occlusion_fraction",
-                value: fraction,
-                limit: "the occlusion radius must lie inside the tube (r_occ < R; the lattice is too coarse)",
-            });
+            actuator.occlusion_fraction = Some(fraction);
         }
-        actuator.occlusion_fraction = Some(fraction);
+        actuator.sub_pitch = options.sub_pitch;
+        params.transverse_anchor = if channel { options.transverse_anchor.clone() } else { None };
+        if !options.membrane_repulsion {
+            params.membrane_repulsion = None;
+        }
+        params.time_step = options.time_step;
+        Ok(remove.len())
     }
-    actuator.sub_pitch = options.sub_pitch;
-    params.transverse_anchor = if channel { options.transverse_anchor.clone() } else { None };
-    if !options.membrane_repulsion {
-        params.membrane_repulsion = None;
-    }
-    params.time_step = options.time_step;
-    let mut sealed = World::new(fluid, sph, membrane, springs, actuator, params)?;
-    sealed.forces.registered = registered;
-    sealed.check_time_step()?;
-    Ok((sealed, remove.len()))
 }

@@ -2,8 +2,8 @@
 //! [`sealed_tube`], [`ring_reopens`] and [`channel_stretch`], each a
 //! [`ValidationReport`], registered in `peristalsis validate` (crates/studies/src/validate.rs).
 
-use crate::scenes::{channel, tube, Liquid, SceneParameters};
-use crate::sealed::{seal, SealOptions};
+use crate::scenes::{channel_builder, tube, tube_builder, Liquid, SceneParameters};
+use crate::sealed::SealOptions;
 pub use crate::sealed::{PASSED_PITCHES, REOPEN_TOLERANCE};
 use crate::{CouplingError, StepError, World};
 use peristalsis_core::{Check, ValidationReport};
@@ -143,7 +143,7 @@ pub struct SealedRun {
 pub fn sealed_run(scene: &SceneParameters, speed: f64, duration: f64) -> Result<SealedRun, CouplingError> {
     let mut p = scene.clone();
     p.actuator.wave_speed = speed;
-    let (mut world, removed) = seal(tube(&p, Liquid::Bath)?, &SealOptions::default())?;
+    let (mut world, removed) = tube_builder(&p, Liquid::Bath)?.sealed(SealOptions::default()).build_counted()?;
     let steps = (duration / world.params.time_step).round() as usize;
     let mut run = SealedRun { particles: world.particle_count(), removed, ..SealedRun::default() };
     let clock = Instant::now();
@@ -346,7 +346,7 @@ pub fn recovery_behind_wave(
 ) -> Result<Recovery, SealedValidationError> {
     let mut p = scene.clone();
     p.actuator.wave_speed = speed;
-    let (mut world, _) = seal(tube(&p, liquid)?, options)?;
+    let mut world = tube_builder(&p, liquid)?.sealed(options.clone()).build()?;
     let rings = world.membrane.layout.rings;
     let (pitch, radius, dt) = (world.membrane.layout.axial_pitch, world.membrane.reference_radius, world.params.time_step);
     let section = world.actuator.section_rings;
@@ -490,7 +490,7 @@ pub fn ring_reopens(quick: bool) -> Result<ValidationReport, SealedValidationErr
 /// liquid of a closed channel would carry part of the load (its Tait pressure).
 pub fn channel_stretch() -> Result<ValidationReport, SealedValidationError> {
     let clock = Instant::now();
-    let (world, _) = seal(channel(&SceneParameters::default())?, &SealOptions::default())?;
+    let world = channel_builder(&SceneParameters::default())?.sealed(SealOptions::default()).build()?;
     let mut wall = world.membrane.clone();
     let springs: SpringNetwork = world.springs.clone();
     let anchor = TransverseAnchor::new(&TransverseAnchorParameters::default(), &wall, springs.law.stiffness)?;

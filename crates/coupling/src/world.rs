@@ -20,6 +20,7 @@
 //! SPH solver, the world gives bit-identical results for any number of threads.
 
 use crate::actuator::PeristalticActuator;
+use crate::sealed::SealOptions;
 use crate::surface::pass::{PassInput, SurfacePass};
 use crate::surface::{Crossing, SurfaceContact, WallForceLaw, WallSurface};
 use crate::terms::{AxialAnchor, ContactScratch, CoupledState, FluidMembraneContact, MembraneRepulsion, SealedWallContact};
@@ -110,14 +111,57 @@ impl<const D: usize> Forces<D> {
     }
 }
 
-/// The force terms registered on a world, in registration order (what [`crate::sealed::seal`]
-/// carries over to the sealed world).
+/// The force terms registered on a world, in registration order (what [`World::into_builder`]
+/// carries over to the world it builds).
 #[derive(Default)]
 pub(crate) struct RegisteredTerms<const D: usize> {
     /// Further terms of the wall, added after the supports ([`World::add_wall_term`]).
     pub(crate) wall: Vec<Box<dyn ForceTerm<D, Membrane<D>>>>,
     /// Further two-body terms, added after the contact ([`World::add_coupled_term`]).
     pub(crate) coupled: Vec<Box<CoupledTerm<D>>>,
+}
+
+/// A world before it exists: its bodies, parameters, registered terms and build options
+/// ([`World::builder`], [`World::into_builder`]). [`WorldBuilder::build`] applies the options
+/// to the parts, then assembles and checks the world once.
+pub struct WorldBuilder<const D: usize, K: Kernel, V: Viscosity> {
+    pub(crate) fluid: Particles<D>,
+    pub(crate) sph: Solver<D, K, V>,
+    pub(crate) membrane: Membrane<D>,
+    pub(crate) springs: SpringNetwork,
+    pub(crate) actuator: PeristalticActuator,
+    pub(crate) params: WorldParameters,
+    /// The sealed wall, when asked for ([`WorldBuilder::sealed`]).
+    sealed: Option<SealOptions>,
+    /// Terms carried over from a world ([`World::into_builder`]), registered after the rest.
+    registered: RegisteredTerms<D>,
+}
+
+impl<const D: usize, K: Kernel, V: Viscosity> WorldBuilder<D, K, V> {
+    /// Builds the world sealed (docs/sealed-wall.md §4 "Wiring", [`crate::sealed`]): the
+    /// liquid within the wall force's range removed and the surface contact, crossing guard,
+    /// lumen support or transverse anchor, bounded occlusion, sub-pitch section, guard limit
+    /// and time step of `options` set before the world is assembled.
+    pub fn sealed(mut self, options: SealOptions) -> Self {
+        self.sealed = Some(options);
+        self
+    }
+
+    /// The world: the options applied, then assembled with its parameters and time step
+    /// checked (the time step with every term, the registered ones included).
+    pub fn build(self) -> Result<World<D, K, V>, CouplingError> {
+        self.build_counted().map(|(world, _)| world)
+    }
+
+    /// [`WorldBuilder::build`] and the number of liquid particles the sealing removed from
+    /// the wall force's range (0 unsealed).
+    pub fn build_counted(mut self) -> Result<(World<D, K, V>, usize), CouplingError> {
+        let removed = match self.sealed.take() {
+            Some(options) => self.apply_seal(&options)?,
+            None => 0,
+        };
+        Ok((World::assemble(self)?, removed))
+    }
 }
 
 /// What the observables and the guard read, fixed at the build or at the end of settling.
@@ -159,7 +203,8 @@ pub(crate) struct StepScratch<const D: usize> {
 
 impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
     /// Assembles a world and checks its parameters and time step. Luminal liquid = fluid
-    /// particles closer to the membrane's axis than its reference radius.
+    /// particles closer to the membrane's axis than its reference radius. The same as
+    /// [`World::builder`] with no option, built.
     pub fn new(
         fluid: Particles<D>,
         sph: Solver<D, K, V>,
@@ -168,6 +213,35 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
         actuator: PeristalticActuator,
         params: WorldParameters,
     ) -> Result<Self, CouplingError> {
+        Self::builder(fluid, sph, membrane, springs, actuator, params).build()
+    }
+
+    /// A builder of the world of these bodies and parameters: its options
+    /// ([`WorldBuilder::sealed`]) are applied to the parts before the world exists, and
+    /// [`WorldBuilder::build`] assembles it once.
+    pub fn builder(
+        fluid: Particles<D>,
+        sph: Solver<D, K, V>,
+        membrane: Membrane<D>,
+        springs: SpringNetwork,
+        actuator: PeristalticActuator,
+        params: WorldParameters,
+    ) -> WorldBuilder<D, K, V> {
+        WorldBuilder { fluid, sph, membrane, springs, actuator, params, sealed: None, registered: RegisteredTerms::default() }
+    }
+
+    /// A builder of a world of this world's bodies, parameters and registered terms
+    /// ([`World::add_wall_term`], [`World::add_coupled_term`]); its clock, observables and the
+    /// rest of its interactions are rebuilt by [`WorldBuilder::build`]. For a fresh world
+    /// (before settling).
+    pub fn into_builder(self) -> WorldBuilder<D, K, V> {
+        let World { fluid, sph, membrane, springs, actuator, params, clock: _, forces, observers: _, scratch: _ } = self;
+        WorldBuilder { fluid, sph, membrane, springs, actuator, params, sealed: None, registered: forces.into_registered() }
+    }
+
+    /// Assembles the world of a builder's parts as they are (its options already applied).
+    fn assemble(parts: WorldBuilder<D, K, V>) -> Result<Self, CouplingError> {
+        let WorldBuilder { fluid, sph, membrane, springs, actuator, params, sealed: _, registered } = parts;
         params.validate()?;
         fluid.validate()?;
         membrane.validate()?;
@@ -191,7 +265,7 @@ impl<const D: usize, K: Kernel, V: Viscosity> World<D, K, V> {
             bonded,
             initialized: false,
             supports: Vec::new(),
-            registered: RegisteredTerms::default(),
+            registered,
             sealed_contact: None,
         };
         let observers =

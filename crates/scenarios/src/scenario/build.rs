@@ -4,8 +4,7 @@ use super::error::invalid;
 use super::{LiquidModel, Scenario, ScenarioError, TimeStep, AUTO_TIME_STEP_FRACTION, AUTO_TIME_STEP_MAX, LAMMPS_ALPHA, REST_DENSITY};
 use crate::control::start_episode;
 use peristalsis_coupling::scenes::{self, SceneParameters, ViscosityModel, PAPER_RADIUS};
-use peristalsis_coupling::sealed::seal;
-use peristalsis_coupling::{CosineContact, Simulation, StabilityLimits, World};
+use peristalsis_coupling::{CosineContact, Simulation, StabilityLimits, World, WorldBuilder};
 use peristalsis_sph::kernel::{AnyKernel, Kernel};
 use peristalsis_sph::viscosity::{AnyViscosity, Viscosity};
 
@@ -57,8 +56,8 @@ impl Scenario {
         // Provisional: the limits are only known once the world exists; checked below.
         params.world.allow_unstable_time_step = true;
         Ok(match self.scene.kind.liquid() {
-            Some(liquid) => Box::new(self.finish(scenes::tube(&params, liquid)?)?),
-            None => Box::new(self.finish(scenes::channel(&params)?)?),
+            Some(liquid) => Box::new(self.finish(scenes::tube_builder(&params, liquid)?)?),
+            None => Box::new(self.finish(scenes::channel_builder(&params)?)?),
         })
     }
 
@@ -72,7 +71,7 @@ impl Scenario {
         };
         let mut params = self.scene_parameters();
         params.world.allow_unstable_time_step = true;
-        self.finish(scenes::tube(&params, liquid)?)
+        self.finish(scenes::tube_builder(&params, liquid)?)
     }
 
     /// [`Scenario::build`], then the episode start every run and training episode takes
@@ -105,15 +104,15 @@ impl Scenario {
         self.anticipated_limits().into_iter().fold(limits.binding(), |best, x| if x.1 < best.1 { x } else { best })
     }
 
-    /// A freshly built scene as this scenario runs it: sealed when `[sealed]` is given
-    /// ([`peristalsis_coupling::sealed::seal`]: the liquid within the wall force's range is
-    /// removed and the world rebuilt), then its time step set.
-    fn finish<const D: usize, K: Kernel, V: Viscosity>(&self, world: World<D, K, V>) -> Result<World<D, K, V>, ScenarioError> {
-        let world = match &self.sealed {
-            Some(options) => seal(world, options)?.0,
-            None => world,
+    /// A scene's world as this scenario runs it: built sealed when `[sealed]` is given
+    /// ([`WorldBuilder::sealed`]: the liquid within the wall force's range removed and the
+    /// sealed terms set before the world is assembled), then its time step set.
+    fn finish<const D: usize, K: Kernel, V: Viscosity>(&self, builder: WorldBuilder<D, K, V>) -> Result<World<D, K, V>, ScenarioError> {
+        let builder = match &self.sealed {
+            Some(options) => builder.sealed(options.clone()),
+            None => builder,
         };
-        self.set_time_step(world)
+        self.set_time_step(builder.build()?)
     }
 
     fn set_time_step<const D: usize, K: Kernel, V: Viscosity>(&self, mut world: World<D, K, V>) -> Result<World<D, K, V>, ScenarioError> {
