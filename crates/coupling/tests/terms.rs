@@ -280,7 +280,7 @@ impl<const D: usize> Scene<D> {
     fn sealed(&self, surface: WallSurface<D>, params: &SurfaceContactParameters) -> SealedWallContact<D> {
         let heaviest = self.fluid.masses.iter().copied().fold(0.0, f64::max);
         let law = WallForceLaw::from_rule(params, heaviest).expect("parameters inside their ranges");
-        SealedWallContact { contact: SurfaceContact::new(law), surface, depth: self.depth }
+        SealedWallContact { contact: SurfaceContact::new(law), surface, depth: self.depth, reference_speed: params.reference_speed }
     }
 }
 

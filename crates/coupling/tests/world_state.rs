@@ -1,7 +1,7 @@
-//! The world's one clock and its registered terms across sealing.
+//! The world's one clock, its registered terms across sealing, and sealing as a build option.
 
 use peristalsis_core::{ForceTerm, Vector};
-use peristalsis_coupling::scenes::{tube, Liquid, SceneParameters};
+use peristalsis_coupling::scenes::{tube, tube_builder, Liquid, SceneParameters};
 use peristalsis_coupling::sealed::{seal, SealOptions};
 use peristalsis_coupling::{Simulation, World};
 use peristalsis_lsm::Membrane;
@@ -74,4 +74,28 @@ fn a_term_added_before_sealing_is_applied_after() {
     sealed.step().unwrap();
     assert_eq!(calls.load(Ordering::Relaxed), 2);
     assert!(sealed.term_stiffnesses().iter().any(|t| t.name == "counted"));
+}
+
+/// A tube built sealed ([`peristalsis_coupling::WorldBuilder::sealed`]) is the tube built
+/// plain and then sealed ([`seal`]): the same liquid removed, the same luminal set, time step
+/// and occlusion, and 5 steps later the same state bit for bit (one path, the same
+/// floating-point operations in the same order, so no tolerance).
+#[test]
+fn a_world_built_sealed_is_the_world_sealed_after_its_build() {
+    let options = SealOptions { occlusion_fraction: Some(0.6), ..SealOptions::default() };
+    let (mut built, removed) = tube_builder(&coarse(), Liquid::LumenOnly).unwrap().sealed(options.clone()).build_counted().unwrap();
+    let (mut sealed, removed_after) = seal(tube(&coarse(), Liquid::LumenOnly).unwrap(), &options).unwrap();
+    assert!(removed > 0, "the coarse tube has liquid within the wall force's range");
+    assert_eq!(removed, removed_after);
+    assert_eq!(built.fluid.positions, sealed.fluid.positions);
+    assert_eq!(built.luminal_count(), sealed.luminal_count());
+    assert_eq!(built.params.time_step, sealed.params.time_step);
+    assert_eq!(built.actuator.occlusion_fraction, sealed.actuator.occlusion_fraction);
+    assert!(built.sealed_contact().is_some() && sealed.sealed_contact().is_some());
+    for _ in 0..5 {
+        built.step().unwrap();
+        sealed.step().unwrap();
+    }
+    assert_eq!(built.fluid.positions, sealed.fluid.positions);
+    assert_eq!(built.membrane.positions, sealed.membrane.positions);
 }
