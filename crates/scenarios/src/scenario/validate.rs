@@ -96,6 +96,27 @@ impl Scenario {
             sealed.validate().map_err(sealed_error)?;
         }
 
+        self.validate_wave()?;
+        self.validate_inflammation()?;
+
+        if !(1..=MAX_COUNT).contains(&self.outputs.every) {
+            return Err(invalid("outputs.every", self.outputs.every, "steps", "[1, 1e9] steps"));
+        }
+        if self.outputs.snapshots > MAX_COUNT {
+            return Err(invalid("outputs.snapshots", self.outputs.snapshots, "steps", "[0, 1e9] steps (0 = none)"));
+        }
+        if let Some(window) = self.outputs.plateau {
+            let duration = self.duration;
+            check("outputs.plateau", window, "s", &format!("(0, duration = {duration}] s"), |v| v > 0.0 && v <= duration)?;
+        }
+        if let TimeStep::Fixed(dt) = self.time_step {
+            self.check_run_length(dt)?;
+        }
+        Ok(())
+    }
+
+    /// The `[wave]` table's fields (part of [`Scenario::validate`]).
+    fn validate_wave(&self) -> Result<(), ScenarioError> {
         match &self.wave {
             WaveSpec::Fixed { speed } => check("wave.speed", *speed, "m/s", SPEED_RANGE, |v| v.abs() <= 1.0)?,
             WaveSpec::Ramp { ramp_from, ramp_to, ramp_duration } => {
@@ -121,7 +142,11 @@ impl Scenario {
                 }
             }
         }
+        Ok(())
+    }
 
+    /// The `[inflammation]` table's fields (part of [`Scenario::validate`]).
+    fn validate_inflammation(&self) -> Result<(), ScenarioError> {
         if let Some(inf) = &self.inflammation {
             check("inflammation.degree", inf.degree, "%", "[0, 100) %", |v| (0.0..100.0).contains(&v))?;
             if let Some([a, b]) = inf.region {
@@ -133,20 +158,6 @@ impl Scenario {
                 }
             }
             check("inflammation.onset", inf.onset, "s", "[0, 1e6] s", |v| (0.0..=MAX_TIME).contains(&v))?;
-        }
-
-        if !(1..=MAX_COUNT).contains(&self.outputs.every) {
-            return Err(invalid("outputs.every", self.outputs.every, "steps", "[1, 1e9] steps"));
-        }
-        if self.outputs.snapshots > MAX_COUNT {
-            return Err(invalid("outputs.snapshots", self.outputs.snapshots, "steps", "[0, 1e9] steps (0 = none)"));
-        }
-        if let Some(window) = self.outputs.plateau {
-            let duration = self.duration;
-            check("outputs.plateau", window, "s", &format!("(0, duration = {duration}] s"), |v| v > 0.0 && v <= duration)?;
-        }
-        if let TimeStep::Fixed(dt) = self.time_step {
-            self.check_run_length(dt)?;
         }
         Ok(())
     }
