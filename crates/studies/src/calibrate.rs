@@ -117,8 +117,9 @@ pub fn plan() -> Vec<RunPlan> {
 /// starts faster than 3 cm/s); fixed waves at 1 cm/s (high viscosity) and 4 cm/s (middle
 /// viscosity, between the fixed 3 and 6 cm/s); a slow-down from 4 to 1 cm/s held for 7 s at
 /// the high viscosity; a wave at 5 cm/s brought to rest and held there at the middle one;
-/// random sequences from rest at the low and the middle viscosity (seeds 1004 and 1014; the
-/// wall a wave leaves at rest from the start is not the wall a wave brought to rest leaves).
+/// two random sequences from rest at the low and at the middle viscosity (seeds 1004, 1005,
+/// 1014, 1015; the wall a wave leaves at rest from the start is not the wall a wave brought to
+/// rest leaves).
 pub fn coverage_runs() -> Vec<RunPlan> {
     let tags = ["low", "mid", "high"];
     let [_, mid, high] = paper::VISCOSITIES;
@@ -143,8 +144,10 @@ pub fn coverage_runs() -> Vec<RunPlan> {
     runs.push(run("slow-high-4to1cm".into(), high, 0.04, ActionPlan::Scripted { segments: vec![segment(DECREASE, 30)] }));
     runs.push(run("stop-mid-5cm".into(), mid, 0.05, ActionPlan::Scripted { segments: vec![segment(KEEP, 20), segment(DECREASE, 50)] }));
     for i in [0, 1] {
-        let seed = 1004 + 10 * i as u64;
-        runs.push(run(format!("fit-{}-{seed}", tags[i]), paper::VISCOSITIES[i], 0.0, ActionPlan::Random { seed }));
+        for j in [4, 5] {
+            let seed = 1000 + 10 * i as u64 + j;
+            runs.push(run(format!("fit-{}-{seed}", tags[i]), paper::VISCOSITIES[i], 0.0, ActionPlan::Random { seed }));
+        }
     }
     runs
 }

@@ -60,7 +60,7 @@ fn coverage_runs_reach_their_speeds_and_reuse_no_held_out_seed() {
     let held: Vec<u64> = runs.iter().filter(|r| r.held_out).filter_map(seed).collect();
     assert_eq!(held.len(), 9);
     let coverage = coverage_runs();
-    assert_eq!(coverage.len(), 12);
+    assert_eq!(coverage.len(), 14);
     for run in &coverage {
         assert!(!run.held_out && runs.contains(run), "{}", run.name);
         assert!(seed(run).is_none_or(|s| !held.contains(&s)), "{} reuses a held-out seed", run.name);
