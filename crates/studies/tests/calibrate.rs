@@ -83,4 +83,12 @@ fn coverage_runs_reach_their_speeds_and_reuse_no_held_out_seed() {
     assert!(close(stop[19], 0.05) && close(stop[69], 0.0) && close(stop[99], 0.0), "{stop:?}");
     let slow = speeds("slow-high-4to1cm");
     assert!(close(slow[29], 0.01) && close(slow[99], 0.01), "{slow:?}");
+    // Two random sequences from rest at the low and at the middle viscosity, each its own seed.
+    let [low, mid, _] = peristalsis_core::paper::VISCOSITIES;
+    for (name, viscosity, s) in
+        [("fit-low-1004", low, 1004), ("fit-low-1005", low, 1005), ("fit-mid-1014", mid, 1014), ("fit-mid-1015", mid, 1015)]
+    {
+        let run = coverage.iter().find(|r| r.name == name).expect("a coverage run from rest");
+        assert!(run.initial_speed == 0.0 && run.viscosity == viscosity && seed(run) == Some(s), "{run:?}");
+    }
 }
