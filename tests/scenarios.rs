@@ -75,12 +75,13 @@ fn invalid_scenarios_exit_nonzero_naming_the_field() {
     let dir = tempfile::tempdir().unwrap();
     let base = String::from_utf8(peristalsis(&["presets", "show", "healthy-low-fast"]).stdout).unwrap();
     let cases = [
-        (base.replace("viscosity = 7.85e-3", "viscosity = -1.0"), "liquid.viscosity"),
+        (base.replace("viscosity = 0.00785", "viscosity = -1.0"), "liquid.viscosity"),
         (base.replace("[liquid]", "[liquid]\ncolour = \"red\""), "colour"),
         (base.replace("time_step = \"auto\"", "time_step = 0.5"), "time_step"),
         (format!("{base}\n[inflammation]\ndegree = 100.0\n"), "inflammation.degree"),
     ];
     for (k, (text, field)) in cases.iter().enumerate() {
+        assert_ne!(text, &base, "case {k}: the edit did not apply to `presets show`'s output");
         let path = dir.path().join(format!("bad{k}.toml"));
         std::fs::write(&path, text).unwrap();
         let out = peristalsis(&["run", path.to_str().unwrap(), "--out", dir.path().join(format!("o{k}")).to_str().unwrap()]);
@@ -98,7 +99,9 @@ fn an_invalid_field_is_named_once() {
     let dir = tempfile::tempdir().unwrap();
     let base = String::from_utf8(peristalsis(&["presets", "show", "healthy-low-fast"]).stdout).unwrap();
     let path = dir.path().join("nan.toml");
-    std::fs::write(&path, base.replace("viscosity = 7.85e-3", "viscosity = nan")).unwrap();
+    let text = base.replace("viscosity = 0.00785", "viscosity = nan");
+    assert_ne!(text, base, "the edit did not apply to `presets show`'s output");
+    std::fs::write(&path, text).unwrap();
     let out = peristalsis(&["run", path.to_str().unwrap(), "--out", dir.path().join("o").to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
