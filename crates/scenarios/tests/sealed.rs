@@ -87,7 +87,7 @@ fn sealed_table_errors_name_the_field() {
     let text = presets::text("fixed-wave-sweep-fast-sealed").unwrap();
     let bad = format!("{text}time_step = -1.0\n");
     let err = Scenario::from_toml_str(&bad).unwrap_err().to_string();
-    assert!(err.contains("seal.time_step"), "{err}");
+    assert!(err.contains("sealed.time_step"), "{err}");
     let unknown = format!("{text}stiffness = 1.0\n");
     let err = Scenario::from_toml_str(&unknown).unwrap_err().to_string();
     assert!(err.contains("stiffness"), "{err}");
