@@ -219,11 +219,8 @@ def test_inflammation_scales_the_perception():
 def test_a_guard_trip_terminates(tmp_path):
     """The channel with a 1 N contraction (1000x the paper's): the wall runs away within the
     first decision and the guard trips. Gymnasium's reading: terminated, not truncated."""
-    preset = Path(__file__).parents[2] / "crates" / "scenarios" / "presets" / "training-fast.toml"
-    text = preset.read_text().replace("force = 1e-3", "force = 1.0")
-    assert "force = 1.0" in text
     scenario = tmp_path / "runaway.toml"
-    scenario.write_text(text)
+    scenario.write_text('extends = "training-fast"\n\n[actuator]\nforce = 1.0\n')
     options = dict(viscosity=7.85e-2, settle=0.0, episode_duration=1.0, decision_interval=0.02, initial_speed=0.05)
     env = peristalsis.make_env(str(scenario), **options)
     env.reset(seed=0)
