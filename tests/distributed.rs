@@ -19,9 +19,7 @@ const RUN: [&str; 8] = ["--episodes", "5", "--episode-duration", "0.5", "--seed"
 /// (which sets the episode's Δv; the paper's 0.1 cm/s barely moves the content in 0.5 s).
 /// Rank 0 alone reads these files.
 fn config(dir: &Path) -> PathBuf {
-    let preset = include_str!("../crates/scenarios/presets/training-fast.toml");
-    let scenario = preset.replace("settle = 0.5", "settle = 0.1");
-    assert!(scenario.contains("settle = 0.1"), "the preset changed; update this test");
+    let scenario = "extends = \"training-fast\"\nsettle = 0.1\n";
     let (scenario_path, config_path) = (dir.join("scenario.toml"), dir.join("train.toml"));
     std::fs::write(&scenario_path, scenario).unwrap();
     std::fs::write(&config_path, format!("scenario = {:?}\ndelta_v = 2e-2\n", scenario_path.to_str().unwrap())).unwrap();
