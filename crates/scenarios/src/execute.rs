@@ -104,7 +104,7 @@ pub fn execute(scenario: &Scenario, out: &Path, options: &ExecuteOptions) -> Res
 }
 
 /// Runs `build` under a spinner on stderr when `show`: a build can take seconds (a sealed
-/// tube's searches its occlusion depth, ~8 s of one core on the paper tube), and the run's
+/// tube searches its occlusion depth, docs/sealed-wall.md §2), and the run's
 /// own bar starts after it.
 fn with_build_progress<T>(show: bool, scenario: &Scenario, build: impl FnOnce() -> T) -> T {
     let searches = scenario.scene.kind.liquid().is_some()

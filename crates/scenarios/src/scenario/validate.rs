@@ -9,13 +9,13 @@ const SPEED_RANGE: &str = "[−1, 1] m/s";
 const MAX_TIME: f64 = 1e6;
 const MAX_COUNT: u64 = 1_000_000_000;
 
-/// Most physics steps of a run, settling included: a run ends in bounded time (a paper-scene
-/// step takes ~8 ms of one core, so 1e7 steps are ~1 day of one core; the longest preset,
-/// `inflamed-*`, takes 15,250).
+/// Most physics steps of a run, settling included: a run ends in bounded time (the bound
+/// against the measured cost of a paper-scene step and the longest preset: docs/decisions.md,
+/// "Bounded runs: steps, particles, rows and snapshots").
 pub const MAX_STEPS: f64 = 1e7;
 /// Most particles a scene may hold ([`Scenario::particle_bound`]): bounded memory and step
-/// time (the paper scene's 14,600 particles take 26 MB and ~1e6 particle-steps a second of
-/// one core, so 1e6 particles are ~2 GB and ~1 s a step).
+/// time (scaled from the paper scene's measured memory and speed in docs/decisions.md,
+/// "Bounded runs: steps, particles, rows and snapshots").
 pub const MAX_PARTICLES: usize = 1_000_000;
 /// Most time-series rows a run writes: the run keeps every row in memory for its summary and
 /// plots (1e6 rows of 18 values are ~150 MB).
